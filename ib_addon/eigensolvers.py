@@ -2,12 +2,21 @@
 
 ARPACK (``scipy.sparse.linalg.eigsh``) spends most of its time at 10⁵
 vertices and more outside the linear solves: single-vector Lanczos steps
-with level-2 re-orthogonalisation and implicit restarts. The solver here
-builds the same Krylov space of the shift-inverted operator, but a block of
-vectors at a time (so the sparse LU factor is applied to many right-hand
-sides at once) and with level-3 (matrix-matrix) re-orthogonalisation, and
-without restarts. It is exact: it stops when the residual of every wanted
-eigenpair is below a tolerance close to machine precision.
+with level-2 re-orthogonalisation and implicit restarts. The solvers here
+build the Krylov space of the shift-inverted operator a block of vectors at
+a time (the sparse LU factor is applied to many right-hand sides at once),
+re-orthogonalise with matrix-matrix products and never restart.
+
+Two ways to use it:
+
+- :func:`block_lanczos`, exact: shift σ below the spectrum, stop when every
+  wanted Ritz residual is at rounding level;
+- :func:`interior_block_lanczos`, the large-mesh default: shift σ in the
+  middle of the wanted eigenvalues (placed by Weyl's law and checked with
+  Sylvester's law of inertia on the factor), which makes the Krylov space
+  converge in about 25 % fewer solves, and stop at a residual that leaves
+  eigenvalues and eigenspaces unchanged to far below what the basis needs
+  (docs/performance.md).
 """
 
 from __future__ import annotations
@@ -16,6 +25,7 @@ from typing import Callable
 
 import numpy as np
 import scipy.linalg
+from scipy.linalg import blas
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import connected_components
@@ -27,9 +37,35 @@ from scipy.sparse.csgraph import connected_components
 BLOCK_SIZE = 16
 
 #: A Ritz pair ``(θ, y)`` of the shift-inverted operator is converged when
-#: its residual ``||T y - θ y||_A`` is below ``TOLERANCE · θ`` (eigenvalues
+#: its residual ``||S y - θ y||`` is below ``TOLERANCE · |θ|`` (eigenvalues
 #: then agree with ARPACK's to about 10⁻¹² relative).
 TOLERANCE = 1e-8
+
+#: Residual tolerance of :func:`interior_block_lanczos`: on the human at 53K
+#: and 214K vertices, eigenvalues within 10⁻⁸ relative and eigenspaces within
+#: 10⁻² degrees of the exact ones (docs/performance.md).
+INTERIOR_TOLERANCE = 1e-4
+
+#: The interior shift aims at this share of the k wanted eigenvalues below σ …
+INTERIOR_SHARE = 0.5
+
+#: … and is accepted when the share found by inertia lies in this range. The
+#: unwanted θ fill (0, 1/(λ_{k+1} - σ)]; the wanted ones lie beyond both of
+#: its ends, and are best separated from it, relative to its length, with σ
+#: in the middle (near λ_1 = 0 the λ ≈ 0, near λ_k the λ ≈ λ_k converge slowly).
+INTERIOR_SHARE_RANGE = (0.25, 0.75)
+
+#: Factorisations tried for the interior shift before σ below the spectrum is used.
+INTERIOR_ATTEMPTS = 3
+
+#: A factor whose solve has a normwise backward error above this is rejected
+#: (the LU of ``W - σA`` with diagonal pivots is not pivoted for stability).
+BACKWARD_ERROR_LIMIT = 1e-10
+
+#: One pass of classical Gram–Schmidt is repeated when it shrinks a column by
+#: more than this factor (the orthogonality lost in a pass is about the unit
+#: round-off times the shrink factor).
+REORTHOGONALISE_ABOVE = 10.0
 
 #: Seed of the start block (fixed, so results are deterministic).
 START_SEED = 20180801
@@ -37,30 +73,184 @@ START_SEED = 20180801
 IterationCallback = Callable[[float], None]
 
 
+class NotConverged(RuntimeError):
+    """Block Lanczos reached its largest dimension, or exhausted the Krylov space, before converging."""
+
+
 def component_count(stiffness: sp.spmatrix) -> int:
     """Number of connected components of the sparsity graph of W."""
     return int(connected_components(stiffness, directed=False)[0])
 
 
-def a_orthonormal_basis(block: np.ndarray, mass: np.ndarray) -> np.ndarray:
-    """An A-orthonormal basis Q of the span of ``block`` (``Qᵀ A Q = I``).
+def orthonormal_columns(block: np.ndarray, floor: float) -> np.ndarray:
+    """A Euclidean-orthonormal basis Q of the span of ``block`` (``QᵀQ = I``).
 
-    Cholesky QR done twice for accuracy, after projecting out numerically
-    dependent directions (eigenvalues of the Gram matrix below 1e-24 of its
-    largest), so Q can have fewer columns than ``block``.
+    With ``G = blockᵀ block = V diag(w) Vᵀ``, directions with ``√w`` below
+    ``floor`` are dropped (so Q can have fewer columns) and
+    ``X = block V diag(w)^{-1/2}`` is made orthonormal by one Cholesky QR
+    step: ``Q = X U⁻¹`` with ``UᵀU = XᵀX``.
     """
-    gram = block.T @ (mass[:, None] * block)
-    values, vectors = np.linalg.eigh(gram)
-    keep = values > 1e-24 * max(values.max(), 1e-300)
+    values, vectors = np.linalg.eigh(block.T @ block)
+    keep = values > floor**2
     if not np.any(keep):
         return np.zeros((block.shape[0], 0), order="F")
-    if not np.all(keep):
-        block = block @ (vectors[:, keep] / np.sqrt(values[keep]))
-    for _ in range(2):
-        gram = block.T @ (mass[:, None] * block)
-        upper = scipy.linalg.cholesky(gram, lower=False)
-        block = scipy.linalg.solve_triangular(upper, block.T, trans="T", lower=False).T
-    return np.asfortranarray(block)
+    scaled = multiply(block, vectors[:, keep] / np.sqrt(values[keep]))
+    upper = scipy.linalg.cholesky(scaled.T @ scaled, lower=False)
+    inverse = scipy.linalg.solve_triangular(upper, np.eye(upper.shape[0]), lower=False)
+    return multiply(scaled, inverse)
+
+
+def multiply(tall: np.ndarray, small: np.ndarray) -> np.ndarray:
+    """``tall @ small`` for a tall Fortran-ordered matrix, as one BLAS call (a Fortran-ordered result).
+
+    numpy's matmul runs this shape (n × s times s × b with b ≪ s ≪ n) at
+    about a third of the speed of BLAS ``dgemm`` called directly.
+    """
+    return blas.dgemm(1.0, np.asfortranarray(tall), np.asfortranarray(small))
+
+
+def subtract_product(target: np.ndarray, tall: np.ndarray, small: np.ndarray) -> np.ndarray:
+    """``target - tall @ small`` in place in the Fortran-ordered ``target`` (BLAS ``dgemm``, β = 1)."""
+    return blas.dgemm(-1.0, tall, small, beta=1.0, c=target, overwrite_c=True)
+
+
+def shifted_factor(stiffness: sp.spmatrix, mass: np.ndarray, shift: float):
+    """Sparse LU of ``K = W - σA`` and the number of eigenvalues below σ.
+
+    SuperLU with its column ordering (COLAMD) and diagonal pivots
+    (``diag_pivot_thresh=0``) factors ``P K Pᵀ = L U`` with the same
+    permutation on both sides, so for symmetric K ``U = D Lᵀ``; K is then
+    congruent to ``D = diag(U)`` and, by Sylvester's law of inertia, the
+    number of negative entries of D is the number of eigenvalues of
+    ``W φ = λ A φ`` below σ. (Diagonal pivots keep the fill of the default
+    threshold pivoting and solve as fast; SuperLU's symmetric mode solves
+    about 1.6× slower at 214K vertices.) Without pivoting for stability the
+    factor is checked: a rejected diagonal pivot, or a solve whose normwise
+    backward error ``||K x - b||∞ / (||K||∞ ||x||∞ + ||b||∞)`` exceeds
+    ``BACKWARD_ERROR_LIMIT``, gives ``(None, -1)``. With σ below the
+    spectrum K is positive definite and diagonal pivots are stable.
+
+    Returns ``(factor, count)``.
+    """
+    matrix = (stiffness - shift * sp.diags(mass)).tocsc()
+    try:
+        factor = spla.splu(matrix, diag_pivot_thresh=0.0)
+    except RuntimeError:  # an exactly zero pivot
+        return None, -1
+    if not np.array_equal(factor.perm_r, factor.perm_c):
+        return None, -1
+    rhs = np.cos(np.arange(matrix.shape[0]) * 0.7071067811865476)
+    solution = factor.solve(rhs)
+    norm = abs(matrix).sum(axis=1).max()
+    error = np.abs(matrix @ solution - rhs).max() / (norm * np.abs(solution).max() + np.abs(rhs).max())
+    if not np.isfinite(error) or error > BACKWARD_ERROR_LIMIT:
+        return None, -1
+    return factor, int(np.sum(factor.U.diagonal() < 0))
+
+
+def wanted_ritz(thetas: np.ndarray, k: int, below: int) -> np.ndarray:
+    """Indices (into ascending ``thetas``) of the Ritz values of the k smallest λ = σ + 1/θ.
+
+    The ``below`` eigenvalues λ < σ have θ < 0, all wanted: the ``below``
+    most negative θ. The other ``k - below`` are the largest positive θ.
+    """
+    size = thetas.size
+    upper = np.arange(size - 1, size - 1 - (k - below), -1)
+    return np.concatenate([np.arange(below), upper])
+
+
+def shift_invert_lanczos(
+    factor,
+    mass: np.ndarray,
+    k: int,
+    shift: float,
+    below: int = 0,
+    block_size: int = BLOCK_SIZE,
+    tolerance: float = TOLERANCE,
+    max_dimension: int | None = None,
+    progress: IterationCallback | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The k smallest eigenpairs of ``W φ = λ A φ`` from a factor of ``W - σA``.
+
+    ``below`` is the number of eigenvalues below σ (0 when σ lies below the
+    spectrum); it must be smaller than k. Operator: with ``s = diag(A)^{1/2}``,
+    ``S = s (W - σA)⁻¹ s`` is symmetric with eigenvectors ``s φ`` and
+    eigenvalues ``θ = 1 / (λ - σ)``; the wanted λ are the ``below`` most
+    negative θ and the ``k - below`` largest. Block Lanczos builds an
+    orthonormal basis ``Q = [Q_0, Q_1, …]`` of the block Krylov space
+    ``span{Q_0, S Q_0, S² Q_0, …}`` (``Q_0`` a fixed pseudo-random block):
+    each new block ``S Q_j`` is orthogonalised against all of Q by classical
+    Gram–Schmidt (a second pass where the first shrank a column more than
+    ``REORTHOGONALISE_ABOVE``), its coefficients fill ``H = Qᵀ S Q``, and
+    the rest gives ``Q_{j+1} R_j``. The Ritz pairs ``(θ_i, Q y_i)`` of H have
+    residuals ``||S Q y_i - θ_i Q y_i|| = ||R_j y_i[block j]||``, so
+    convergence (every wanted residual below ``tolerance · |θ_i|``) is
+    checked on small matrices. Then ``λ_i = σ + 1/θ_i`` and
+    ``φ_i = s⁻¹ Q y_i``. ``progress(fraction)`` gets the share of the k pairs
+    converged after each block.
+
+    Returns (eigenvalues ascending, eigenvectors n × k, A-orthonormal).
+    """
+    n = mass.size
+    block_size = min(block_size, n)
+    if max_dimension is None:
+        max_dimension = max(6 * k, k + 24 * block_size)
+    max_dimension = min(max_dimension, n)
+    root = np.sqrt(mass)[:, None]
+    # columns are written one block at a time; untouched pages of the zeros cost no memory
+    basis = np.zeros((n, max_dimension), order="F")
+    projected = np.zeros((max_dimension, max_dimension))
+    first = orthonormal_columns(np.random.default_rng(START_SEED).standard_normal((n, block_size)), 1e-8)
+    start, size = 0, first.shape[1]
+    basis[:, :size] = first
+    rhs = np.empty((n, block_size), order="F")
+    while True:
+        known = basis[:, :size]
+        width = size - start
+        np.multiply(basis[:, start:size], root, out=rhs[:, :width])
+        new = np.asfortranarray(factor.solve(rhs[:, :width]))
+        new *= root
+        before = np.linalg.norm(new, axis=0)
+        coefs = known.T @ new
+        new = subtract_product(new, known, coefs)
+        if np.any(before > REORTHOGONALISE_ABOVE * np.linalg.norm(new, axis=0)):
+            again = known.T @ new
+            new = subtract_product(new, known, again)
+            coefs += again
+        projected[:size, start:size] = coefs
+        projected[start:size, :start] = coefs[:start].T
+        following = orthonormal_columns(new, 1e-10 * before.max())
+        link = following.T @ new  # R_j
+        converged = 0
+        if size >= k:
+            thetas, vectors = np.linalg.eigh(projected[:size, :size])
+            wanted = wanted_ritz(thetas, k, below)
+            residuals = np.linalg.norm(link @ vectors[start:size, wanted], axis=0)
+            converged = int(np.sum(residuals <= tolerance * np.abs(thetas[wanted])))
+        if progress is not None:
+            progress(converged / k)
+        if converged == k or following.shape[1] == 0:
+            break
+        width = following.shape[1]
+        if size + width > max_dimension:
+            raise NotConverged(f"block Lanczos: {converged} of {k} eigenpairs converged within dimension {size}")
+        basis[:, size : size + width] = following
+        projected[size : size + width, start:size] = link
+        projected[start:size, size : size + width] = link.T
+        start, size = size, size + width
+    if size < k:
+        raise NotConverged(f"block Lanczos found only {size} eigenpairs, {k} were asked for")
+    wanted = wanted_ritz(thetas, k, below)
+    eigenvalues = shift + 1.0 / thetas[wanted]
+    order = np.argsort(eigenvalues, kind="stable")
+    eigenvectors = multiply(basis[:, :size], vectors[:, wanted[order]])
+    eigenvectors /= root
+    return eigenvalues[order], eigenvectors
+
+
+def default_block_size(stiffness: sp.spmatrix) -> int:
+    """``BLOCK_SIZE``, or more with more than ``BLOCK_SIZE - 8`` connected components."""
+    return max(BLOCK_SIZE, component_count(stiffness) + 8)
 
 
 def block_lanczos(
@@ -73,67 +263,96 @@ def block_lanczos(
     max_dimension: int | None = None,
     progress: IterationCallback | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The k eigenpairs of ``W φ = λ A φ`` nearest above ``shift`` (σ < 0 gives the smallest).
+    """The k eigenpairs of ``W φ = λ A φ`` nearest above ``shift`` (σ < 0 gives the smallest), exactly.
 
-    Operator: ``T = (W - σA)⁻¹ A``, self-adjoint in the A inner product, with
-    eigenvalues ``θ = 1 / (λ - σ)``; its largest θ are the smallest λ.
-    Block Lanczos with full re-orthogonalisation builds an A-orthonormal
-    basis ``Q = [Q_0, Q_1, …]`` of the block Krylov space
-    ``span{Q_0, T Q_0, T² Q_0, …}`` and the projection ``H = Qᵀ A T Q``
-    (block tridiagonal up to rounding); the Ritz pairs ``(θ_i, Q y_i)`` of H
-    give ``λ_i = σ + 1/θ_i``. With ``T Q_j = Q H[:, j] + Q_{j+1} R_j`` the
-    residual of a Ritz pair is ``||R_j y_i[block j]||``, so convergence is
-    checked on small matrices only. ``progress(fraction)`` gets the share of
-    the k pairs converged after each block.
+    One LU of ``W - σA`` (:func:`shifted_factor`; SuperLU's threshold
+    pivoting should that factor be rejected), then
+    :func:`shift_invert_lanczos` with ``below = 0``: the eigenvalues
+    ``θ = 1 / (λ - σ)`` of the shift-inverted operator are positive and the
+    wanted ones the largest. The default tolerance makes it exact to rounding.
 
     Returns (eigenvalues ascending, eigenvectors n × k, A-orthonormal).
     """
-    n = stiffness.shape[0]
     if block_size is None:
-        block_size = max(BLOCK_SIZE, component_count(stiffness) + 8)
-    block_size = min(block_size, n)
-    if max_dimension is None:
-        max_dimension = max(6 * k, k + 24 * block_size)
-    max_dimension = min(max_dimension, n)
-    factor = spla.splu((stiffness - shift * sp.diags(mass)).tocsc())
-    first = a_orthonormal_basis(np.random.default_rng(START_SEED).standard_normal((n, block_size)), mass)
-    basis = np.zeros((n, max_dimension), order="F")
-    projected = np.zeros((max_dimension, max_dimension))
-    start, size = 0, first.shape[1]
-    basis[:, :size] = first
-    while True:
-        known = basis[:, :size]
-        new = factor.solve(np.asfortranarray(mass[:, None] * basis[:, start:size]))
-        # two passes of classical Gram–Schmidt against all earlier blocks, in the A inner product
-        coefs = known.T @ (mass[:, None] * new)
-        new -= known @ coefs
-        again = known.T @ (mass[:, None] * new)
-        new -= known @ again
-        coefs += again
-        projected[:size, start:size] = coefs
-        projected[start:size, :start] = coefs[:start].T
-        thetas, vectors = np.linalg.eigh(projected[:size, :size])
-        thetas, vectors = thetas[::-1], vectors[:, ::-1]
-        following = a_orthonormal_basis(new, mass)
-        link = following.T @ (mass[:, None] * new)  # R_j
-        residuals = np.linalg.norm(link @ vectors[start:size, :], axis=0)
-        wanted = min(k, size)
-        converged = int(np.sum(residuals[:wanted] <= tolerance * thetas[:wanted]))
-        if progress is not None:
-            progress(converged / k)
-        if converged == k or following.shape[1] == 0:
+        block_size = default_block_size(stiffness)
+    factor, _ = shifted_factor(stiffness, mass, shift)
+    if factor is None:
+        factor = spla.splu((stiffness - shift * sp.diags(mass)).tocsc())
+    return shift_invert_lanczos(factor, mass, k, shift, 0, block_size, tolerance, max_dimension, progress)
+
+
+def weyl_estimate(mass: np.ndarray, count: float) -> float:
+    """Weyl's law for a surface of area ``|M| = Σ A_ii``: ``N(λ) ≈ |M| λ / 4π``, so λ_count ≈ 4π count / |M|."""
+    return 4.0 * np.pi * count / float(mass.sum())
+
+
+def interior_shift(stiffness: sp.spmatrix, mass: np.ndarray, k: int):
+    """A shift σ with about ``INTERIOR_SHARE · k`` eigenvalues below it, its factor and that count.
+
+    Starts from Weyl's estimate ``σ = λ_{k/2}`` (:func:`weyl_estimate`),
+    counts the eigenvalues below σ by inertia (:func:`shifted_factor`) and,
+    while the count c is outside ``INTERIOR_SHARE_RANGE · k``, rescales
+    ``σ ← σ · (k/2) / max(c, k/8)`` (N(λ) grows about linearly on a
+    surface), at most ``INTERIOR_ATTEMPTS`` factorisations; the last shift
+    with ``c ≤ 0.75 k`` is kept.
+
+    Returns ``(shift, factor, count)``, or None when no shift qualifies (or
+    k is too small for the range to hold a whole count).
+    """
+    target = INTERIOR_SHARE * k
+    low, high = (share * k for share in INTERIOR_SHARE_RANGE)
+    if np.ceil(low) > np.floor(high):
+        return None
+    shift = weyl_estimate(mass, target)
+    usable = None
+    for _ in range(INTERIOR_ATTEMPTS):
+        factor, below = shifted_factor(stiffness, mass, shift)
+        if factor is None:
             break
-        width = following.shape[1]
-        if size + width > max_dimension:
-            raise RuntimeError(
-                f"block Lanczos: {converged} of {k} eigenpairs converged within dimension {size}"
-            )
-        basis[:, size : size + width] = following
-        projected[size : size + width, start:size] = link
-        projected[start:size, size : size + width] = link.T
-        start, size = size, size + width
-    if size < k:
-        raise RuntimeError(f"block Lanczos found only {size} eigenpairs, {k} were asked for")
-    eigenvectors = basis[:, :size] @ vectors[:, :k]
-    eigenvalues = shift + 1.0 / thetas[:k]
-    return eigenvalues, eigenvectors
+        if below <= high:
+            usable = (shift, factor, below)
+            if below >= low:
+                break
+        del factor
+        shift *= target / max(below, k / 8)
+    return usable
+
+
+def interior_block_lanczos(
+    stiffness: sp.spmatrix,
+    mass: np.ndarray,
+    k: int,
+    fallback_shift: float,
+    block_size: int | None = None,
+    tolerance: float = INTERIOR_TOLERANCE,
+    max_dimension: int | None = None,
+    progress: IterationCallback | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The k smallest eigenpairs of ``W φ = λ A φ`` by block Lanczos with an interior shift.
+
+    With σ below the spectrum, the shift-inverted eigenvalues
+    ``θ = 1/(λ - σ)`` of the last wanted pairs are separated from the rest by
+    the relative gap ``(λ_{k+1} - λ_k) / λ_k``; with σ ≈ λ_{k/2} (so that
+    about k/2 eigenvalues have θ < 0 and are found at the other end of the
+    spectrum) the gap becomes ``(λ_{k+1} - λ_k) / (λ_k - σ)``, about twice as
+    large, and the Krylov space converges in about a quarter fewer solves on
+    the human meshes. σ and the number of eigenvalues below it come from
+    :func:`interior_shift`, the eigenpairs from :func:`shift_invert_lanczos`
+    with ``tolerance`` (default ``INTERIOR_TOLERANCE``). Should no interior
+    shift qualify, or its run not converge (an eigenvalue within rounding of
+    σ can make the count ambiguous), the same runs with ``fallback_shift``
+    below the spectrum.
+
+    Returns (eigenvalues ascending, eigenvectors n × k, A-orthonormal).
+    """
+    if block_size is None:
+        block_size = default_block_size(stiffness)
+    chosen = interior_shift(stiffness, mass, k)
+    if chosen is not None:
+        shift, factor, below = chosen
+        del chosen
+        try:
+            return shift_invert_lanczos(factor, mass, k, shift, below, block_size, tolerance, max_dimension, progress)
+        except NotConverged:
+            del factor
+    return block_lanczos(stiffness, mass, k, fallback_shift, block_size, tolerance, max_dimension, progress)

@@ -9,7 +9,7 @@ import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .eigensolvers import block_lanczos
+from .eigensolvers import block_lanczos, interior_block_lanczos
 from .errors import InputError
 
 #: Below this many vertices the dense generalised eigensolver is used.
@@ -19,11 +19,12 @@ DENSE_LIMIT = 600
 SHIFT = -1e-2
 
 #: ``method="auto"`` uses ARPACK up to this many vertices (the paper's
-#: 7K–13K meshes included) and block Lanczos above (docs/performance.md).
+#: 7K–13K meshes included) and interior-shift block Lanczos above
+#: (docs/performance.md).
 BLOCK_LANCZOS_FROM = 50_000
 
 #: Solvers of :func:`laplacian_spectrum`.
-METHODS = ("auto", "dense", "arpack", "block-lanczos")
+METHODS = ("auto", "dense", "arpack", "block-lanczos", "interior-lanczos")
 
 
 @dataclass(frozen=True)
@@ -50,26 +51,29 @@ def fix_signs(eigenvectors: np.ndarray) -> np.ndarray:
 
     The tolerance makes the choice the same for solvers that agree to about
     six digits, even when two entries are (nearly) tied for the largest.
+    Columns are read one at a time (contiguous in the solvers' Fortran
+    order), which avoids n × k temporaries.
     """
-    magnitude = np.abs(eigenvectors)
-    near_peak = magnitude >= (1.0 - 1e-6) * magnitude.max(axis=0)
-    rows = np.argmax(near_peak, axis=0)
-    signs = np.sign(eigenvectors[rows, np.arange(eigenvectors.shape[1])])
-    signs[signs == 0] = 1.0
+    signs = np.ones(eigenvectors.shape[1])
+    for column in range(eigenvectors.shape[1]):
+        magnitude = np.abs(eigenvectors[:, column])
+        row = int(np.argmax(magnitude >= (1.0 - 1e-6) * magnitude.max()))
+        if eigenvectors[row, column] < 0:
+            signs[column] = -1.0
     return eigenvectors * signs
 
 
 def select_method(vertex_count: int, method: str = "auto") -> str:
     """The solver ``method="auto"`` stands for: dense up to ``DENSE_LIMIT`` vertices,
-    ARPACK up to ``BLOCK_LANCZOS_FROM``, block Lanczos above; other values are
-    returned as they are after validation."""
+    ARPACK up to ``BLOCK_LANCZOS_FROM``, interior-shift block Lanczos above;
+    other values are returned as they are after validation."""
     if method not in METHODS:
         raise InputError(f"unknown eigensolver {method!r} (one of {', '.join(METHODS)})")
     if method != "auto":
         return method
     if vertex_count <= DENSE_LIMIT:
         return "dense"
-    return "arpack" if vertex_count < BLOCK_LANCZOS_FROM else "block-lanczos"
+    return "arpack" if vertex_count < BLOCK_LANCZOS_FROM else "interior-lanczos"
 
 
 def laplacian_spectrum(
@@ -85,7 +89,12 @@ def laplacian_spectrum(
     several components) from a fixed start vector; ``"block-lanczos"``,
     the same shift-invert Krylov space built a block at a time
     (:func:`ib_addon.eigensolvers.block_lanczos`), several times faster on
-    large meshes. All three are exact to rounding and deterministic: the
+    large meshes; ``"interior-lanczos"``, block Lanczos with the shift in
+    the middle of the wanted eigenvalues, stopped at a residual of 10⁻⁴
+    (:func:`ib_addon.eigensolvers.interior_block_lanczos`), faster again.
+    The first three are exact to rounding; the last agrees with them to
+    about 10⁻⁸ in the eigenvalues and 10⁻² degrees in the eigenspaces on
+    the benchmark meshes (docs/performance.md). All are deterministic: the
     same input gives the same output. ``progress(fraction)`` is called as
     block Lanczos converges.
     """
@@ -104,11 +113,14 @@ def laplacian_spectrum(
         values, vectors = spla.eigsh(
             stiffness.tocsc(), k=k, M=sp.diags(mass).tocsc(), sigma=SHIFT, which="LM", v0=start
         )
-    else:
+    elif method == "block-lanczos":
         values, vectors = block_lanczos(stiffness, mass, k, SHIFT, progress=progress)
+    else:
+        values, vectors = interior_block_lanczos(stiffness, mass, k, SHIFT, progress=progress)
     order = np.argsort(values, kind="stable")
     values = np.maximum(values[order], 0.0)
-    vectors = vectors[:, order]
+    if np.any(order != np.arange(k)):
+        vectors = vectors[:, order]
     # re-normalise in the mass inner product (the solvers return A-orthonormal vectors up to rounding)
     norms = np.sqrt(np.einsum("ij,i,ij->j", vectors, mass, vectors))
     vectors = fix_signs(vectors / norms)

@@ -33,7 +33,7 @@ def bumpy():
     return operators(trimesh.Trimesh(v, sphere.faces, process=False))
 
 
-@pytest.mark.parametrize("method", ["arpack", "block-lanczos"])
+@pytest.mark.parametrize("method", ["arpack", "block-lanczos", "interior-lanczos"])
 def test_solvers_agree_with_dense(bumpy, method):
     stiffness, mass = bumpy
     k = 30
@@ -63,7 +63,7 @@ def test_signs_are_fixed(bumpy):
     assert np.all(vectors[first_near_peak, np.arange(20)] > 0)
 
 
-@pytest.mark.parametrize("method", ["dense", "arpack", "block-lanczos"])
+@pytest.mark.parametrize("method", ["dense", "arpack", "block-lanczos", "interior-lanczos"])
 def test_several_components(method):
     a = trimesh.creation.icosphere(subdivisions=3)
     b = trimesh.creation.icosphere(subdivisions=3)
@@ -91,7 +91,9 @@ def test_unit_sphere_eigenvalues_follow_l_l_plus_1():
 def test_method_selection_and_validation():
     assert select_method(500) == "dense"
     assert select_method(13380) == "arpack"
-    assert select_method(200_000) == "block-lanczos"
+    assert select_method(49_999) == "arpack"
+    assert select_method(50_000) == "interior-lanczos"
+    assert select_method(200_000) == "interior-lanczos"
     assert select_method(13380, "block-lanczos") == "block-lanczos"
     with pytest.raises(InputError):
         select_method(1000, "magic")
