@@ -1,22 +1,23 @@
 """Shift-invert block Lanczos for ``W φ = λ A φ`` on large meshes.
 
 ARPACK (``scipy.sparse.linalg.eigsh``) spends most of its time at 10⁵
-vertices and more outside the linear solves: single-vector Lanczos steps
-with level-2 re-orthogonalisation and implicit restarts. The solvers here
-build the Krylov space of the shift-inverted operator a block of vectors at
-a time (the sparse LU factor is applied to many right-hand sides at once),
-re-orthogonalise with matrix-matrix products and never restart.
+vertices and more in single-vector steps: one sparse triangular solve per
+Lanczos vector, level-2 re-orthogonalisation and implicit restarts. The
+solvers here build the Krylov space of the shift-inverted operator a block
+of vectors at a time (the sparse LU factor is applied to many right-hand
+sides at once), re-orthogonalise with matrix-matrix products and never
+restart.
 
 Two ways to use it:
 
 - :func:`block_lanczos`, exact: shift σ below the spectrum, stop when every
   wanted Ritz residual is at rounding level;
-- :func:`interior_block_lanczos`, the large-mesh default: shift σ in the
-  middle of the wanted eigenvalues (placed by Weyl's law and checked with
-  Sylvester's law of inertia on the factor), which makes the Krylov space
-  converge in about 25 % fewer solves, and stop at a residual that leaves
-  eigenvalues and eigenspaces unchanged to far below what the basis needs
-  (docs/performance.md).
+- :func:`interior_block_lanczos`, the large-mesh default: σ in the middle
+  of the wanted eigenvalues (placed by Weyl's law and checked with
+  Sylvester's law of inertia on the factor), blocks of 8 and a residual
+  tolerance of 10⁻⁴: 216 solves instead of 448 for k = 100 at 214K
+  vertices, with eigenvalues within 10⁻⁹ and eigenspaces within 10⁻²
+  degrees of the exact ones (docs/performance.md).
 """
 
 from __future__ import annotations
@@ -30,11 +31,21 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import connected_components
 
-#: Vectors per Lanczos block (16 needed the fewest solves on the human at
-#: 53K vertices). An eigenvalue of multiplicity up to the block size is found
-#: in full; more connected components than ``BLOCK_SIZE - 8`` (each adds a
-#: zero eigenvalue) enlarge the block.
+#: Vectors per Lanczos block of the exact solver (:func:`block_lanczos`).
 BLOCK_SIZE = 16
+
+#: Vectors per Lanczos block of :func:`interior_block_lanczos`: 8 needed the
+#: fewest solves among the blocks that find every eigenvalue of an icosphere
+#: (216 at 214K vertices against 272 with 16; blocks of 4 miss members of its
+#: 5-fold eigenvalues). A block Krylov space holds at most as many copies of
+#: a repeated eigenvalue as the block has vectors, so a block is enlarged for
+#: many connected components (each adds a zero eigenvalue), and a run that
+#: returns a cluster of nearly the block's size is repeated with twice the
+#: block (:func:`with_enough_block`).
+INTERIOR_BLOCK_SIZE = 8
+
+#: Eigenvalues closer than this share of the largest one count as repeated.
+REPEATED_SPREAD = 1e-6
 
 #: A Ritz pair ``(θ, y)`` of the shift-inverted operator is converged when
 #: its residual ``||S y - θ y||`` is below ``TOLERANCE · |θ|`` (eigenvalues
@@ -170,7 +181,7 @@ def shift_invert_lanczos(
     max_dimension: int | None = None,
     progress: IterationCallback | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The k smallest eigenpairs of ``W φ = λ A φ`` from a factor of ``W - σA``.
+    """The k smallest eigenpairs of ``W φ = λ A φ`` from a factor of ``W - σA`` (one block size).
 
     ``below`` is the number of eigenvalues below σ (0 when σ lies below the
     spectrum); it must be smaller than k. Operator: with ``s = diag(A)^{1/2}``,
@@ -248,9 +259,30 @@ def shift_invert_lanczos(
     return eigenvalues[order], eigenvectors
 
 
-def default_block_size(stiffness: sp.spmatrix) -> int:
-    """``BLOCK_SIZE``, or more with more than ``BLOCK_SIZE - 8`` connected components."""
-    return max(BLOCK_SIZE, component_count(stiffness) + 8)
+def default_block_size(stiffness: sp.spmatrix, base: int) -> int:
+    """``base`` vectors, or ``c + base / 2`` for c connected components when that is more."""
+    return max(base, component_count(stiffness) + base // 2)
+
+
+def largest_cluster(eigenvalues: np.ndarray) -> int:
+    """Size of the largest run of sorted eigenvalues with gaps below ``REPEATED_SPREAD · max |λ|``."""
+    gaps = np.diff(eigenvalues) <= REPEATED_SPREAD * np.abs(eigenvalues).max()
+    longest = run = 0
+    for repeated in gaps:
+        run = run + 1 if repeated else 0
+        longest = max(longest, run)
+    return longest + 1
+
+
+def with_enough_block(solve: Callable[[int], tuple[np.ndarray, np.ndarray]], block_size: int, k: int):
+    """``solve(block_size)``, repeated with twice the block while the result has a cluster of
+    repeated eigenvalues within two of the block size (a larger multiplicity would be cut to the
+    block size, see ``INTERIOR_BLOCK_SIZE``)."""
+    while True:
+        eigenvalues, eigenvectors = solve(block_size)
+        if largest_cluster(eigenvalues) < block_size - 2 or block_size >= k:
+            return eigenvalues, eigenvectors
+        block_size *= 2
 
 
 def block_lanczos(
@@ -273,12 +305,16 @@ def block_lanczos(
 
     Returns (eigenvalues ascending, eigenvectors n × k, A-orthonormal).
     """
-    if block_size is None:
-        block_size = default_block_size(stiffness)
     factor, _ = shifted_factor(stiffness, mass, shift)
     if factor is None:
         factor = spla.splu((stiffness - shift * sp.diags(mass)).tocsc())
-    return shift_invert_lanczos(factor, mass, k, shift, 0, block_size, tolerance, max_dimension, progress)
+    if block_size is None:
+        block_size = default_block_size(stiffness, BLOCK_SIZE)
+    return with_enough_block(
+        lambda size: shift_invert_lanczos(factor, mass, k, shift, 0, size, tolerance, max_dimension, progress),
+        block_size,
+        k,
+    )
 
 
 def weyl_estimate(mass: np.ndarray, count: float) -> float:
@@ -346,13 +382,17 @@ def interior_block_lanczos(
     Returns (eigenvalues ascending, eigenvectors n × k, A-orthonormal).
     """
     if block_size is None:
-        block_size = default_block_size(stiffness)
+        block_size = default_block_size(stiffness, INTERIOR_BLOCK_SIZE)
     chosen = interior_shift(stiffness, mass, k)
     if chosen is not None:
         shift, factor, below = chosen
         del chosen
         try:
-            return shift_invert_lanczos(factor, mass, k, shift, below, block_size, tolerance, max_dimension, progress)
+            return with_enough_block(
+                lambda size: shift_invert_lanczos(factor, mass, k, shift, below, size, tolerance, max_dimension, progress),
+                block_size,
+                k,
+            )
         except NotConverged:
             del factor
     return block_lanczos(stiffness, mass, k, fallback_shift, block_size, tolerance, max_dimension, progress)

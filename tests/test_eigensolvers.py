@@ -119,3 +119,15 @@ def test_too_small_a_dimension_raises_not_converged(bumpy_operators):
     stiffness, mass, _ = bumpy_operators
     with pytest.raises(NotConverged):
         block_lanczos(stiffness, mass, 30, SHIFT, max_dimension=32)
+
+
+def test_eigenvalues_repeated_more_often_than_the_block_are_all_found():
+    """Two identical icospheres: 10-fold eigenvalues (two copies of the 5-fold ones), more than 8."""
+    sphere = trimesh.creation.icosphere(subdivisions=3)
+    mesh = trimesh.util.concatenate([sphere, trimesh.Trimesh(sphere.vertices + 5, sphere.faces)])
+    stiffness, mass = operators(mesh.vertices, mesh.faces)
+    k = 40
+    reference = laplacian_spectrum(stiffness, mass, k, method="arpack").eigenvalues
+    values, _ = interior_block_lanczos(stiffness, mass, k, SHIFT)
+    assert eigensolvers.largest_cluster(values) >= 8
+    assert np.allclose(values[2:], reference[2:], rtol=1e-8)

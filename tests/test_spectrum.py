@@ -77,10 +77,11 @@ def test_several_components(method):
     assert np.abs(gram - np.eye(12)).max() < 1e-10
 
 
-def test_unit_sphere_eigenvalues_follow_l_l_plus_1():
+@pytest.mark.parametrize("method", ["block-lanczos", "interior-lanczos"])
+def test_unit_sphere_eigenvalues_follow_l_l_plus_1(method):
     """For a unit-area sphere, λ = l(l+1)·4π with multiplicity 2l+1 (up to discretisation)."""
     stiffness, mass = operators(trimesh.creation.icosphere(subdivisions=5))
-    spectrum = laplacian_spectrum(stiffness, mass, 36, method="block-lanczos")
+    spectrum = laplacian_spectrum(stiffness, mass, 36, method=method)
     expected = np.concatenate([np.full(2 * l + 1, l * (l + 1) * 4 * np.pi) for l in range(6)])
     assert spectrum.eigenvalues[0] < 1e-8
     assert np.allclose(spectrum.eigenvalues[1:], expected[1:], rtol=0.01)
