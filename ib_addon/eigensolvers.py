@@ -101,27 +101,34 @@ def orthonormal_columns(block: np.ndarray, floor: float) -> np.ndarray:
     ``X = block V diag(w)^{-1/2}`` is made orthonormal by one Cholesky QR
     step: ``Q = X U⁻¹`` with ``UᵀU = XᵀX``.
     """
-    values, vectors = np.linalg.eigh(block.T @ block)
+    values, vectors = scipy.linalg.eigh(transposed_product(block, block))
     keep = values > floor**2
     if not np.any(keep):
         return np.zeros((block.shape[0], 0), order="F")
     scaled = multiply(block, vectors[:, keep] / np.sqrt(values[keep]))
-    upper = scipy.linalg.cholesky(scaled.T @ scaled, lower=False)
+    upper = scipy.linalg.cholesky(transposed_product(scaled, scaled), lower=False)
     inverse = scipy.linalg.solve_triangular(upper, np.eye(upper.shape[0]), lower=False)
     return multiply(scaled, inverse)
 
 
-def multiply(tall: np.ndarray, small: np.ndarray) -> np.ndarray:
-    """``tall @ small`` for a tall Fortran-ordered matrix, as one BLAS call (a Fortran-ordered result).
+# The tall products go to SciPy's BLAS ``dgemm``, the library SuperLU calls
+# too: numpy's matmul runs ``tall @ small`` at about half the speed, and
+# alternating two BLAS libraries leaves two sets of threads competing for
+# the cores between the solves.
 
-    numpy's matmul runs this shape (n × s times s × b with b ≪ s ≪ n) at
-    about a third of the speed of BLAS ``dgemm`` called directly.
-    """
+
+def multiply(tall: np.ndarray, small: np.ndarray) -> np.ndarray:
+    """``tall @ small`` (a Fortran-ordered result)."""
     return blas.dgemm(1.0, np.asfortranarray(tall), np.asfortranarray(small))
 
 
+def transposed_product(tall: np.ndarray, other: np.ndarray) -> np.ndarray:
+    """``tallᵀ @ other`` for two tall Fortran-ordered matrices."""
+    return blas.dgemm(1.0, tall, other, trans_a=1)
+
+
 def subtract_product(target: np.ndarray, tall: np.ndarray, small: np.ndarray) -> np.ndarray:
-    """``target - tall @ small`` in place in the Fortran-ordered ``target`` (BLAS ``dgemm``, β = 1)."""
+    """``target - tall @ small`` in place in the Fortran-ordered ``target`` (``dgemm`` with β = 1)."""
     return blas.dgemm(-1.0, tall, small, beta=1.0, c=target, overwrite_c=True)
 
 
@@ -222,19 +229,19 @@ def shift_invert_lanczos(
         new = np.asfortranarray(factor.solve(rhs[:, :width]))
         new *= root
         before = np.linalg.norm(new, axis=0)
-        coefs = known.T @ new
+        coefs = transposed_product(known, new)
         new = subtract_product(new, known, coefs)
         if np.any(before > REORTHOGONALISE_ABOVE * np.linalg.norm(new, axis=0)):
-            again = known.T @ new
+            again = transposed_product(known, new)
             new = subtract_product(new, known, again)
             coefs += again
         projected[:size, start:size] = coefs
         projected[start:size, :start] = coefs[:start].T
         following = orthonormal_columns(new, 1e-10 * before.max())
-        link = following.T @ new  # R_j
+        link = transposed_product(following, new)  # R_j
         converged = 0
         if size >= k:
-            thetas, vectors = np.linalg.eigh(projected[:size, :size])
+            thetas, vectors = scipy.linalg.eigh(projected[:size, :size], driver="evd")
             wanted = wanted_ritz(thetas, k, below)
             residuals = np.linalg.norm(link @ vectors[start:size, wanted], axis=0)
             converged = int(np.sum(residuals <= tolerance * np.abs(thetas[wanted])))
