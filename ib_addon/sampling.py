@@ -29,30 +29,95 @@ def sample_count(vertex_count: int, ratio: float) -> int:
     return max(1, int(round(ratio * vertex_count)))
 
 
-#: Farthest-point sampling keeps the maximum of each run of this many
-#: vertices, so finding the farthest vertex costs n / CHUNK, not n.
-CHUNK = 1024
+#: Farthest-point sampling keeps an upper bound of the maximum of each run of
+#: this many vertices, so finding the farthest vertex costs about n / CHUNK + CHUNK.
+CHUNK = 128
 
-#: While an update touches more than this share of the vertices, it runs as
-#: a full Dijkstra (compiled, O(n) per call); below, as a local relaxation
-#: that touches only the vertices that get closer.
-LOCAL_SHARE = 1 / 64
+#: Farthest-point steps run a bounded Dijkstra (compiled, but O(n) per call)
+#: until one changes fewer than this share of the vertices; from then on
+#: they relax distances outwards from the new sample (:meth:`NeighbourTable.relax`),
+#: which costs only the size of the region that changes.
+WAVE_SHARE = 1 / 48
+
+
+class NeighbourTable:
+    """Padded adjacency of a graph with n vertices, for relaxing distances a whole frontier at a time.
+
+    ``neighbours`` and ``lengths`` are (n + 1) × (max degree): row v lists
+    v's neighbours and the lengths of the edges to them, padded with the
+    extra vertex n at length +inf; row n is all padding. So the neighbours
+    of a set of vertices are one fancy-indexing operation, and padding never
+    shortens a path.
+    """
+
+    def __init__(self, graph: sp.csr_matrix):
+        graph = sp.csr_matrix(graph)
+        n = graph.shape[0]
+        degree = np.diff(graph.indptr)
+        width = int(degree.max()) if n else 0
+        self.neighbours = np.full((n + 1, width), n, dtype=np.intp)
+        self.lengths = np.full((n + 1, width), np.inf)
+        present = np.arange(width) < degree[:, None]  # row-major order is CSR order
+        self.neighbours[:n][present] = graph.indices.astype(np.intp)
+        self.lengths[:n][present] = graph.data
+        self._marks = np.empty(n + 1, dtype=np.intp)  # scratch of relax()
+        self._order = np.arange(64 * max(width, 1))
+
+    def relax(self, nearest: np.ndarray, source: int) -> None:
+        """Lower ``nearest`` in place to ``min(nearest, d(source, ·))``.
+
+        ``nearest`` has at least n + 1 entries; entry n (the padding vertex)
+        is never lowered. Label-correcting shortest paths from ``source``
+        that only follow improvements: ``d(v) ← min(d(v), d(u) + w_uv)`` for
+        the neighbours v of the vertices u improved in the previous round,
+        until nothing improves. A vertex not improved cannot lead to one that
+        is, since ``nearest`` (a minimum of distance functions) already
+        satisfies ``nearest(v) ≤ nearest(u) + w_uv``; the fixed point is the
+        same as Dijkstra's, value for value.
+        """
+        neighbours, lengths, marks = self.neighbours, self.lengths, self._marks
+        nearest[source] = 0.0
+        reached = neighbours[source]
+        candidate = lengths[source]
+        better = candidate < nearest[reached]
+        frontier = reached[better]  # a vertex's neighbours are distinct
+        nearest[frontier] = candidate[better]
+        while frontier.size:
+            reached = neighbours[frontier]
+            candidate = lengths[frontier]
+            candidate += nearest[frontier][:, None]
+            better = candidate < nearest[reached]
+            reached = reached[better]
+            np.minimum.at(nearest, reached, candidate[better])
+            # each improved vertex once: the position written last for it (whichever) marks it
+            k = reached.size
+            if k > self._order.size:
+                self._order = np.arange(2 * k)
+            order = self._order[:k]
+            marks[reached] = order
+            frontier = reached[marks[reached] == order]
 
 
 def farthest_point_samples(graph: sp.csr_matrix, count: int, seed: int = 0) -> np.ndarray:
     """Geodesic farthest-point sampling on the edge graph [ELPZ97, MD03].
 
     ``p_1`` is drawn from the seed; then ``p_{t+1} = argmax_v min_{s ≤ t} d(v, p_s)``
-    with d the shortest-path distance along edges. Only vertices that get
-    closer to the new sample than to all earlier ones change, and they form
-    a connected region around it (its Voronoi cell), so each step relaxes
-    distances outwards from the new sample only while they improve
-    (:func:`relax_nearest`); early steps, whose cells are large, run a
-    Dijkstra bounded by the covering radius ``r = max_v min_s d(v, p_s)``
-    instead. Both give the same floating-point distances. A vertex of
-    another connected component is at infinite distance and so is taken
-    before any vertex already covered: every component gets samples.
-    Ties go to the lowest index, so the result is deterministic.
+    with d the shortest-path distance along edges. Ties go to the lowest
+    index, so the result is deterministic. Only vertices that get closer to
+    the new sample than to all earlier ones change, and they form a
+    connected region around it (its Voronoi cell). Early steps, whose cells
+    are large, run a Dijkstra bounded by the covering radius
+    ``r = max_v min_s d(v, p_s)``; once a step changes fewer than
+    ``WAVE_SHARE`` of the vertices, each step relaxes distances outwards from
+    the new sample only while they improve (:meth:`NeighbourTable.relax`). Both
+    give the same floating-point distances, so the samples are those of one
+    bounded Dijkstra per sample. A vertex of another connected component is
+    at infinite distance and so is taken before any vertex already covered
+    (by a Dijkstra through its component): every component gets samples.
+
+    The farthest vertex is found from per-chunk upper bounds of the
+    distances (distances only decrease): the chunk with the largest bound
+    is re-measured until its bound is exact, and then holds the maximum.
     """
     graph = sp.csr_matrix(graph)
     n = graph.shape[0]
@@ -60,57 +125,29 @@ def farthest_point_samples(graph: sp.csr_matrix, count: int, seed: int = 0) -> n
     rng = np.random.default_rng(seed)
     samples = np.empty(count, dtype=np.int64)
     samples[0] = rng.integers(n)
+    # -inf padding (it includes the table's extra vertex n) is never improved, never the farthest
+    nearest = np.full(-(-(n + 1) // CHUNK) * CHUNK, -np.inf)
+    field = nearest[:n]
     # the graph is symmetric: directed traversal gives the same distances without symmetrising it per call
-    nearest = dijkstra(graph, directed=True, indices=int(samples[0]))
-    padded = -(-n // CHUNK) * CHUNK
-    chunks = np.full(padded, -np.inf)
-    chunks[:n] = nearest
-    chunk_max = chunks.reshape(-1, CHUNK).max(axis=1)
-    touched = n
+    field[:] = dijkstra(graph, directed=True, indices=int(samples[0]))
+    chunks = nearest.reshape(-1, CHUNK)
+    bounds = chunks.max(axis=1)
+    table = None
     for t in range(1, count):
-        c = int(np.argmax(chunk_max))
-        nxt = c * CHUNK + int(np.argmax(chunks[c * CHUNK : (c + 1) * CHUNK]))
-        radius = nearest[nxt]
+        while True:
+            c = int(bounds.argmax())
+            radius = chunks[c].max()
+            if radius == bounds[c]:
+                break
+            bounds[c] = radius
+        nxt = c * CHUNK + int(chunks[c].argmax())
         samples[t] = nxt
-        if touched > LOCAL_SHARE * n or not np.isfinite(radius):
-            limit = np.inf if not np.isfinite(radius) else radius
-            dist = dijkstra(graph, directed=True, indices=nxt, limit=limit)
-            changed = np.flatnonzero(dist < nearest)
-            nearest[changed] = dist[changed]
+        if table is None or radius == np.inf:
+            dist = dijkstra(graph, directed=True, indices=nxt, limit=radius)
+            changed = np.count_nonzero(dist < field)
+            np.minimum(field, dist, out=field)
+            if table is None and radius < np.inf and changed < WAVE_SHARE * n:
+                table = NeighbourTable(graph)
         else:
-            changed = relax_nearest(graph, nxt, nearest)
-        touched = changed.size
-        chunks[changed] = nearest[changed]
-        rows = np.unique(changed // CHUNK)
-        chunk_max[rows] = chunks.reshape(-1, CHUNK)[rows].max(axis=1)
+            table.relax(nearest, nxt)
     return samples
-
-
-def relax_nearest(graph: sp.csr_matrix, source: int, nearest: np.ndarray) -> np.ndarray:
-    """Lower ``nearest`` in place to ``min(nearest, d(source, ·))``; returns the vertices changed.
-
-    Label-correcting shortest paths from ``source`` that only follow
-    improvements: ``d(v) ← min(d(v), d(u) + w_uv)`` for the neighbours v of
-    the vertices u improved in the previous round, until nothing improves.
-    A vertex not improved cannot lead to one that is, since ``nearest``
-    already satisfies ``nearest(v) ≤ nearest(u) + w_uv``; the fixed point
-    is the same as Dijkstra's, value for value.
-    """
-    indptr, indices, weights = graph.indptr, graph.indices, graph.data
-    nearest[source] = 0.0
-    frontier = np.array([source])
-    changed = [frontier]
-    while frontier.size:
-        starts = indptr[frontier]
-        counts = indptr[frontier + 1] - starts
-        offsets = np.repeat(starts - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
-        neighbours = indices[offsets]
-        candidate = np.repeat(nearest[frontier], counts) + weights[offsets]
-        better = candidate < nearest[neighbours]
-        if not np.any(better):
-            break
-        neighbours, candidate = neighbours[better], candidate[better]
-        np.minimum.at(nearest, neighbours, candidate)
-        frontier = np.unique(neighbours)
-        changed.append(frontier)
-    return np.unique(np.concatenate(changed))

@@ -2,10 +2,12 @@
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 import trimesh
 from scipy.sparse.csgraph import dijkstra
 
-from ib_addon.sampling import edge_graph, farthest_point_samples, relax_nearest
+from ib_addon import sampling
+from ib_addon.sampling import NeighbourTable, edge_graph, farthest_point_samples
 
 
 def reference_fps(graph, count, seed=0):
@@ -48,8 +50,40 @@ def test_every_component_gets_samples():
 
 def test_relaxation_matches_dijkstra_value_for_value():
     graph = bumpy_graph(3)
-    nearest = dijkstra(graph, directed=False, indices=[0, 100, 400], min_only=True)
-    expected = np.minimum(nearest, dijkstra(graph, directed=False, indices=250))
-    changed = relax_nearest(graph, 250, nearest)
-    assert np.array_equal(nearest, expected)
-    assert changed.size > 0 and np.all(np.isin(np.flatnonzero(expected < dijkstra(graph, directed=False, indices=[0, 100, 400], min_only=True)), changed))
+    n = graph.shape[0]
+    earlier = dijkstra(graph, directed=False, indices=[0, 100, 400], min_only=True)
+    expected = np.minimum(earlier, dijkstra(graph, directed=False, indices=250))
+    nearest = np.append(earlier, -np.inf)
+    NeighbourTable(graph).relax(nearest, 250)
+    assert np.array_equal(nearest[:n], expected)
+    assert nearest[n] == -np.inf
+    assert np.count_nonzero(expected < earlier) > 10
+
+
+def test_neighbour_table_lists_the_edges_padded_with_an_extra_vertex():
+    graph = bumpy_graph(1)
+    n = graph.shape[0]
+    table = NeighbourTable(graph)
+    rows = np.repeat(np.arange(n + 1), table.neighbours.shape[1])
+    real = table.neighbours.ravel() < n
+    rebuilt = sp.csr_matrix((table.lengths.ravel()[real], (rows[real], table.neighbours.ravel()[real])), shape=(n, n))
+    assert (rebuilt != graph).nnz == 0
+    assert np.all(np.isinf(table.lengths.ravel()[~real])) and np.all(table.neighbours[n] == n)
+
+
+@pytest.mark.parametrize("share", [0.0, 1.0])
+def test_dijkstra_only_and_relaxation_only_give_the_same_samples(share, monkeypatch):
+    graph = bumpy_graph()
+    monkeypatch.setattr(sampling, "WAVE_SHARE", share)  # 0: Dijkstra every step; 1: relaxation from step 2
+    assert np.array_equal(farthest_point_samples(graph, 200, 1), reference_fps(graph, 200, 1))
+
+
+@pytest.mark.parametrize("share", [0.0, 1.0])
+def test_ties_go_to_the_lowest_index(share, monkeypatch):
+    monkeypatch.setattr(sampling, "WAVE_SHARE", share)
+    side = 12  # unit-length grid graph: many vertices at exactly the same distance
+    index = np.arange(side * side).reshape(side, side)
+    edges = np.concatenate([np.stack([index[:, :-1].ravel(), index[:, 1:].ravel()], 1), np.stack([index[:-1].ravel(), index[1:].ravel()], 1)])
+    graph = sp.coo_matrix((np.ones(2 * len(edges)), (np.concatenate(edges.T), np.concatenate(edges.T[::-1]))), shape=(side**2,) * 2).tocsr()
+    for seed in range(3):
+        assert np.array_equal(farthest_point_samples(graph, 40, seed), reference_fps(graph, 40, seed))
