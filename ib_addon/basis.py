@@ -39,14 +39,15 @@ def gaussian_coefficients(eigenvalues: np.ndarray, eigenvectors: np.ndarray, cen
     return stacked.reshape(-1, eigenvalues.size).T.copy()
 
 
-def binarize(gaussians: np.ndarray, gamma: float) -> np.ndarray:
-    """Alg. 1's post-processing of each column g: ``b = (|g| / max|g| > γ)``.
+def binarize(gaussians: np.ndarray, gamma: float, axis: int = 0, overwrite: bool = False) -> np.ndarray:
+    """Alg. 1's post-processing of each Gaussian g: ``b = (|g| / max|g| > γ)``.
 
     Normalisation by the maximum absolute value, then saturation to 1 above
-    γ and removal (0) below.
+    γ and removal (0) below. The Gaussians run along ``axis`` (columns by
+    default); ``overwrite`` lets ``|g|`` be taken in place.
     """
-    magnitude = np.abs(gaussians)
-    peak = magnitude.max(axis=0)
+    magnitude = np.abs(gaussians, out=gaussians if overwrite else None)
+    peak = magnitude.max(axis=axis, keepdims=True)
     peak[peak == 0] = 1.0
     return magnitude > gamma * peak
 
@@ -62,28 +63,33 @@ def indicators_from_coefficients(
     non-zeros, not with n × q. ``progress(fraction)``, if given, is called
     before each block with the share of columns done.
 
-    The products are taken in single precision, about twice as fast: the
-    binarisation only compares ``|g|`` with ``γ max|g|``, and rounding
-    (relative 1e-7) can only flip a value within 1e-7 of that threshold.
+    Each block is evaluated transposed, ``(Φ c_j)ᵀ = c_jᵀ Φᵀ`` one row per
+    Gaussian, so the non-zeros of a row come out in vertex order and are the
+    compressed columns of the result as they stand (no sort). The products
+    are taken in single precision, about twice as fast: the binarisation
+    only compares ``|g|`` with ``γ max|g|``, and rounding (relative 1e-7)
+    can only flip a value within 1e-7 of that threshold.
     """
     n = eigenvectors.shape[0]
     q = coefficients.shape[1]
     width = block_columns(n)
-    eigenvectors = np.asarray(eigenvectors, dtype=np.float32)
-    coefficients = np.asarray(coefficients, dtype=np.float32)
-    rows, cols = [], []
+    rows_of_phi = np.ascontiguousarray(np.asarray(eigenvectors, dtype=np.float32).T)  # k × n
+    coefficients_t = np.ascontiguousarray(np.asarray(coefficients, dtype=np.float32).T)  # q × k
+    indices, counts = [], []
     for start in range(0, q, width):
         if progress is not None:
             progress(start / q)
-        block = coefficients[:, start : start + width]
-        indicator = binarize(eigenvectors @ block, gamma)
-        r, c = np.nonzero(indicator)
-        rows.append(r)
-        cols.append(c + start)
-    rows = np.concatenate(rows)
-    cols = np.concatenate(cols)
-    data = np.ones(rows.size)
-    return sp.csc_matrix((data, (rows, cols)), shape=(n, q))
+        values = coefficients_t[start : start + width] @ rows_of_phi  # (width × n): one Gaussian per row
+        inside = binarize(values, gamma, axis=1, overwrite=True)
+        counts.append(np.count_nonzero(inside, axis=1))
+        indices.append(np.flatnonzero(inside) % n)
+    counts = np.concatenate(counts) if counts else np.zeros(0, dtype=np.int64)
+    indptr = np.concatenate([[0], np.cumsum(counts)])
+    indices = np.concatenate(indices) if indices else np.zeros(0, dtype=np.int64)
+    index_type = np.int32 if indices.size < 2**31 and n < 2**31 else np.int64
+    return sp.csc_matrix(
+        (np.ones(indices.size), indices.astype(index_type), indptr.astype(index_type)), shape=(n, q)
+    )
 
 
 def transfer_coefficients(functional_map: np.ndarray, coefficients: np.ndarray, target_k: int) -> np.ndarray:

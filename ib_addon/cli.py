@@ -12,7 +12,16 @@ from pathlib import Path
 
 from . import io
 from .errors import InputError
-from .settings import COEFFICIENT_METHODS, DEFAULT_GAMMA, DEFAULT_K, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO, DEFAULT_TAUS, Settings
+from .settings import (
+    COEFFICIENT_METHODS,
+    DEFAULT_GAMMA,
+    DEFAULT_K,
+    DEFAULT_MAX_SAMPLES,
+    DEFAULT_RHO,
+    DEFAULT_SAMPLE_RATIO,
+    DEFAULT_TAUS,
+    Settings,
+)
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -29,6 +38,7 @@ def add_settings_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--taus", type=float, nargs="+", default=list(DEFAULT_TAUS), help="spreads of the spectral Gaussians (eq. 6)")
     group.add_argument("--gamma", type=float, default=DEFAULT_GAMMA, help="binarisation threshold in (0, 1)")
     group.add_argument("--sample-ratio", type=float, default=DEFAULT_SAMPLE_RATIO, help="share of vertices used as centres, in (0, 1]")
+    group.add_argument("--max-samples", type=int, default=DEFAULT_MAX_SAMPLES, help=f"at most this many centres; 0: no limit (default {DEFAULT_MAX_SAMPLES})")
     group.add_argument("--coefficients", choices=COEFFICIENT_METHODS, default="sparse", help="sparse: Batch-OMP (eq. 9); lstsq: eq. 8")
     group.add_argument("--rho", type=float, default=DEFAULT_RHO, help="price of one atom in eq. 9")
     group.add_argument("--seed", type=int, default=0, help="seed of the first farthest-point sample")
@@ -44,6 +54,7 @@ def settings_from(args) -> Settings:
         taus=tuple(args.taus),
         gamma=args.gamma,
         sample_ratio=args.sample_ratio,
+        max_samples=args.max_samples,
         coefficients=args.coefficients,
         rho=args.rho,
         seed=args.seed,

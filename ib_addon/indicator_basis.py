@@ -8,7 +8,7 @@ import scipy.sparse as sp
 from .basis import gaussian_coefficients, indicators_from_coefficients, transfer_coefficients
 from .coding import least_squares_coefficients, sparse_coefficients
 from .errors import InputError
-from .settings import DEFAULT_GAMMA, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO, DEFAULT_TAUS
+from .settings import DEFAULT_GAMMA, DEFAULT_MAX_SAMPLES, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO, DEFAULT_TAUS
 from .shape import Shape
 
 
@@ -43,11 +43,16 @@ class IndicatorBasis:
         sample_ratio: float = DEFAULT_SAMPLE_RATIO,
         seed: int = 0,
         samples=None,
+        max_samples: int = DEFAULT_MAX_SAMPLES,
     ) -> "IndicatorBasis":
-        """Alg. 1: farthest-point samples, spectral Gaussians, binarisation."""
+        """Alg. 1: farthest-point samples, spectral Gaussians, binarisation.
+
+        ``sample_ratio`` of the vertices are centres, at most ``max_samples``
+        (0: no limit); ``samples`` (active vertex indices) overrides both.
+        """
         spectrum = shape.spectrum(k)
         if samples is None:
-            samples = shape.farthest_point_samples(sample_ratio, seed)
+            samples = shape.farthest_point_samples(sample_ratio, seed, max_samples)
         coefficients = gaussian_coefficients(spectrum.eigenvalues, spectrum.eigenvectors, samples, taus)
         matrix = indicators_from_coefficients(spectrum.eigenvectors, coefficients, gamma)
         return cls(shape, matrix, coefficients, samples, taus, gamma)
@@ -84,14 +89,25 @@ class IndicatorBasis:
         out = self.shape.to_input(values)
         return out[:, 0] if single else out
 
-    def transfer(self, target: Shape, functional_map: np.ndarray) -> "IndicatorBasis":
+    def transfer(self, target: Shape, functional_map: np.ndarray, columns=None) -> "IndicatorBasis":
         """Eq. 11–12: the same Gaussians built on ``target`` through ``C`` (k_N × k_M), binarised.
 
         Column j of the result corresponds to column j here, so the source
         coefficients decode to the transferred functions (eq. 13).
+        ``columns`` (indices), if given, limits the work to those Gaussians and
+        leaves the other columns empty: enough to decode coefficients that are
+        zero elsewhere, as sparse ones (eq. 9) mostly are.
         """
         k_target = np.asarray(functional_map).shape[0]
         spectrum = target.spectrum(k_target)
         target_coefficients = transfer_coefficients(functional_map, self.coefficients, spectrum.k)
-        matrix = indicators_from_coefficients(spectrum.eigenvectors, target_coefficients, self.gamma)
+        if columns is None:
+            matrix = indicators_from_coefficients(spectrum.eigenvectors, target_coefficients, self.gamma)
+        else:
+            columns = np.unique(np.asarray(columns, dtype=np.int64))
+            built = indicators_from_coefficients(spectrum.eigenvectors, target_coefficients[:, columns], self.gamma)
+            counts = np.zeros(self.size, dtype=np.int64)
+            counts[columns] = np.diff(built.indptr)
+            indptr = np.concatenate([[0], np.cumsum(counts)])
+            matrix = sp.csc_matrix((built.data, built.indices, indptr), shape=(target.vertex_count, self.size))
         return IndicatorBasis(target, matrix, self.coefficients, self.samples, self.taus, self.gamma)

@@ -22,11 +22,12 @@ def edge_graph(vertices: np.ndarray, faces: np.ndarray) -> sp.csr_matrix:
     return graph.tocsr()
 
 
-def sample_count(vertex_count: int, ratio: float) -> int:
-    """Number of samples for a sample ratio: ``max(1, round(ratio · n))``."""
+def sample_count(vertex_count: int, ratio: float, max_samples: int = 0) -> int:
+    """Number of samples: ``max(1, round(ratio · n))``, at most ``max_samples`` when that is > 0."""
     if not (0.0 < ratio <= 1.0):
         raise InputError(f"sample ratio must lie in (0, 1], got {ratio}")
-    return max(1, int(round(ratio * vertex_count)))
+    count = max(1, int(round(ratio * vertex_count)))
+    return min(count, int(max_samples)) if max_samples > 0 else count
 
 
 #: Farthest-point sampling keeps the maximum of each run of this many

@@ -10,6 +10,12 @@ from .errors import InputError
 DEFAULT_TAUS = (0.001, 0.005, 0.01)
 DEFAULT_GAMMA = 0.75
 DEFAULT_SAMPLE_RATIO = 0.05
+#: Beyond the paper: at most this many Gaussian centres (0: no limit). An
+#: atom's width is set by k, not by the vertex count, so past about 40K
+#: vertices 5 % of them crowd more centres into each atom's width while
+#: coding costs grow with the cube of their number; at 53K vertices and
+#: k = 100 the cap costs 0.004 of transfer error (docs/performance.md).
+DEFAULT_MAX_SAMPLES = 2000
 DEFAULT_RHO = 0.75
 DEFAULT_K = 100
 COEFFICIENT_METHODS = ("sparse", "lstsq")
@@ -25,6 +31,7 @@ class Settings:
         taus: spread(s) τ of the spectral Gaussians (eq. 6), any number > 0.
         gamma: binarisation threshold γ in (0, 1) (Alg. 1).
         sample_ratio: share of vertices taken as Gaussian centres, in (0, 1].
+        max_samples: at most this many centres (0: no limit, the paper's rule at any size).
         coefficients: ``"sparse"`` (Batch-OMP, eq. 9) or ``"lstsq"`` (eq. 8).
         rho: ρ ≥ 0, the price of one atom in eq. 9 (see ``coding.sparse_coefficients``).
         seed: seeds the first farthest-point sample.
@@ -35,6 +42,7 @@ class Settings:
     taus: tuple[float, ...] = field(default=DEFAULT_TAUS)
     gamma: float = DEFAULT_GAMMA
     sample_ratio: float = DEFAULT_SAMPLE_RATIO
+    max_samples: int = DEFAULT_MAX_SAMPLES
     coefficients: str = "sparse"
     rho: float = DEFAULT_RHO
     seed: int = 0
@@ -53,6 +61,8 @@ class Settings:
             raise InputError(f"gamma must lie in (0, 1), got {self.gamma}")
         if not (0.0 < self.sample_ratio <= 1.0):
             raise InputError(f"sample ratio must lie in (0, 1], got {self.sample_ratio}")
+        if int(self.max_samples) != self.max_samples or self.max_samples < 0:
+            raise InputError(f"max samples must be an integer >= 0 (0: no limit), got {self.max_samples}")
         if self.coefficients not in COEFFICIENT_METHODS:
             raise InputError(
                 f"coefficients must be one of {', '.join(COEFFICIENT_METHODS)}, got {self.coefficients!r}"

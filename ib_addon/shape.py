@@ -81,9 +81,9 @@ class Shape:
             raise ValueError("the spectrum does not belong to this mesh")
         self._spectrum = spectrum
 
-    def farthest_point_samples(self, ratio: float, seed: int = 0) -> np.ndarray:
-        """Geodesic farthest-point samples (active vertex indices), ``ratio`` of the vertices."""
-        return farthest_point_samples(self.graph, sample_count(self.vertex_count, ratio), seed)
+    def farthest_point_samples(self, ratio: float, seed: int = 0, max_samples: int = 0) -> np.ndarray:
+        """Geodesic farthest-point samples (active vertex indices): ``ratio`` of the vertices, at most ``max_samples`` (> 0)."""
+        return farthest_point_samples(self.graph, sample_count(self.vertex_count, ratio, max_samples), seed)
 
     def to_input(self, values: np.ndarray, fill: float = 0.0) -> np.ndarray:
         return self.mesh.to_input(values, fill)

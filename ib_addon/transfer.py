@@ -91,7 +91,8 @@ def approximate_groups(
         shape.spectrum(settings.k)
     with clock.stage("basis"):
         basis = IndicatorBasis.build(
-            shape, settings.k, settings.taus, settings.gamma, settings.sample_ratio, settings.seed
+            shape, settings.k, settings.taus, settings.gamma, settings.sample_ratio, settings.seed,
+            max_samples=settings.max_samples,
         )
     with clock.stage("coefficients"):
         alpha = encode(basis, values, settings)
@@ -150,13 +151,15 @@ def transfer_groups(
             map_estimate = estimate_map(source, target, k_source, k_target, map_mode, p2p=p2p, **map_options)
     with clock.stage("basis"):
         basis = IndicatorBasis.build(
-            source, k_source, settings.taus, settings.gamma, settings.sample_ratio, settings.seed
+            source, k_source, settings.taus, settings.gamma, settings.sample_ratio, settings.seed,
+            max_samples=settings.max_samples,
         )
     with clock.stage("coefficients"):
         alpha = encode(basis, values, settings)
         source_errors = relative_error(values, basis.decode(alpha), source.input_mass)
     with clock.stage("transfer"):
-        target_basis = basis.transfer(target, map_estimate.functional_map)
+        used = np.flatnonzero(np.any(alpha != 0, axis=1))  # only these Gaussians are needed on the target
+        target_basis = basis.transfer(target, map_estimate.functional_map, columns=used)
         raw = target_basis.decode(alpha)
     clock.done()
     report = {

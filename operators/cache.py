@@ -35,7 +35,7 @@ def shape_for(mesh: MeshData) -> Shape:
 
 
 def basis_key(mesh: MeshData, settings: Settings) -> tuple:
-    return (mesh.fingerprint, settings.k, settings.taus, settings.gamma, settings.sample_ratio, settings.seed)
+    return (mesh.fingerprint, settings.k, settings.taus, settings.gamma, settings.sample_ratio, settings.max_samples, settings.seed)
 
 
 def basis_for(mesh: MeshData, settings: Settings) -> tuple[IndicatorBasis, bool]:
@@ -47,7 +47,8 @@ def basis_for(mesh: MeshData, settings: Settings) -> tuple[IndicatorBasis, bool]
         return entry[1], True
     shape = shape_for(mesh)
     basis = IndicatorBasis.build(
-        shape, settings.k, settings.taus, settings.gamma, settings.sample_ratio, settings.seed
+        shape, settings.k, settings.taus, settings.gamma, settings.sample_ratio, settings.seed,
+        max_samples=settings.max_samples,
     )
     with _lock:
         _bases[mesh.object_name] = (key, basis)

@@ -52,6 +52,7 @@ def read_options(props) -> Options:
         taus=taus_of(props),
         gamma=typed(props.gamma),
         sample_ratio=typed(props.sample_ratio),
+        max_samples=props.max_samples,
         coefficients=props.coefficients.lower(),
         rho=typed(props.rho),
         seed=props.seed,

@@ -12,7 +12,7 @@ from bpy.props import (
 )
 
 from ..ib_addon.correspondence import MAP_MODES
-from ..ib_addon.settings import DEFAULT_GAMMA, DEFAULT_K, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO
+from ..ib_addon.settings import DEFAULT_GAMMA, DEFAULT_K, DEFAULT_MAX_SAMPLES, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO
 
 MAP_MODE_ITEMS = [
     ("AUTO", "Automatic", "Choose the map from the meshes: identity when the topology matches, else spatial or intrinsic"),
@@ -68,6 +68,13 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         soft_min=0.005,
         soft_max=0.5,
         precision=3,
+    )
+    max_samples: IntProperty(
+        name="Max Samples",
+        description="At most this many Gaussian centres, for large meshes (0: no limit, the paper's rule)",
+        default=DEFAULT_MAX_SAMPLES,
+        min=0,
+        soft_max=10000,
     )
     k_source: IntProperty(
         name="k Source",

@@ -75,6 +75,7 @@ class VIEW3D_PT_ib_basis(IBPanel, bpy.types.Panel):
         col = layout.column(align=True)
         col.prop(props, "gamma")
         col.prop(props, "sample_ratio")
+        col.prop(props, "max_samples")
         col = layout.column(align=True)
         col.prop(props, "k_source")
         col.prop(props, "k_target")

@@ -80,3 +80,32 @@ def test_rectangular_map_with_more_target_eigenfunctions(bumpy):
     assert (moved.matrix != basis.matrix).nnz == 0
     with pytest.raises(InputError, match="columns"):
         transfer_coefficients(np.eye(30), basis.coefficients, 30)
+
+
+def test_transfer_of_some_columns_builds_those_and_leaves_the_rest_empty(bumpy):
+    shape = Shape(*bumpy)
+    basis = IndicatorBasis.build(shape, k=20)
+    rng = np.random.default_rng(3)
+    C = np.eye(20) + 0.05 * rng.standard_normal((20, 20))
+    full = basis.transfer(shape, C)
+    chosen = np.array([basis.size - 1, 0, 5, 5])
+    part = basis.transfer(shape, C, columns=chosen)
+    assert part.matrix.shape == full.matrix.shape
+    for j in range(basis.size):
+        expected = full.matrix[:, j] if j in chosen else 0 * full.matrix[:, j]
+        assert (part.matrix[:, j] != expected).nnz == 0
+    alpha = np.zeros(basis.size)
+    alpha[[0, 5]] = [0.7, 0.4]
+    assert np.array_equal(part.decode(alpha), full.decode(alpha))
+
+
+def test_max_samples_keeps_the_first_farthest_point_samples(sphere):
+    shape = Shape(*sphere)
+    free = IndicatorBasis.build(shape, k=30, sample_ratio=0.1, max_samples=0)
+    capped = IndicatorBasis.build(shape, k=30, sample_ratio=0.1, max_samples=7)
+    assert free.samples.size == round(0.1 * shape.vertex_count) > 7
+    assert np.array_equal(capped.samples, free.samples[:7])  # the greedy order makes a cap a prefix
+    assert capped.size == 7 * 3
+    assert (capped.matrix != free.matrix[:, : capped.size]).nnz == 0
+    roomy = IndicatorBasis.build(shape, k=30, sample_ratio=0.1, max_samples=10**6)
+    assert np.array_equal(roomy.samples, free.samples)

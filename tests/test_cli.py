@@ -53,6 +53,16 @@ def test_approximate_writes_groups_and_report(files, tmp_path):
     assert set(info["groups"]) == {"top", "band"}
     assert all(g["approximation_error"] < 0.5 for g in info["groups"].values())
     assert set(info["seconds"]) >= {"spectrum", "basis", "coefficients"}
+    assert info["parameters"]["max_samples"] == 2000
+
+
+def test_max_samples_limits_the_centres(files, tmp_path):
+    report = tmp_path / "r.json"
+    result = run("approximate", files / "sphere.ply", "--groups", files / "groups.npz", "--out", tmp_path / "o.npz",
+                 "--report", report, "--k", 30, "--sample-ratio", "0.2", "--max-samples", 9)
+    assert result.returncode == 0, result.stderr
+    info = json.loads(report.read_text())
+    assert info["samples"] == 9 and info["basis_size"] == 27
 
 
 def test_transfer_through_a_point_map_follows_the_vertex_order(files, tmp_path):
@@ -73,6 +83,7 @@ def test_transfer_through_a_point_map_follows_the_vertex_order(files, tmp_path):
     [
         (["--gamma", "1.5"], "gamma"),
         (["--sample-ratio", "0"], "sample ratio"),
+        (["--max-samples", "-3"], "max samples"),
         (["--k", "1"], "k must"),
         (["--k", "5000"], "smaller than"),
         (["--taus", "0.01", "-2"], "tau"),

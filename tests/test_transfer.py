@@ -83,6 +83,8 @@ def test_group_and_map_validation(shape, groups):
         ({"gamma": 0.0}, "gamma"),
         ({"sample_ratio": 0.0}, "sample ratio"),
         ({"sample_ratio": 1.5}, "sample ratio"),
+        ({"max_samples": -1}, "max samples"),
+        ({"max_samples": 2.5}, "max samples"),
         ({"k": 1}, "k must"),
         ({"taus": (0.01, -1.0)}, "tau"),
         ({"taus": ()}, "tau"),

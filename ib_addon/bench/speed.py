@@ -32,6 +32,8 @@ import numpy as np
 DATA = Path(__file__).resolve().parents[2] / "data" / "makehuman" / "base.obj"
 BODY_VERTICES = 13380
 DEFAULT_SIZES = (7000, 13380, 53514, 214050)
+#: The eigsh baseline runs up to this size (it needs minutes and gigabytes beyond).
+BASELINE_LIMIT = 250_000
 GROUPS = 24
 
 
@@ -68,7 +70,14 @@ def clustered(vertices: np.ndarray, faces: np.ndarray, target: int) -> tuple[np.
 
 
 def test_mesh(size: int, folder: Path) -> tuple[np.ndarray, np.ndarray]:
-    """The human at about ``size`` vertices (cached as .npz in ``folder``)."""
+    """The human at about ``size`` vertices (cached as .npz in ``folder``).
+
+    Loop subdivision multiplies the vertex count by about 4: the body is
+    subdivided ``s`` times, the fewest that reach 90 % of ``size``; when
+    that would overshoot by more than 10 %, the body is first clustered
+    down to ``size / 4^s`` vertices (7K: clustered only; 53K, 214K:
+    subdivided only; 1M: clustered to 3.9K, then subdivided 4 times).
+    """
     path = folder / f"human-{size}.npz"
     if path.exists():
         with np.load(path, allow_pickle=False) as data:
@@ -76,9 +85,12 @@ def test_mesh(size: int, folder: Path) -> tuple[np.ndarray, np.ndarray]:
     import trimesh
 
     vertices, faces = body_mesh()
-    if size < BODY_VERTICES:
-        vertices, faces = clustered(vertices, faces, size)
-    while vertices.shape[0] < 0.9 * size:
+    levels = 0
+    while BODY_VERTICES * 4**levels < 0.9 * size:
+        levels += 1
+    if BODY_VERTICES * 4**levels > 1.1 * size:
+        vertices, faces = clustered(vertices, faces, int(round(size / 4**levels)))
+    for _ in range(levels):
         vertices, faces = trimesh.remesh.subdivide_loop(vertices, faces)
     np.savez(path, vertices=vertices, faces=faces)
     return vertices, faces
@@ -139,6 +151,7 @@ def worker_pipeline(size: int, folder: Path, k: int, repeats: int, out: Path) ->
         "vertices": int(source.vertex_count),
         "method": select_method(source.vertex_count),
         "basis_size": int(result.report["basis_size"]),
+        "samples": int(result.report["samples"]),
         "seconds": median,
         "peak_mb": peak_megabytes(),
     }
@@ -205,7 +218,7 @@ def main(argv=None) -> int:
     parser.add_argument("--sizes", type=int, nargs="+", default=list(DEFAULT_SIZES), help="vertex counts (about)")
     parser.add_argument("--k", type=int, default=100)
     parser.add_argument("--repeats", type=int, default=3, help="repeats below 20K vertices (1 above)")
-    parser.add_argument("--no-baseline", action="store_true", help="skip the eigsh baseline (for 1M vertices)")
+    parser.add_argument("--no-baseline", action="store_true", help=f"skip the eigsh baseline (always skipped above {BASELINE_LIMIT} vertices)")
     parser.add_argument("--folder", default=None, help="where generated meshes are cached (default: a temp folder)")
     parser.add_argument("--worker", choices=["pipeline", "baseline"], help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -229,11 +242,12 @@ def main(argv=None) -> int:
         solves = s["spectrum_source"] + s["spectrum_target"]
         ib = s["basis"] + s["coefficients"] + s["transfer"]
         total = sum(s.values())
-        print(f"\n{ours['vertices']} vertices, q = {ours['basis_size']} atoms, solver {ours['method']}, {repeats} run(s)")
+        print(f"\n{ours['vertices']} vertices, {ours['samples']} samples, q = {ours['basis_size']} atoms, "
+              f"solver {ours['method']}, {repeats} run(s)")
         print("  seconds: " + ", ".join(f"{key} {value:.2f}" for key, value in s.items()) + f"; pair total {total:.2f}")
         print(f"  peak memory (pair): {ours['peak_mb']:.0f} MB")
         print(f"  IB stages / two eigensolves (issue 2, target <= 0.10): {ib:.2f} / {solves:.2f} = {ib / solves:.3f}")
-        if args.no_baseline:
+        if args.no_baseline or size > BASELINE_LIMIT:
             continue
         base = run_worker("baseline", size, folder, args.k, 1)
         quality = compare(size, folder, args.k, folder / f"pipeline-{size}.json", folder / f"baseline-{size}.json")
