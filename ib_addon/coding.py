@@ -2,7 +2,8 @@
 
 All inner products are mass weighted, ``⟨f, g⟩_A = fᵀ A g``, so the results
 do not depend on how finely the surface is meshed. The Gram matrix
-``Bᵀ A B`` is kept sparse: atoms are local, so most pairs do not overlap.
+``Bᵀ A B`` is sparse (atoms are local, so most pairs do not overlap); eq. 9
+computes only the columns of the atoms its pursuit selects.
 """
 
 from __future__ import annotations
@@ -93,6 +94,73 @@ def least_squares_coefficients(
     return factor.solve(np.asarray(rhs, dtype=np.float64))
 
 
+def mass_norms_squared(basis: sp.spmatrix, mass: np.ndarray) -> np.ndarray:
+    """Squared atom norms in the mass inner product, ``||b_j||²_A = Σ_v m_v b_vj²`` (the Gram diagonal)."""
+    columns = sp.csc_matrix(basis)
+    squares = sp.csc_matrix((columns.data**2, columns.indices, columns.indptr), shape=columns.shape)
+    return np.asarray(squares.T @ mass)
+
+
+class UnitGramColumns:
+    """Columns of the unit-normalised Gram matrix ``Ĝ = D⁻¹ BᵀAB D⁻¹``, each computed when first read.
+
+    D holds the atom norms ``||b_j||_A``. For a set J
+    of atoms, ``Ĝ[J, :] = D_J⁻¹ (A B_J)ᵀ B D⁻¹`` is one sparse product that
+    costs B's rows at the vertices of those atoms. A pursuit reads only the
+    columns of the atoms it selects, a small share of the q when the atoms
+    are local (439 of 2007 for 24 groups on the bundled human), so this is
+    a fraction of the whole product ``BᵀAB``. :meth:`fetch` computes the
+    missing columns of several atoms at once; they are kept sparse, as
+    ``(rows, values)``.
+    """
+
+    def __init__(self, basis: sp.spmatrix, mass: np.ndarray, norms: np.ndarray):
+        columns = sp.csc_matrix(basis)
+        weighted = sp.csc_matrix((columns.data * mass[columns.indices], columns.indices, columns.indptr), shape=columns.shape)
+        self._weighted_atoms = weighted.T  # (A B)ᵀ as CSR, one row per atom
+        self._rows = sp.csr_matrix(columns)
+        self._norms = norms
+        self._cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    def fetch(self, atoms) -> None:
+        """Compute the columns of ``atoms`` not computed yet."""
+        missing = np.array(sorted({int(j) for j in atoms} - self._cache.keys()), dtype=np.intp)
+        if not missing.size:
+            return
+        block = sp.csr_matrix(self._weighted_atoms[missing] @ self._rows)
+        block.data /= np.repeat(self._norms[missing], np.diff(block.indptr)) * self._norms[block.indices]
+        for r, j in enumerate(missing.tolist()):
+            lo, hi = block.indptr[r], block.indptr[r + 1]
+            self._cache[j] = block.indices[lo:hi], block.data[lo:hi]
+
+    def __call__(self, j: int) -> tuple[np.ndarray, np.ndarray]:
+        """Column j as ``(rows, values)``."""
+        if j not in self._cache:
+            self.fetch([j])
+        return self._cache[j]
+
+
+class _MatrixColumns:
+    """The :class:`UnitGramColumns` interface over a given dense or sparse Gram matrix."""
+
+    def __init__(self, gram):
+        if sp.issparse(gram):
+            self._gram = sp.csc_matrix(gram)
+            self._every = None
+        else:
+            self._gram = np.asarray(gram)
+            self._every = np.arange(self._gram.shape[0])
+
+    def fetch(self, atoms) -> None:
+        """Nothing to compute: the matrix is given."""
+
+    def __call__(self, j: int) -> tuple[np.ndarray, np.ndarray]:
+        if self._every is not None:
+            return self._every, self._gram[:, j]
+        lo, hi = self._gram.indptr[j], self._gram.indptr[j + 1]
+        return self._gram.indices[lo:hi], self._gram.data[lo:hi]
+
+
 def batch_omp(
     gram,
     correlations: np.ndarray,
@@ -103,92 +171,145 @@ def batch_omp(
     """Batch-OMP (Rubinstein, Zibulevsky, Elad 2008, Alg. 3) for unit-norm atoms.
 
     For each signal x with ``correlations[:, s] = Dᵀ x`` and ``energies[s] = ||x||²``,
-    greedily grows a support I: the next atom is ``argmax_j |Dᵀ r|_j``,
-    the coefficients are the least-squares ones on I, updated through a
-    progressive Cholesky factorisation of ``G_II`` (``G = Dᵀ D``), and the
-    residual energy follows ``||r||² = ||x||² - γ_Iᵀ (Dᵀ x)_I``. An atom is
-    kept only while it lowers ``||r||²`` by at least ``prices[s]``: this is
-    the greedy solution of ``min ||Dγ - x||² + price · ||γ||_0``. With price 0
-    the loop runs to ``max_atoms`` (or until no atom is left independent), as
-    classic OMP with a fixed number of atoms does.
+    greedily grows a support I: the next atom is ``argmax_j |Dᵀ r|_j``
+    (lowest index on ties), the coefficients are the least-squares ones on
+    I, and ``||r||²`` follows from a progressive Cholesky factorisation
+    ``G_II = L Lᵀ`` (``G = Dᵀ D``): with ``z = L⁻¹ (Dᵀ x)_I``,
+    ``γ_I = L⁻ᵀ z`` and ``||r||² = ||x||² - ||z||²``, so adding an atom
+    lowers ``||r||²`` by ``z_new²``. An atom is kept only while that is at
+    least ``prices[s]``: this is the greedy solution of
+    ``min ||Dγ - x||² + price · ||γ||_0``. With price 0 the loop runs to
+    ``max_atoms`` (or until no atom is left independent), as classic OMP
+    with a fixed number of atoms does.
 
-    ``gram`` is a dense array or a sparse matrix (its columns are read one
-    at a time, as atoms join a support); working memory grows with the
-    support size, not with q².
+    ``Dᵀ r = Dᵀ x - U z`` with ``U = G_{:,I} L⁻ᵀ``, grown a column at a
+    time: ``u_new = (G_{:,new} - U w) / l``, where ``w = L⁻¹ G_{I,new}`` is
+    row ``new`` of U, ``l = √(1 - ||w||²)`` and ``z_new = (Dᵀ r)_new / l``.
+    U is zero away from the atoms whose Gram columns meet the support, so
+    a step costs |I| times their number, not |I| · q.
+
+    ``gram`` is a dense array, a sparse matrix, or :class:`UnitGramColumns`.
+    The signals advance together, one atom each per round, each with its own
+    stopping rule, so the Gram columns a round needs are read (or computed)
+    at once.
 
     Returns the coefficients (q × number of signals).
     """
     q, count = correlations.shape
     limit = q if max_atoms is None else min(int(max_atoms), q)
-    column = _column_reader(gram)
+    columns = gram if isinstance(gram, UnitGramColumns) else _MatrixColumns(gram)
+    pursuits = [_Pursuit(correlations[:, s], float(energies[s]), float(prices[s]), limit) for s in range(count)]
+    active = pursuits
+    while active:
+        proposed = [(pursuit, pursuit.propose()) for pursuit in active]
+        active = [pursuit for pursuit, atom in proposed if atom is not None]
+        columns.fetch([atom for _, atom in proposed if atom is not None])
+        for pursuit in active:
+            pursuit.accept(*columns(pursuit.pending[0]))
     out = np.zeros((q, count))
-    for s in range(count):
-        support, coefs = _omp_single(column, correlations[:, s], float(energies[s]), float(prices[s]), limit)
+    for s, pursuit in enumerate(pursuits):
+        support, coefs = pursuit.result()
         out[support, s] = coefs
     return out
 
 
-def _column_reader(gram):
-    """``column(j)``: column j of the Gram matrix as a dense vector."""
-    if not sp.issparse(gram):
-        return lambda j: gram[:, j]
-    gram = sp.csc_matrix(gram)
-    q = gram.shape[0]
+class _Pursuit:
+    """One signal of :func:`batch_omp`: :meth:`propose` the next atom, :meth:`accept` it with its Gram column.
 
-    def column(j):
-        out = np.zeros(q)
-        lo, hi = gram.indptr[j], gram.indptr[j + 1]
-        out[gram.indices[lo:hi]] = gram.data[lo:hi]
-        return out
+    U is kept only on the atoms whose Gram columns meet the support (the
+    only entries of ``Dᵀ r`` that move away from ``Dᵀ x``): they are listed
+    in ``members`` in the order met, and ``place[j]`` is atom j's position
+    there (-1: not one). ``projected`` holds Uᵀ on the members, one row
+    per step.
+    """
 
-    return column
+    def __init__(self, alpha0: np.ndarray, energy: float, price: float, limit: int):
+        q = alpha0.size
+        self.alpha = alpha0.copy()
+        self.price = price
+        self.limit = limit if energy > 0 else 0
+        self.tiny = 1e-12 * np.sqrt(max(energy, 0.0))
+        steps = max(1, min(limit, 32))  # capacities, grown by doubling
+        self.lower = np.zeros((steps, steps))
+        self.z = np.zeros(steps)
+        self.projected = np.zeros((steps, min(q, 256)))
+        self.members = np.zeros(q, dtype=np.intp)
+        self.count = 0
+        self.place = np.full(q, -1, dtype=np.intp)
+        self.blocked = np.zeros(q, dtype=np.intp)  # support atoms, then those found dependent
+        self.nblocked = 0
+        self.support: list[int] = []
+        self.scores = np.abs(alpha0)  # |Dᵀ r|, -1 on blocked atoms
+        self.pending = None
 
-
-def _omp_single(column, alpha0, energy, price, limit):
-    """One signal of :func:`batch_omp`; returns (support, coefficients)."""
-    if energy <= 0 or limit == 0:
-        return [], np.zeros(0)
-    capacity = min(limit, 64)  # grown by doubling as atoms join
-    lower = np.zeros((capacity, capacity))
-    lower[0, 0] = 1.0
-    gram_columns = np.zeros((alpha0.size, capacity))  # G[:, I], filled as atoms join
-    support: list[int] = []
-    coefs = np.zeros(0)
-    alpha = alpha0.copy()
-    residual = energy
-    blocked = np.zeros(alpha0.size, dtype=bool)
-    tiny = 1e-12 * np.sqrt(energy)
-    while len(support) < limit:
-        scores = np.abs(alpha)
-        scores[blocked] = -1.0
-        atom = int(np.argmax(scores))
-        if scores[atom] <= tiny:
-            break
-        n = len(support)
-        if n == capacity:
-            capacity = min(2 * capacity, limit)
-            lower = _grown(lower, (capacity, capacity))
-            gram_columns = _grown(gram_columns, (alpha0.size, capacity))
-        atom_column = column(atom)
-        if n > 0:
-            w = scipy.linalg.solve_triangular(lower[:n, :n], atom_column[support], lower=True)
+    def propose(self) -> int | None:
+        """The next atom, if it lowers ``||r||²`` by at least the price; None when the pursuit ends."""
+        n = len(self.support)
+        scores, alpha = self.scores, self.alpha
+        while n < self.limit:
+            atom = int(scores.argmax())
+            if scores[atom] <= self.tiny:
+                return None
+            where = self.place[atom]
+            w = self.projected[:n, where] if where >= 0 else np.zeros(n)  # L⁻¹ G_{I,atom}: 0 away from the support
             pivot = 1.0 - float(w @ w)
-            if pivot <= 1e-10:  # the atom is (numerically) in the span of the support
-                blocked[atom] = True
+            if n > 0 and pivot <= 1e-10:  # the atom is (numerically) in the span of the support
+                self._block(atom)
                 continue
-            lower[n, :n] = w
-            lower[n, n] = np.sqrt(pivot)
-        chosen = support + [atom]
-        factor = lower[: n + 1, : n + 1]
-        new_coefs = scipy.linalg.cho_solve((factor, True), alpha0[chosen])
-        new_residual = energy - float(new_coefs @ alpha0[chosen])
-        if residual - new_residual < price:
-            break
-        support, coefs, residual = chosen, new_coefs, new_residual
-        blocked[atom] = True
-        gram_columns[:, n] = atom_column
-        alpha = alpha0 - gram_columns[:, : n + 1] @ coefs
-    return support, coefs
+            diagonal = np.sqrt(pivot)
+            step = alpha[atom] / diagonal
+            if step * step < self.price:
+                return None
+            self.pending = atom, w.copy(), diagonal, step
+            return atom
+        return None
+
+    def accept(self, rows: np.ndarray, values: np.ndarray) -> None:
+        """Add the proposed atom, given its Gram column ``Ĝ[rows, atom] = values``."""
+        atom, w, diagonal, step = self.pending
+        n = len(self.support)
+        position = self.place[rows]
+        fresh = position < 0
+        if fresh.any():
+            first, self.count = self.count, self.count + int(np.count_nonzero(fresh))
+            position[fresh] = np.arange(first, self.count)
+            self.members[first : self.count] = rows[fresh]
+            self.place[rows[fresh]] = position[fresh]
+        steps, width = self.projected.shape
+        if n == steps:
+            steps = min(2 * steps, self.limit)
+        while self.count > width:
+            width = min(2 * width, self.alpha.size)
+        if (steps, width) != self.projected.shape:
+            self.lower = _grown(self.lower, (steps, steps))
+            self.projected = _grown(self.projected, (steps, width))
+            self.z = _grown(self.z[None], (1, steps))[0]
+        m = self.count
+        new = w @ self.projected[:n, :m]
+        new[position] -= values
+        new *= -1.0 / diagonal
+        moved = self.members[:m]
+        self.alpha[moved] -= step * new
+        self.scores[moved] = np.abs(self.alpha[moved])
+        self.projected[n, :m] = new
+        self.lower[n, :n] = w
+        self.lower[n, n] = diagonal
+        self.z[n] = step
+        self.support.append(atom)
+        self._block(atom)
+        self.scores[self.blocked[: self.nblocked]] = -1.0
+
+    def _block(self, atom: int) -> None:
+        self.blocked[self.nblocked] = atom
+        self.nblocked += 1
+        self.scores[atom] = -1.0
+
+    def result(self) -> tuple[list[int], np.ndarray]:
+        """(support, coefficients ``γ_I = L⁻ᵀ z``)."""
+        n = len(self.support)
+        if n == 0:
+            return [], np.zeros(0)
+        return self.support, scipy.linalg.solve_triangular(self.lower[:n, :n], self.z[:n], lower=True, trans="T")
 
 
 def _grown(array: np.ndarray, shape) -> np.ndarray:
@@ -214,16 +335,18 @@ def sparse_coefficients(
     Atoms are normalised in the mass inner product for the pursuit and the
     coefficients scaled back, so ``B α`` approximates f.
     """
-    gram = sparse_mass_gram(basis, mass).tocoo()
-    norms = np.sqrt(np.maximum(gram.diagonal(), 1e-300))
-    # same values as ``G / outer(norms, norms)``, without a dense q × q array
-    unit_gram = sp.csc_matrix(
-        (gram.data / (norms[gram.row] * norms[gram.col]), (gram.row, gram.col)), shape=gram.shape
-    )
+    n, q = basis.shape
     weighted = mass[:, None] * functions
-    correlations = (basis.T @ weighted) / norms[:, None]
     energies = np.einsum("ij,ij->j", functions, weighted)
-    q = basis.shape[1]
+    norms = np.sqrt(np.maximum(mass_norms_squared(basis, mass), 1e-300))
+    if basis.nnz <= DENSE_GRAM_FILL * n * q:
+        unit_gram = UnitGramColumns(basis, mass, norms)
+    else:  # wide atoms: the whole Gram from dense blocks costs less than its columns one product at a time
+        gram = sparse_mass_gram(basis, mass).tocoo()
+        unit_gram = sp.csc_matrix(
+            (gram.data / (norms[gram.row] * norms[gram.col]), (gram.row, gram.col)), shape=gram.shape
+        )
+    correlations = (basis.T @ weighted) / norms[:, None]
     prices = rho * energies / q
     unit_coefs = batch_omp(unit_gram, correlations, energies, prices, max_atoms=max_atoms)
     return unit_coefs / norms[:, None]
