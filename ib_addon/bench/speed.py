@@ -74,9 +74,10 @@ def test_mesh(size: int, folder: Path) -> tuple[np.ndarray, np.ndarray]:
 
     Loop subdivision multiplies the vertex count by about 4: the body is
     subdivided ``s`` times, the fewest that reach 90 % of ``size``; when
-    that would overshoot by more than 10 %, the body is first clustered
-    down to ``size / 4^s`` vertices (7K: clustered only; 53K, 214K:
-    subdivided only; 1M: clustered to 3.9K, then subdivided 4 times).
+    that overshoots by more than 10 %, the result is clustered down to
+    ``size`` (7K: the body clustered; 53K, 214K: subdivided only; 1M: the
+    body subdivided 4 times to 3.4M vertices and clustered to 1.0M, a
+    rough mesh with non-manifold spots where clustering joins close sheets).
     """
     path = folder / f"human-{size}.npz"
     if path.exists():
@@ -88,10 +89,10 @@ def test_mesh(size: int, folder: Path) -> tuple[np.ndarray, np.ndarray]:
     levels = 0
     while BODY_VERTICES * 4**levels < 0.9 * size:
         levels += 1
-    if BODY_VERTICES * 4**levels > 1.1 * size:
-        vertices, faces = clustered(vertices, faces, int(round(size / 4**levels)))
     for _ in range(levels):
         vertices, faces = trimesh.remesh.subdivide_loop(vertices, faces)
+    if vertices.shape[0] > 1.1 * size:
+        vertices, faces = clustered(vertices, faces, size)
     np.savez(path, vertices=vertices, faces=faces)
     return vertices, faces
 
