@@ -216,51 +216,56 @@ def batch_omp(
 class _Pursuit:
     """One signal of :func:`batch_omp`: :meth:`propose` the next atom, :meth:`accept` it with its Gram column.
 
-    U is kept only on the atoms whose Gram columns meet the support (the
-    only entries of ``Dᵀ r`` that move away from ``Dᵀ x``): they are listed
-    in ``members`` in the order met, and ``place[j]`` is atom j's position
-    there (-1: not one). ``projected`` holds Uᵀ on the members, one row
-    per step.
+    U is kept only on the atoms whose Gram columns meet the support, the
+    only entries of ``Dᵀ r`` that move away from ``Dᵀ x``: they are listed
+    in ``members`` in the order met, ``place[j]`` is atom j's position there
+    (-1: not one), ``moving`` holds their ``Dᵀ r`` and ``projected`` Uᵀ on
+    them, one row per step. ``scores`` is ``|Dᵀ r|`` on all atoms, -1 on
+    those blocked (the support and atoms found dependent).
     """
 
     def __init__(self, alpha0: np.ndarray, energy: float, price: float, limit: int):
         q = alpha0.size
-        self.alpha = alpha0.copy()
+        self.alpha0 = alpha0
         self.price = price
         self.limit = limit if energy > 0 else 0
         self.tiny = 1e-12 * np.sqrt(max(energy, 0.0))
-        steps = max(1, min(limit, 32))  # capacities, grown by doubling
+        steps, width = max(1, min(limit, 32)), min(q, 256)  # capacities, grown by doubling
         self.lower = np.zeros((steps, steps))
         self.z = np.zeros(steps)
-        self.projected = np.zeros((steps, min(q, 256)))
+        self.projected = np.zeros((steps, width))
+        self.moving = np.zeros(q)
         self.members = np.zeros(q, dtype=np.intp)
         self.count = 0
         self.place = np.full(q, -1, dtype=np.intp)
-        self.blocked = np.zeros(q, dtype=np.intp)  # support atoms, then those found dependent
-        self.nblocked = 0
+        self.blocked: list[int] = []
         self.support: list[int] = []
-        self.scores = np.abs(alpha0)  # |Dᵀ r|, -1 on blocked atoms
+        self.scores = np.abs(alpha0)
         self.pending = None
 
     def propose(self) -> int | None:
         """The next atom, if it lowers ``||r||²`` by at least the price; None when the pursuit ends."""
         n = len(self.support)
-        scores, alpha = self.scores, self.alpha
+        scores = self.scores
         while n < self.limit:
             atom = int(scores.argmax())
             if scores[atom] <= self.tiny:
                 return None
             where = self.place[atom]
-            w = self.projected[:n, where] if where >= 0 else np.zeros(n)  # L⁻¹ G_{I,atom}: 0 away from the support
-            pivot = 1.0 - float(w @ w)
-            if n > 0 and pivot <= 1e-10:  # the atom is (numerically) in the span of the support
-                self._block(atom)
-                continue
+            if where >= 0:
+                w = self.projected[:n, where].copy()  # L⁻¹ G_{I,atom}
+                pivot = 1.0 - float(w @ w)
+                if n > 0 and pivot <= 1e-10:  # the atom is (numerically) in the span of the support
+                    self._block(atom)
+                    continue
+                correlation = self.moving[where]
+            else:  # away from the support: G_{I,atom} = 0
+                w, pivot, correlation = np.zeros(n), 1.0, self.alpha0[atom]
             diagonal = np.sqrt(pivot)
-            step = alpha[atom] / diagonal
+            step = correlation / diagonal
             if step * step < self.price:
                 return None
-            self.pending = atom, w.copy(), diagonal, step
+            self.pending = atom, w, diagonal, step
             return atom
         return None
 
@@ -271,15 +276,16 @@ class _Pursuit:
         position = self.place[rows]
         fresh = position < 0
         if fresh.any():
-            first, self.count = self.count, self.count + int(np.count_nonzero(fresh))
-            position[fresh] = np.arange(first, self.count)
-            self.members[first : self.count] = rows[fresh]
-            self.place[rows[fresh]] = position[fresh]
+            joining = rows[fresh]
+            first, self.count = self.count, self.count + joining.size
+            position[fresh] = self.place[joining] = np.arange(first, self.count)
+            self.members[first : self.count] = joining
+            self.moving[first : self.count] = self.alpha0[joining]
         steps, width = self.projected.shape
         if n == steps:
             steps = min(2 * steps, self.limit)
         while self.count > width:
-            width = min(2 * width, self.alpha.size)
+            width = min(2 * width, self.moving.size)
         if (steps, width) != self.projected.shape:
             self.lower = _grown(self.lower, (steps, steps))
             self.projected = _grown(self.projected, (steps, width))
@@ -288,20 +294,19 @@ class _Pursuit:
         new = w @ self.projected[:n, :m]
         new[position] -= values
         new *= -1.0 / diagonal
-        moved = self.members[:m]
-        self.alpha[moved] -= step * new
-        self.scores[moved] = np.abs(self.alpha[moved])
+        moving = self.moving[:m]
+        moving -= step * new
+        self.scores[self.members[:m]] = np.abs(moving)
         self.projected[n, :m] = new
         self.lower[n, :n] = w
         self.lower[n, n] = diagonal
         self.z[n] = step
         self.support.append(atom)
         self._block(atom)
-        self.scores[self.blocked[: self.nblocked]] = -1.0
+        self.scores[self.blocked] = -1.0
 
     def _block(self, atom: int) -> None:
-        self.blocked[self.nblocked] = atom
-        self.nblocked += 1
+        self.blocked.append(atom)
         self.scores[atom] = -1.0
 
     def result(self) -> tuple[list[int], np.ndarray]:

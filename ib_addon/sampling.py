@@ -48,7 +48,8 @@ class NeighbourTable:
     v's neighbours and the lengths of the edges to them, padded with the
     extra vertex n at length +inf; row n is all padding. So the neighbours
     of a set of vertices are one fancy-indexing operation, and padding never
-    shortens a path.
+    shortens a path. Memory: 16 bytes per row and neighbour slot (31 MB for
+    214K vertices of degree ≤ 9), only while the sampling runs.
     """
 
     def __init__(self, graph: sp.csr_matrix):
