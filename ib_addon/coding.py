@@ -161,6 +161,10 @@ class _MatrixColumns:
         return self._gram.indices[lo:hi], self._gram.data[lo:hi]
 
 
+#: Working memory of the signals pursued together (see :func:`batch_omp`).
+OMP_WORKING_BYTES = 256 * 2**20
+
+
 def batch_omp(
     gram,
     correlations: np.ndarray,
@@ -191,25 +195,35 @@ def batch_omp(
     ``gram`` is a dense array, a sparse matrix, or :class:`UnitGramColumns`.
     The signals advance together, one atom each per round, each with its own
     stopping rule, so the Gram columns a round needs are read (or computed)
-    at once.
+    at once. While their working arrays take more than ``OMP_WORKING_BYTES``
+    (long supports on a large basis), signals are set aside, last first,
+    and pursued again in a later batch: each signal's pursuit is the same
+    whichever signals run with it.
 
     Returns the coefficients (q × number of signals).
     """
     q, count = correlations.shape
     limit = q if max_atoms is None else min(int(max_atoms), q)
     columns = gram if isinstance(gram, UnitGramColumns) else _MatrixColumns(gram)
-    pursuits = [_Pursuit(correlations[:, s], float(energies[s]), float(prices[s]), limit) for s in range(count)]
-    active = pursuits
-    while active:
-        proposed = [(pursuit, pursuit.propose()) for pursuit in active]
-        active = [pursuit for pursuit, atom in proposed if atom is not None]
-        columns.fetch([atom for _, atom in proposed if atom is not None])
-        for pursuit in active:
-            pursuit.accept(*columns(pursuit.pending[0]))
     out = np.zeros((q, count))
-    for s, pursuit in enumerate(pursuits):
-        support, coefs = pursuit.result()
-        out[support, s] = coefs
+    pending = list(range(count))
+    while pending:
+        active = [_Pursuit(correlations[:, s], float(energies[s]), float(prices[s]), limit) for s in pending]
+        signals, pending = list(pending), []
+        while active:
+            proposed = [pursuit.propose() for pursuit in active]
+            for s, pursuit, atom in zip(signals, active, proposed):
+                if atom is None:
+                    support, coefs = pursuit.result()
+                    out[support, s] = coefs
+            signals = [s for s, atom in zip(signals, proposed) if atom is not None]
+            active = [pursuit for pursuit, atom in zip(active, proposed) if atom is not None]
+            columns.fetch([atom for atom in proposed if atom is not None])
+            for pursuit in active:
+                pursuit.accept(*columns(pursuit.pending[0]))
+            while len(active) > 1 and sum(pursuit.nbytes for pursuit in active) > OMP_WORKING_BYTES:
+                active.pop()  # set aside, pursued again from the start in a later, smaller batch
+                pending.append(signals.pop())
     return out
 
 
@@ -304,6 +318,11 @@ class _Pursuit:
         self.support.append(atom)
         self._block(atom)
         self.scores[self.blocked] = -1.0
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the arrays that grow with the support."""
+        return self.lower.nbytes + self.projected.nbytes
 
     def _block(self, atom: int) -> None:
         self.blocked.append(atom)

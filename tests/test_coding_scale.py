@@ -122,3 +122,12 @@ def test_of_two_identical_atoms_the_first_is_taken(problem):
     double = coding.sparse_coefficients(doubled, mass, functions, 0.75 * (q + copies.size) / q)  # same price per atom
     assert not np.any(double[q:])
     assert np.allclose(double[:q], single, rtol=1e-10, atol=1e-12 * np.abs(single).max())
+
+
+def test_signals_set_aside_for_memory_get_the_same_coefficients(problem, monkeypatch):
+    matrix, mass, functions = problem
+    functions = np.column_stack([functions, 1 - functions[:, 0], functions[:, 1] * 0.5])
+    free = coding.sparse_coefficients(matrix, mass, functions, 0.1)
+    monkeypatch.setattr(coding, "OMP_WORKING_BYTES", 1)  # one signal at a time after the first round
+    assert np.array_equal(coding.sparse_coefficients(matrix, mass, functions, 0.1), free)
+    assert np.count_nonzero(free, axis=0).min() > 10
