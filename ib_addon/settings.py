@@ -12,9 +12,10 @@ DEFAULT_GAMMA = 0.75
 DEFAULT_SAMPLE_RATIO = 0.05
 #: Beyond the paper: at most this many Gaussian centres (0: no limit). An
 #: atom's width is set by k, not by the vertex count, so past about 40K
-#: vertices 5 % of them crowd more centres into each atom's width while
-#: coding costs grow with the cube of their number; at 53K vertices and
-#: k = 100 the cap costs 0.004 of transfer error (docs/performance.md).
+#: vertices 5 % of them crowd ever more centres into each atom's width,
+#: and atoms overlap ever more, so coding costs grow faster than their
+#: number; at 53K vertices and k = 100 the cap costs 0.003 of transfer
+#: error (``python -m ib_addon bench sample_cap``, docs/parameters.md).
 DEFAULT_MAX_SAMPLES = 2000
 DEFAULT_RHO = 0.75
 DEFAULT_K = 100
