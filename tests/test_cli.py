@@ -1,21 +1,11 @@
 """The command-line contract: outputs, report, and error paths (exit 2, one line, no output)."""
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def run(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "ib_addon", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=300
-    )
+from cli_runner import run
 
 
 @pytest.fixture(scope="module")
