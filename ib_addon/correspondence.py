@@ -36,7 +36,14 @@ from .descriptor_map import multiplication_operators, orientation_operators, sol
 from .descriptors import biharmonic_distances, landmark_wave_kernels, log_energies, normalise_columns, wave_kernel_signature
 from .errors import InputError
 from .landmarks import validate_landmarks
-from .maps import barycentric_matrix, functional_map_from_matrix, functional_map_from_p2p, nearest_neighbours, validate_p2p
+from .maps import (
+    barycentric_matrix,
+    functional_map_from_matrix,
+    functional_map_from_p2p,
+    nearest_neighbours,
+    nearest_on_surface,
+    validate_p2p,
+)
 from .orientation import orientation_field, orientation_score, outward_faces, vertex_normals
 from .shape import Shape
 from .zoomout import refine_at_size, zoomout
@@ -254,7 +261,7 @@ def spatial_map(
     if refine:
         size = min(k_source, k_target)
         phi_m, phi_n = source.spectrum(k_source).eigenvectors, target.spectrum(k_target).eigenvectors
-        p2p, _, rounds = refine_at_size(p2p, phi_m[:, :size], phi_n[:, :size], target.mass)
+        p2p, _, rounds = refine_at_size(p2p, phi_m[:, :size], phi_n[:, :size], target.mass, patches=source.patches)
         functional_map = functional_map_from_p2p(phi_n, target.mass, phi_m, p2p)
     size = np.sqrt(source.mesh.total_area)
     quality = {
@@ -391,8 +398,8 @@ def self_symmetry(shape: Shape, size: int, options: IntrinsicOptions, faces: np.
     candidates = zoomout_samples(shape, options.zoomout_candidates, options.seed + 1, none[:, 0])
     weights = np.ones(rows.size) if rows.size < shape.vertex_count else shape.mass
     refined, _ = zoomout(reversing[1], phi, phi, size, options.zoomout_step, rows, weights, None, candidates)
-    mirror = nearest_neighbours(phi @ refined.T, phi)
-    mirror, _, _ = refine_at_size(mirror, phi, phi, shape.mass, options.refine_rounds)
+    mirror = nearest_on_surface(phi @ refined.T, phi, shape.patches, seeds=candidates)
+    mirror, _, _ = refine_at_size(mirror, phi, phi, shape.mass, options.refine_rounds, patches=shape.patches)
     return mirror
 
 
@@ -526,7 +533,9 @@ def repair_reflections(
         candidate = p2p.copy()
         for region in regions:
             candidate[region] = mirror[candidate[region]]
-        candidate, _, _ = refine_at_size(candidate, phi_m, phi_n, target.mass, options.refine_rounds, fixed=fixed, features=features)
+        candidate, _, _ = refine_at_size(
+            candidate, phi_m, phi_n, target.mass, options.refine_rounds, fixed=fixed, features=features, patches=source.patches
+        )
         candidate_score = map_quality(source, target, candidate, oriented)["orientation"]
         if candidate_score <= score:
             break
@@ -561,7 +570,7 @@ def intrinsic_active_map(
         if progress:
             progress(f"zoomout ({name})", 0.2 + 0.2 * number)
         refined, _ = zoomout(initial, phi_m, phi_n, selection, options.zoomout_step, rows, weights, fixed, source_rows, features)
-        p2p = nearest_neighbours(phi_m[:, :selection] @ refined.T, phi_n[:, :selection])
+        p2p = nearest_on_surface(phi_m[:, :selection] @ refined.T, phi_n[:, :selection], source.patches, seeds=source_rows)
         if landmarks.size:
             p2p[landmarks[:, 1]] = landmarks[:, 0]
         results.append((name, refined, map_quality(source, target, p2p, oriented)))
@@ -570,13 +579,15 @@ def intrinsic_active_map(
     if progress:
         progress("zoomout", 0.6)
     refined, _ = zoomout(refined, phi_m, phi_n, size, options.zoomout_step, rows, weights, fixed, source_rows, features)
-    p2p = nearest_neighbours(phi_m @ refined.T, phi_n)
+    p2p = nearest_on_surface(phi_m @ refined.T, phi_n, source.patches, seeds=source_rows)
     full_fixed = (landmarks[:, 1], landmarks[:, 0]) if landmarks.size else None
     if full_fixed is not None:
         p2p[full_fixed[0]] = full_fixed[1]
     if progress:
         progress("refinement", 0.8)
-    p2p, _, rounds = refine_at_size(p2p, phi_m, phi_n, target.mass, options.refine_rounds, fixed=full_fixed, features=features)
+    p2p, _, rounds = refine_at_size(
+        p2p, phi_m, phi_n, target.mass, options.refine_rounds, fixed=full_fixed, features=features, patches=source.patches
+    )
     p2p, repaired = repair_reflections(source, target, p2p, size, options, oriented, full_fixed, features, progress)
     quality = {**map_quality(source, target, p2p, oriented), "orientation_candidate": name,
                "refine_rounds": rounds, "reflections_repaired": repaired,

@@ -12,7 +12,7 @@ Two ways to use it:
 
 - :func:`block_lanczos`, exact: shift σ below the spectrum, stop when every
   wanted Ritz residual is at rounding level;
-- :func:`interior_block_lanczos`, the large-mesh default: σ in the middle
+- :func:`interior_block_lanczos`, the default above 600 vertices: σ in the middle
   of the wanted eigenvalues (placed by Weyl's law and checked with
   Sylvester's law of inertia on the factor), blocks of 8 and a residual
   tolerance of 10⁻⁴: 216 solves instead of 448 for k = 100 at 214K

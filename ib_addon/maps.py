@@ -53,6 +53,91 @@ def nearest_neighbours(points: np.ndarray, queries: np.ndarray) -> np.ndarray:
     return nearest
 
 
+#: Above this many (query, point) pairs, :func:`nearest_on_surface` searches
+#: locally instead of exhaustively (20K × 20K vertices; the bundled 13K human
+#: stays exhaustive).
+EXHAUSTIVE_PAIRS = 4e8
+
+#: Vertices per patch of :class:`SurfacePatches` (about).
+PATCH_VERTICES = 1000
+
+
+class SurfacePatches:
+    """A surface cut into patches of about ``PATCH_VERTICES`` vertices, for nearest-point searches near a start.
+
+    Patches are the geodesic Voronoi cells (along edges) of vertices drawn
+    with probability proportional to their area from a fixed seed; a
+    patch's *neighbourhood* is the patch and those sharing an edge with it.
+    """
+
+    def __init__(self, graph: sp.spmatrix, mass: np.ndarray, seed: int = 0):
+        from scipy.sparse.csgraph import dijkstra
+
+        n = graph.shape[0]
+        count = max(1, int(round(n / PATCH_VERTICES)))
+        rng = np.random.default_rng(seed)
+        centres = np.unique(rng.choice(n, size=count, replace=False, p=mass / mass.sum()))
+        _, _, nearest_centre = dijkstra(graph, directed=False, indices=centres, min_only=True, return_predecessors=True)
+        position = np.full(n, -1, dtype=np.int64)
+        position[centres] = np.arange(centres.size)
+        labels = position[nearest_centre]
+        labels[nearest_centre < 0] = centres.size  # unreachable vertices: a patch of their own
+        self.labels = labels
+        self.count = centres.size + 1
+        edges = sp.coo_matrix(graph)
+        touching = sp.coo_matrix(
+            (np.ones(edges.nnz), (labels[edges.row], labels[edges.col])), shape=(self.count, self.count)
+        ).tocsr() + sp.identity(self.count, format="csr")
+        self.touching = touching.tocsr()
+        order = np.argsort(labels, kind="stable")
+        self.members = np.split(order, np.cumsum(np.bincount(labels, minlength=self.count))[:-1])
+
+    def nearest(self, points: np.ndarray, queries: np.ndarray, start: np.ndarray) -> np.ndarray:
+        """For each query, the nearest of ``points`` within the neighbourhood of the patch of ``start[q]``.
+
+        Exhaustive inside each neighbourhood (:func:`nearest_neighbours`),
+        queries grouped by patch; cost about queries × 7 patches × dimension.
+        """
+        result = np.empty(queries.shape[0], dtype=np.int64)
+        patch_of_query = self.labels[np.asarray(start)]
+        order = np.argsort(patch_of_query, kind="stable")
+        bounds = np.concatenate([[0], np.cumsum(np.bincount(patch_of_query, minlength=self.count))])
+        indptr, indices = self.touching.indptr, self.touching.indices
+        for patch in np.flatnonzero(np.diff(bounds)):
+            rows = order[bounds[patch] : bounds[patch + 1]]
+            candidates = np.concatenate([self.members[p] for p in indices[indptr[patch] : indptr[patch + 1]]])
+            result[rows] = candidates[nearest_neighbours(points[candidates], queries[rows])]
+        return result
+
+
+def nearest_on_surface(
+    points: np.ndarray,
+    queries: np.ndarray,
+    patches: SurfacePatches | None = None,
+    start: np.ndarray | None = None,
+    seeds: np.ndarray | None = None,
+) -> np.ndarray:
+    """Nearest row of ``points`` (vertices of a surface) for each query.
+
+    Exhaustive (:func:`nearest_neighbours`) up to ``EXHAUSTIVE_PAIRS``
+    query-point pairs or without ``patches``. Above, the cost of the
+    exhaustive search grows with the product of the vertex counts (minutes
+    at 200K): each query starts from ``start`` (a previous map) or from its
+    nearest among the ``seeds`` (a sub-sample of the points), and is
+    matched exhaustively within the surface patches around that start
+    (:meth:`SurfacePatches.nearest`), twice, the second time from the
+    first answer.
+    """
+    if patches is None or points.shape[0] * queries.shape[0] <= EXHAUSTIVE_PAIRS:
+        return nearest_neighbours(points, queries)
+    if start is None:
+        if seeds is None:
+            return nearest_neighbours(points, queries)
+        seeds = np.asarray(seeds)
+        start = seeds[nearest_neighbours(points[seeds], queries)]
+    return patches.nearest(points, queries, patches.nearest(points, queries, start))
+
+
 def functional_map_from_p2p(
     target_eigenvectors: np.ndarray, target_mass: np.ndarray, source_eigenvectors: np.ndarray, p2p: np.ndarray
 ) -> np.ndarray:

@@ -8,6 +8,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .laplacian import cotangent_stiffness, lumped_mass
+from .maps import SurfacePatches
 from .mesh import PreparedMesh, prepare_mesh
 from .sampling import edge_graph, farthest_point_samples, sample_count
 from .spectrum import Spectrum, laplacian_spectrum
@@ -68,6 +69,11 @@ class Shape:
     def graph(self) -> sp.csr_matrix:
         """Edge graph with Euclidean edge lengths, for geodesic distances."""
         return edge_graph(self.mesh.vertices, self.mesh.faces)
+
+    @cached_property
+    def patches(self) -> SurfacePatches:
+        """The surface in patches of about 1000 vertices, for point-map searches on large meshes."""
+        return SurfacePatches(self.graph, self.mass)
 
     def spectrum(self, k: int) -> Spectrum:
         """The first k eigenpairs; computed once, truncated for smaller k."""

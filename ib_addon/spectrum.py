@@ -12,16 +12,16 @@ import scipy.sparse.linalg as spla
 from .eigensolvers import block_lanczos, interior_block_lanczos
 from .errors import InputError
 
-#: Below this many vertices the dense generalised eigensolver is used.
+#: Up to this many vertices ``method="auto"`` uses the dense generalised
+#: eigensolver, and interior-shift block Lanczos above: on the bundled human
+#: that is 1.6–1.9× faster than ARPACK at 1K–4K vertices, 2.6× at 7K and
+#: 4.5× at 13K, with eigenvalues within 2·10⁻⁹ (relative) and eigenspaces
+#: within 0.006 degrees (docs/performance.md). ``method="arpack"`` keeps the
+#: exact solver.
 DENSE_LIMIT = 600
 
 #: Shift-invert point σ for unit-area meshes, whose λ_2 is of order 10.
 SHIFT = -1e-2
-
-#: ``method="auto"`` uses ARPACK up to this many vertices (the paper's
-#: 7K–13K meshes included) and interior-shift block Lanczos above
-#: (docs/performance.md).
-BLOCK_LANCZOS_FROM = 50_000
 
 #: Solvers of :func:`laplacian_spectrum`.
 METHODS = ("auto", "dense", "arpack", "block-lanczos", "interior-lanczos")
@@ -65,15 +65,15 @@ def fix_signs(eigenvectors: np.ndarray) -> np.ndarray:
 
 def select_method(vertex_count: int, method: str = "auto") -> str:
     """The solver ``method="auto"`` stands for: dense up to ``DENSE_LIMIT`` vertices,
-    ARPACK up to ``BLOCK_LANCZOS_FROM``, interior-shift block Lanczos above;
-    other values are returned as they are after validation."""
+    interior-shift block Lanczos above; other values are returned as they
+    are after validation."""
     if method not in METHODS:
         raise InputError(f"unknown eigensolver {method!r} (one of {', '.join(METHODS)})")
     if method != "auto":
         return method
     if vertex_count <= DENSE_LIMIT:
         return "dense"
-    return "arpack" if vertex_count < BLOCK_LANCZOS_FROM else "interior-lanczos"
+    return "interior-lanczos"
 
 
 def laplacian_spectrum(

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .maps import nearest_neighbours
+from .maps import nearest_neighbours, nearest_on_surface
 
 
 def sizes(start: int, stop: int, step: int) -> list[int]:
@@ -99,6 +99,7 @@ def refine_at_size(
     tolerance: float = 0.002,
     fixed: tuple[np.ndarray, np.ndarray] | None = None,
     features: tuple[np.ndarray, np.ndarray] | None = None,
+    patches=None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """ZoomOut's two steps at the final size on *every* vertex, until the point map settles.
 
@@ -107,8 +108,10 @@ def refine_at_size(
     rounds). Sub-sampled ZoomOut sees few vertices of small, densely meshed
     parts (fingers, toes, a face); these rounds restore them.
 
-    ``features`` as in :func:`zoomout`. Returns the point map, its C and the
-    number of rounds run.
+    ``features`` as in :func:`zoomout`. ``patches`` (the source's
+    :class:`~ib_addon.maps.SurfacePatches`) lets large meshes search each
+    round's point map near the previous one (:func:`~ib_addon.maps.nearest_on_surface`). Returns the
+    point map, its C and the number of rounds run.
     """
     rounds = 0
     for rounds in range(1, iterations + 1):
@@ -116,7 +119,7 @@ def refine_at_size(
         points, queries = source_eigenvectors @ functional_map.T, target_eigenvectors
         if features is not None:
             points, queries = np.hstack([points, features[0]]), np.hstack([queries, features[1]])
-        updated = nearest_neighbours(points, queries)
+        updated = nearest_on_surface(points, queries, patches, start=p2p)
         if fixed is not None:
             updated[fixed[0]] = fixed[1]
         changed = np.mean(updated != p2p)

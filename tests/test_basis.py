@@ -74,6 +74,10 @@ def test_identity_map_transfer_reproduces_the_basis(sphere):
 
 def test_rectangular_map_with_more_target_eigenfunctions(bumpy):
     shape = Shape(*bumpy)
+    # one spectrum of 30 pairs, so the basis (its first 20) and the target (all 30) share their
+    # eigenvectors: the bumpy sphere's eigenvalues come in near-repeated clusters, within which a
+    # separate k = 20 solve (residuals of 1e-4) fixes the vectors only up to a rotation within it
+    shape.spectrum(30)
     basis = IndicatorBasis.build(shape, k=20)
     wide = np.vstack([np.eye(20), np.zeros((10, 20))])  # k_N = 30 > k_M = 20
     moved = basis.transfer(shape, wide)

@@ -9,7 +9,15 @@ from ib_addon.alignment import SurfaceIndex, closest_points_on_triangles, icp_al
 from ib_addon.correspondence import IntrinsicOptions, estimate_map, map_quality, same_topology
 from ib_addon.errors import InputError
 from ib_addon.landmarks import landmarks_from_groups, load_landmarks, parse_landmarks
-from ib_addon.maps import functional_map_from_p2p, nearest_neighbours, p2p_from_functional_map, validate_p2p
+from ib_addon import maps
+from ib_addon.maps import (
+    SurfacePatches,
+    functional_map_from_p2p,
+    nearest_neighbours,
+    nearest_on_surface,
+    p2p_from_functional_map,
+    validate_p2p,
+)
 from ib_addon.orientation import orientation_score, outward_faces, vertex_normals
 from ib_addon.shape import Shape
 
@@ -65,6 +73,37 @@ def test_nearest_neighbours_matches_brute_force_in_low_and_high_dimension():
         points, queries = rng.normal(size=(700, dim)), rng.normal(size=(300, dim))
         brute = np.argmin(((queries[:, None, :] - points[None]) ** 2).sum(-1), axis=1)
         assert np.array_equal(nearest_neighbours(points, queries), brute)
+
+
+def test_surface_patches_cover_every_vertex_and_search_their_neighbourhood(monkeypatch):
+    monkeypatch.setattr(maps, "PATCH_VERTICES", 60)
+    shape = Shape(*lumpy_sphere(4))
+    patches = SurfacePatches(shape.graph, shape.mass)
+    n = shape.vertex_count
+    assert patches.labels.shape == (n,) and patches.labels.min() >= 0
+    assert 10 < patches.count < 60
+    assert sorted(np.concatenate(patches.members).tolist()) == list(range(n))
+    # each answer is the nearest among the start's patch and the patches touching it
+    rng = np.random.default_rng(0)
+    points, queries = rng.normal(size=(n, 5)), rng.normal(size=(300, 5))
+    start = rng.integers(n, size=300)
+    found = patches.nearest(points, queries, start)
+    for q in range(0, 300, 37):
+        near = np.isin(patches.labels, patches.touching[patches.labels[start[q]]].indices)
+        allowed = np.flatnonzero(near)
+        assert found[q] == allowed[np.argmin(((points[allowed] - queries[q]) ** 2).sum(1))]
+
+
+def test_nearest_on_surface_above_the_exhaustive_limit_finds_a_smooth_embedding(monkeypatch):
+    shape = Shape(*lumpy_sphere(4))
+    phi = shape.spectrum(30).eigenvectors
+    truth = np.random.default_rng(1).permutation(shape.vertex_count)
+    monkeypatch.setattr(maps, "PATCH_VERTICES", 100)
+    monkeypatch.setattr(maps, "EXHAUSTIVE_PAIRS", 10)  # force the patch search
+    seeds = np.arange(0, shape.vertex_count, 9)
+    found = nearest_on_surface(phi, phi[truth], SurfacePatches(shape.graph, shape.mass), seeds=seeds)
+    assert np.mean(found == truth) > 0.99
+    assert np.array_equal(nearest_on_surface(phi, phi[truth]), nearest_neighbours(phi, phi[truth]))  # no patches: exhaustive
 
 
 def test_validate_p2p_rejects_bad_maps_and_accepts_minus_one():
@@ -214,6 +253,18 @@ def test_intrinsic_recovers_a_bent_reindexed_shape():
     assert estimate.mode == "intrinsic"
     assert geodesic_error(source, estimate.p2p, order) < 0.08  # a random map: about 0.5
     assert estimate.quality["orientation"] > 0.8
+
+
+def test_intrinsic_with_the_patch_search_matches_the_exhaustive_one(monkeypatch):
+    vertices, faces = lumpy_sphere(3)
+    new_vertices, new_faces, order = permuted(bend(vertices), faces)
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    exhaustive = estimate_map(source, target, 40, 40, "intrinsic")
+    monkeypatch.setattr(maps, "PATCH_VERTICES", 80)
+    monkeypatch.setattr(maps, "EXHAUSTIVE_PAIRS", 10)
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    local = estimate_map(source, target, 40, 40, "intrinsic")
+    assert geodesic_error(source, local.p2p, order) < 1.2 * geodesic_error(source, exhaustive.p2p, order) + 0.005
 
 
 def test_intrinsic_keeps_left_and_right_on_a_mirror_symmetric_shape():

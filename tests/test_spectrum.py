@@ -90,10 +90,9 @@ def test_unit_sphere_eigenvalues_follow_l_l_plus_1(method):
 
 
 def test_method_selection_and_validation():
-    assert select_method(500) == "dense"
-    assert select_method(13380) == "arpack"
-    assert select_method(49_999) == "arpack"
-    assert select_method(50_000) == "interior-lanczos"
+    assert select_method(600) == "dense"
+    assert select_method(601) == "interior-lanczos"
+    assert select_method(13380) == "interior-lanczos"
     assert select_method(200_000) == "interior-lanczos"
     assert select_method(13380, "block-lanczos") == "block-lanczos"
     with pytest.raises(InputError):

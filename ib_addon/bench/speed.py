@@ -254,6 +254,8 @@ def main(argv=None) -> int:
         quality = compare(size, folder, args.k, folder / f"pipeline-{size}.json", folder / f"baseline-{size}.json")
         print(f"  baseline eigsh: {base['seconds']:.2f} s, peak {base['peak_mb']:.0f} MB; "
               f"speed-up of the source spectrum {base['seconds'] / s['spectrum_source']:.2f}x")
+        print(f"  IB stages / two baseline eigensolves (the source's, twice): {ib:.2f} / {2 * base['seconds']:.2f} "
+              f"= {ib / (2 * base['seconds']):.3f}")
         print(f"  vs baseline: max relative eigenvalue error {quality['max_eigenvalue_error']:.2e}, "
               f"max principal angle {quality['max_angle_deg']:.2e} deg "
               f"(first k-10 in the baseline's k: {quality['max_angle_first_k_minus_10_deg']:.2e} deg; "
