@@ -80,8 +80,9 @@ class SurfacePatches:
         _, _, nearest_centre = dijkstra(graph, directed=False, indices=centres, min_only=True, return_predecessors=True)
         position = np.full(n, -1, dtype=np.int64)
         position[centres] = np.arange(centres.size)
-        labels = position[nearest_centre]
-        labels[nearest_centre < 0] = centres.size  # unreachable vertices: a patch of their own
+        labels = np.full(n, centres.size, dtype=np.int64)  # vertices no centre reaches: a patch of their own
+        reached = nearest_centre >= 0
+        labels[reached] = position[nearest_centre[reached]]
         self.labels = labels
         self.count = centres.size + 1
         edges = sp.coo_matrix(graph)

@@ -94,6 +94,18 @@ def test_surface_patches_cover_every_vertex_and_search_their_neighbourhood(monke
         assert found[q] == allowed[np.argmin(((points[allowed] - queries[q]) ** 2).sum(1))]
 
 
+def test_surface_patches_give_unreached_pieces_a_patch_of_their_own():
+    big, small = trimesh.creation.icosphere(3), trimesh.creation.icosphere(1)
+    mesh = trimesh.util.concatenate([big, trimesh.Trimesh(small.vertices + 5, small.faces)])
+    shape = Shape(mesh.vertices, mesh.faces)
+    patches = SurfacePatches(shape.graph, shape.mass)  # one centre for 684 vertices: one piece is unreached
+    assert sorted(np.bincount(patches.labels).tolist()) == [42, 642]
+    points = np.random.default_rng(0).normal(size=(shape.vertex_count, 4))
+    rows = np.r_[500:600, 650:684]  # both pieces
+    found = patches.nearest(points, points[rows], rows)
+    assert np.array_equal(found, rows)  # each query is one of the points, in its start's patch
+
+
 def test_nearest_on_surface_above_the_exhaustive_limit_finds_a_smooth_embedding(monkeypatch):
     shape = Shape(*lumpy_sphere(4))
     phi = shape.spectrum(30).eigenvectors
