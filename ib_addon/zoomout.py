@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .maps import nearest_neighbours, nearest_on_surface
+from .maps import SurfacePatches, nearest_neighbours, nearest_on_surface
 
 
 def sizes(start: int, stop: int, step: int) -> list[int]:
@@ -99,7 +99,7 @@ def refine_at_size(
     tolerance: float = 0.002,
     fixed: tuple[np.ndarray, np.ndarray] | None = None,
     features: tuple[np.ndarray, np.ndarray] | None = None,
-    patches=None,
+    patches: SurfacePatches | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """ZoomOut's two steps at the final size on *every* vertex, until the point map settles.
 
@@ -110,8 +110,9 @@ def refine_at_size(
 
     ``features`` as in :func:`zoomout`. ``patches`` (the source's
     :class:`~ib_addon.maps.SurfacePatches`) lets large meshes search each
-    round's point map near the previous one (:func:`~ib_addon.maps.nearest_on_surface`). Returns the
-    point map, its C and the number of rounds run.
+    round's point map near the previous one
+    (:func:`~ib_addon.maps.nearest_on_surface`). Returns the point map, its
+    C and the number of rounds run.
     """
     rounds = 0
     for rounds in range(1, iterations + 1):
