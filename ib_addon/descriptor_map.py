@@ -44,10 +44,33 @@ def face_gradients(vertices: np.ndarray, faces: np.ndarray, values: np.ndarray) 
     return gradient
 
 
+#: Working memory of one block of :func:`multiplication_operators` and
+#: :func:`orientation_operators` (block × descriptors × k values), so memory
+#: stays linear in the descriptors whatever the mesh size.
+OPERATOR_BLOCK_BYTES = 64 * 2**20
+
+
+def operator_block_rows(descriptor_count: int, k: int) -> int:
+    """Vertices or faces per block: ``OPERATOR_BLOCK_BYTES / (8 · p · k)``, at least 1."""
+    return max(1, OPERATOR_BLOCK_BYTES // (8 * max(descriptor_count, 1) * max(k, 1)))
+
+
 def multiplication_operators(eigenvectors: np.ndarray, mass: np.ndarray, descriptors: np.ndarray) -> np.ndarray:
-    """``D_f = Φᵀ A diag(f) Φ`` for each descriptor column f: (p, k, k)."""
-    weighted = mass[:, None] * eigenvectors
-    return np.einsum("ni,nf,nj->fij", weighted, descriptors, eigenvectors, optimize=True)
+    """``D_f = Φᵀ A diag(f) Φ`` for each descriptor column f: (p, k, k).
+
+    Summed over blocks of vertices as one matrix product per block,
+    ``[f_v A_vv Φ_v]ᵀ Φ_v`` with the p scaled copies side by side.
+    """
+    n, k = eigenvectors.shape
+    p = descriptors.shape[1]
+    total = np.zeros((p * k, k))
+    rows = operator_block_rows(p, k)
+    for start in range(0, n, rows):
+        part = slice(start, start + rows)
+        weighted = mass[part, None] * eigenvectors[part]  # b × k
+        scaled = descriptors[part, :, None] * weighted[:, None, :]  # b × p × k
+        total += scaled.reshape(-1, p * k).T @ eigenvectors[part]
+    return total.reshape(p, k, k)
 
 
 def orientation_operators(
@@ -59,17 +82,24 @@ def orientation_operators(
     plane, so it flips sign under an orientation-reversing map; with ∇f
     normalised per face (unit length) every descriptor weighs alike. By the
     triple product ``⟨n, a × b⟩ = ⟨b, n × a⟩`` it is the derivative of g
-    along ``n × ∇f``.
+    along ``n × ∇f``. Summed over blocks of triangles.
     """
-    normals, areas = face_normals_and_areas(vertices, faces)
-    grad_f = face_gradients(vertices, faces, descriptors)  # m × 3 × p
-    grad_f /= np.maximum(np.linalg.norm(grad_f, axis=1, keepdims=True), 1e-300)
-    turned = np.cross(normals[:, :, None], grad_f, axis=1)  # m × 3 × p
-    grad_phi = face_gradients(vertices, faces, eigenvectors)  # m × 3 × k
-    mean_phi = eigenvectors[faces].mean(axis=1) * areas[:, None]  # m × k
-    # derivative of φ_j along (n × ∇f) per face: m × p × k
-    along = np.einsum("mdp,mdk->mpk", turned, grad_phi, optimize=True)
-    return np.einsum("mi,mpj->pij", mean_phi, along, optimize=True)
+    k = eigenvectors.shape[1]
+    p = descriptors.shape[1]
+    total = np.zeros((k, p * k))
+    rows = operator_block_rows(p, k)
+    for start in range(0, faces.shape[0], rows):
+        block = faces[start : start + rows]
+        normals, areas = face_normals_and_areas(vertices, block)
+        grad_f = face_gradients(vertices, block, descriptors)  # b × 3 × p
+        grad_f /= np.maximum(np.linalg.norm(grad_f, axis=1, keepdims=True), 1e-300)
+        turned = np.cross(normals[:, :, None], grad_f, axis=1)  # b × 3 × p
+        grad_phi = face_gradients(vertices, block, eigenvectors)  # b × 3 × k
+        mean_phi = eigenvectors[block].mean(axis=1) * areas[:, None]  # b × k
+        # derivative of φ_j along (n × ∇f) per face: b × p × k
+        along = np.einsum("mdp,mdk->mpk", turned, grad_phi)
+        total += mean_phi.T @ along.reshape(-1, p * k)
+    return total.reshape(k, p, k).transpose(1, 0, 2).copy()
 
 
 def commutator_gram(xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,41 @@
+"""Operators of the descriptor-based map: blocked sums equal the textbook formulas."""
+
+import numpy as np
+import trimesh
+
+from ib_addon import descriptor_map
+from ib_addon.descriptor_map import face_gradients, face_normals_and_areas, multiplication_operators, orientation_operators
+from ib_addon.shape import Shape
+
+
+def shape_and_descriptors():
+    sphere = trimesh.creation.icosphere(subdivisions=3)
+    vertices = sphere.vertices * (1.0 + 0.2 * sphere.vertices[:, [1]] ** 2)
+    shape = Shape(vertices, sphere.faces)
+    descriptors = np.random.default_rng(0).random((shape.vertex_count, 6))
+    return shape, shape.spectrum(12).eigenvectors, descriptors
+
+
+def test_multiplication_operators_in_blocks_equal_phi_t_a_diag_f_phi(monkeypatch):
+    shape, phi, f = shape_and_descriptors()
+    monkeypatch.setattr(descriptor_map, "OPERATOR_BLOCK_BYTES", 8 * 6 * 12 * 50)  # blocks of 50 vertices
+    operators = multiplication_operators(phi, shape.mass, f)
+    for column in (0, 5):
+        expected = phi.T @ (shape.mass[:, None] * f[:, [column]] * phi)
+        assert np.allclose(operators[column], expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+
+
+def test_orientation_operators_in_blocks_equal_the_per_face_sum(monkeypatch):
+    shape, phi, f = shape_and_descriptors()
+    vertices, faces = shape.mesh.vertices, shape.mesh.faces
+    whole = orientation_operators(vertices, faces, phi, f)
+    monkeypatch.setattr(descriptor_map, "OPERATOR_BLOCK_BYTES", 8 * 6 * 12 * 70)  # blocks of 70 faces
+    blocked = orientation_operators(vertices, faces, phi, f)
+    normals, areas = face_normals_and_areas(vertices, faces)
+    grad_f = face_gradients(vertices, faces, f[:, [2]])[:, :, 0]
+    grad_f /= np.linalg.norm(grad_f, axis=1, keepdims=True)
+    direction = np.cross(normals, grad_f)
+    along = np.einsum("md,mdk->mk", direction, face_gradients(vertices, faces, phi))
+    expected = (phi[faces].mean(axis=1) * areas[:, None]).T @ along
+    assert np.allclose(blocked, whole, rtol=0, atol=1e-12 * np.abs(whole).max())
+    assert np.allclose(blocked[2], expected, rtol=0, atol=1e-12 * np.abs(expected).max())
