@@ -38,14 +38,26 @@ def nearest_neighbours(points: np.ndarray, queries: np.ndarray) -> np.ndarray:
         raise ValueError("points and queries need the same dimension")
     if points.shape[1] <= KD_TREE_MAX_DIMENSION:
         return cKDTree(points).query(queries, k=1)[1].astype(np.int64)
-    # centre both sets: it leaves distances unchanged and keeps float32 products accurate
+    points32, queries32, squared = single_precision(points, queries)
+    return nearest_by_products(points32, squared, queries32)
+
+
+def single_precision(points: np.ndarray, queries: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Both sets centred on the points' mean and in float32, and the points' squared norms.
+
+    Centring leaves distances unchanged and keeps the float32 products accurate.
+    """
     centre = points.mean(axis=0)
     points32 = np.ascontiguousarray(points - centre, dtype=np.float32)
     queries32 = np.ascontiguousarray(queries - centre, dtype=np.float32)
-    squared = np.einsum("ij,ij->i", points32, points32)
-    block = max(1, BLOCK_ENTRIES // max(1, points.shape[0]))
-    nearest = np.empty(queries.shape[0], dtype=np.int64)
-    for start in range(0, queries.shape[0], block):
+    return points32, queries32, np.einsum("ij,ij->i", points32, points32)
+
+
+def nearest_by_products(points32: np.ndarray, squared: np.ndarray, queries32: np.ndarray) -> np.ndarray:
+    """argmin over points of ``|p|² - 2 q·p`` for each query, ``BLOCK_ENTRIES`` scores at a time."""
+    block = max(1, BLOCK_ENTRIES // max(1, points32.shape[0]))
+    nearest = np.empty(queries32.shape[0], dtype=np.int64)
+    for start in range(0, queries32.shape[0], block):
         scores = queries32[start : start + block] @ points32.T
         scores *= -2.0
         scores += squared
@@ -59,7 +71,7 @@ def nearest_neighbours(points: np.ndarray, queries: np.ndarray) -> np.ndarray:
 EXHAUSTIVE_PAIRS = 4e8
 
 #: Vertices per patch of :class:`SurfacePatches` (about).
-PATCH_VERTICES = 1000
+PATCH_VERTICES = 400
 
 
 class SurfacePatches:
@@ -96,9 +108,10 @@ class SurfacePatches:
     def nearest(self, points: np.ndarray, queries: np.ndarray, start: np.ndarray) -> np.ndarray:
         """For each query, the nearest of ``points`` within the neighbourhood of the patch of ``start[q]``.
 
-        Exhaustive inside each neighbourhood (:func:`nearest_neighbours`),
+        Exhaustive inside each neighbourhood (:func:`nearest_by_products`),
         queries grouped by patch; cost about queries × 7 patches × dimension.
         """
+        points32, queries32, squared = single_precision(np.asarray(points, dtype=np.float64), np.asarray(queries, dtype=np.float64))
         result = np.empty(queries.shape[0], dtype=np.int64)
         patch_of_query = self.labels[np.asarray(start)]
         order = np.argsort(patch_of_query, kind="stable")
@@ -107,7 +120,7 @@ class SurfacePatches:
         for patch in np.flatnonzero(np.diff(bounds)):
             rows = order[bounds[patch] : bounds[patch + 1]]
             candidates = np.concatenate([self.members[p] for p in indices[indptr[patch] : indptr[patch + 1]]])
-            result[rows] = candidates[nearest_neighbours(points[candidates], queries[rows])]
+            result[rows] = candidates[nearest_by_products(points32[candidates], squared[candidates], queries32[rows])]
         return result
 
 
@@ -123,19 +136,20 @@ def nearest_on_surface(
     Exhaustive (:func:`nearest_neighbours`) up to ``EXHAUSTIVE_PAIRS``
     query-point pairs or without ``patches``. Above, the cost of the
     exhaustive search grows with the product of the vertex counts (minutes
-    at 200K): each query starts from ``start`` (a previous map) or from its
-    nearest among the ``seeds`` (a sub-sample of the points), and is
-    matched exhaustively within the surface patches around that start
-    (:meth:`SurfacePatches.nearest`), twice, the second time from the
-    first answer.
+    at 200K): each query is matched exhaustively within the surface patches
+    around a start (:meth:`SurfacePatches.nearest`). The start is ``start``
+    (a previous map, as in the rounds of an iteration: one search), or the
+    query's nearest among the ``seeds`` (a sub-sample of the points: a
+    second search then starts from the first answer).
     """
     if patches is None or points.shape[0] * queries.shape[0] <= EXHAUSTIVE_PAIRS:
         return nearest_neighbours(points, queries)
-    if start is None:
-        if seeds is None:
-            return nearest_neighbours(points, queries)
-        seeds = np.asarray(seeds)
-        start = seeds[nearest_neighbours(points[seeds], queries)]
+    if start is not None:
+        return patches.nearest(points, queries, start)
+    if seeds is None:
+        return nearest_neighbours(points, queries)
+    seeds = np.asarray(seeds)
+    start = seeds[nearest_neighbours(points[seeds], queries)]
     return patches.nearest(points, queries, patches.nearest(points, queries, start))
 
 

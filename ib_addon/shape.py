@@ -72,7 +72,7 @@ class Shape:
 
     @cached_property
     def patches(self) -> SurfacePatches:
-        """The surface in patches of about 1000 vertices, for point-map searches on large meshes."""
+        """The surface in patches (:class:`~ib_addon.maps.SurfacePatches`), for point-map searches on large meshes."""
         return SurfacePatches(self.graph, self.mass)
 
     def spectrum(self, k: int) -> Spectrum:
