@@ -8,7 +8,8 @@ one subprocess runs the whole pair (two spectra with k = 100, the basis on
 the source, 24 groups coded, the basis on the target, decoding), another the
 plain ``scipy.sparse.linalg.eigsh(W, k, M=A, sigma=σ)`` baseline on the
 source. The target is the source bent and stretched (same connectivity,
-identity map). Printed: seconds per stage, peak memory, the spectrum's
+identity map; ``--map intrinsic`` estimates the map instead, as for meshes
+that do not share vertices). Printed: seconds per stage, peak memory, the spectrum's
 speed-up over the baseline, its eigenvalue errors and principal angles to
 the baseline's eigenspace, and (issue 2) the time of the IB stages over the
 time of the two eigensolves, medians over ``--repeats``.
@@ -116,7 +117,7 @@ def peak_megabytes() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def worker_pipeline(size: int, folder: Path, k: int, repeats: int, out: Path) -> None:
+def worker_pipeline(size: int, folder: Path, k: int, repeats: int, out: Path, map_mode: str = "identity") -> None:
     from ..laplacian import cotangent_stiffness
     from ..settings import Settings
     from ..shape import Shape
@@ -141,7 +142,7 @@ def worker_pipeline(size: int, folder: Path, k: int, repeats: int, out: Path) ->
             times[name] = time.perf_counter() - start
             shape.set_spectrum(spectrum)
             spectra.append(spectrum)
-        result = transfer_groups(source, target, groups, Settings(k=k), map_mode="identity")
+        result = transfer_groups(source, target, groups, Settings(k=k), map_mode=map_mode)
         for stage, seconds in result.report["seconds"].items():
             if stage != "spectrum":
                 times[stage] = seconds
@@ -155,6 +156,9 @@ def worker_pipeline(size: int, folder: Path, k: int, repeats: int, out: Path) ->
         "samples": int(result.report["samples"]),
         "seconds": median,
         "peak_mb": peak_megabytes(),
+        "map": result.report["map"]["mode"],
+        # the target shares the source's vertices: each vertex's strongest group should stay the same
+        "label_agreement": float(np.mean(np.argmax(result.weights, axis=1) == np.argmax(np.stack(list(groups.values()), 1), axis=1))),
     }
     out.write_text(json.dumps(report))
 
@@ -206,10 +210,10 @@ def compare(size: int, folder: Path, k: int, ours: Path, base: Path) -> dict:
     }
 
 
-def run_worker(kind: str, size: int, folder: Path, k: int, repeats: int) -> dict:
+def run_worker(kind: str, size: int, folder: Path, k: int, repeats: int, map_mode: str = "identity") -> dict:
     out = folder / f"{kind}-{size}.json"
     command = [sys.executable, "-m", "ib_addon", "bench", "speed", "--worker", kind, "--sizes", str(size),
-               "--k", str(k), "--repeats", str(repeats), "--folder", str(folder)]
+               "--k", str(k), "--repeats", str(repeats), "--folder", str(folder), "--map", map_mode]
     subprocess.run(command, check=True, cwd=Path(__file__).resolve().parents[2])
     return json.loads(out.read_text())
 
@@ -221,6 +225,8 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=3, help="repeats below 20K vertices (1 above)")
     parser.add_argument("--no-baseline", action="store_true", help=f"skip the eigsh baseline (always skipped above {BASELINE_LIMIT} vertices)")
     parser.add_argument("--folder", default=None, help="where generated meshes are cached (default: a temp folder)")
+    parser.add_argument("--map", choices=["identity", "intrinsic"], default="identity",
+                        help="map of the pair: the known identity (default) or the intrinsic estimate")
     parser.add_argument("--worker", choices=["pipeline", "baseline"], help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     warnings.filterwarnings("ignore", category=RuntimeWarning, module="trimesh")
@@ -230,15 +236,15 @@ def main(argv=None) -> int:
         size = args.sizes[0]
         out = folder / f"{args.worker}-{size}.json"
         if args.worker == "pipeline":
-            worker_pipeline(size, folder, args.k, args.repeats, out)
+            worker_pipeline(size, folder, args.k, args.repeats, out, args.map)
         else:
             worker_baseline(size, folder, args.k, out)
         return 0
-    print(f"bench speed: k = {args.k}, 24 groups, {os.cpu_count()} cores; medians over repeats below 20K vertices")
+    print(f"bench speed: k = {args.k}, 24 groups, {args.map} map, {os.cpu_count()} cores; medians over repeats below 20K vertices")
     for size in args.sizes:
         test_mesh(size, folder)
         repeats = args.repeats if size < 20_000 else 1
-        ours = run_worker("pipeline", size, folder, args.k, repeats)
+        ours = run_worker("pipeline", size, folder, args.k, repeats, args.map)
         s = ours["seconds"]
         solves = s["spectrum_source"] + s["spectrum_target"]
         ib = s["basis"] + s["coefficients"] + s["transfer"]
@@ -246,7 +252,8 @@ def main(argv=None) -> int:
         print(f"\n{ours['vertices']} vertices, {ours['samples']} samples, q = {ours['basis_size']} atoms, "
               f"solver {ours['method']}, {repeats} run(s)")
         print("  seconds: " + ", ".join(f"{key} {value:.2f}" for key, value in s.items()) + f"; pair total {total:.2f}")
-        print(f"  peak memory (pair): {ours['peak_mb']:.0f} MB")
+        print(f"  peak memory (pair): {ours['peak_mb']:.0f} MB; map {ours['map']}, "
+              f"label agreement with the source groups {ours['label_agreement']:.3f}")
         print(f"  IB stages / two eigensolves (issue 2, target <= 0.10): {ib:.2f} / {solves:.2f} = {ib / solves:.3f}")
         if args.no_baseline or size > BASELINE_LIMIT:
             continue

@@ -1,0 +1,19 @@
+"""The speed benchmark runs a pair end to end and reports its stages, memory and accuracy."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_speed_bench_with_the_intrinsic_map_reports_stages_and_agreement(tmp_path):
+    command = [sys.executable, "-m", "ib_addon", "bench", "speed", "--sizes", "7000", "--repeats", "1",
+               "--no-baseline", "--map", "intrinsic", "--folder", str(tmp_path)]
+    out = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600, check=True).stdout
+    assert "intrinsic map" in out and "solver interior-lanczos" in out
+    stages = out.split("seconds: ")[1].split(";")[0]
+    for stage in ("spectrum_source", "spectrum_target", "map", "basis", "coefficients", "transfer"):
+        assert stage in stages
+    agreement = float(out.split("label agreement with the source groups ")[1].split()[0])
+    assert 0.6 < agreement <= 1.0
