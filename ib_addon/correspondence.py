@@ -40,7 +40,6 @@ from .maps import (
     barycentric_matrix,
     functional_map_from_matrix,
     functional_map_from_p2p,
-    nearest_neighbours,
     nearest_on_surface,
     validate_p2p,
 )
