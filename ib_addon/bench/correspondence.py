@@ -1,6 +1,6 @@
 """Quality of the estimated correspondence on the bundled CC0 human.
 
-``python -m ib_addon bench correspondence [--poses NAME ...] [--quick] [--no-blender] [--out FILE.json]``
+``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--quick] [--no-blender] [--out FILE.json]``
 
 Body-part segments (the 163 skin-weight bones grouped into parts, each
 vertex to its dominant part) go from the rest body to each target through
@@ -10,6 +10,10 @@ part (a vertex with no weight at all counts as wrong). Cases:
 
 - rest → posed (same topology, but run intrinsic, not identity), with the
   5 landmark pairs head top, both hand tips, both heels, and with none;
+- rest → another subject: the body with other proportions (bones
+  lengthened or shortened, limbs thickened or thinned,
+  :func:`~ib_addon.bench.variants.subject_variant`, seeds 1 and 2), walking,
+  with 5 landmark pairs and with none: intrinsic;
 - rest → ``notoes.obj`` (other connectivity, same pose): spatial;
 - rest → posed and remeshed (Blender's voxel remesh, and decimate, of the
   posed copy), with 5 landmark pairs and with none: intrinsic;
@@ -42,6 +46,7 @@ from ..shape import Shape
 from ..transfer import transfer_groups
 from . import makehuman
 from .blender_baseline import data_transfer
+from .variants import subject_variant
 
 #: Landmarks of the benchmark (names of :func:`makehuman.landmarks`).
 LANDMARKS = ("head_top", "hand_tip.L", "hand_tip.R", "heel.L", "heel.R")
@@ -170,6 +175,8 @@ HEADER = f"{'case':<28} {'method':<22} {'lm':>3} {'verts':>7} {'accuracy':>8} {'
 BAR = (
     ("posed", "ours", 5, 0.95),
     ("posed", "ours", 0, 0.90),
+    ("variant", "ours", 5, 0.90),
+    ("variant", "ours", 0, 0.90),
     ("notoes", "ours", 0, 0.97),
     ("posed+", "ours", 5, 0.90),
 )
@@ -197,7 +204,9 @@ def main(argv=None) -> int:
     parser.add_argument("--poses", nargs="+", default=["star", "sitting"], help="star and/or names of makehuman.POSES")
     parser.add_argument("--remesh", nargs="*", default=["voxel", "decimate"], choices=["voxel", "decimate"],
                         help="remeshings of the first pose (needs bpy)")
-    parser.add_argument("--quick", action="store_true", help="only the first pose, no remeshing")
+    parser.add_argument("--variants", type=int, nargs="*", default=[1, 2],
+                        help="seeds of the other subjects (bench.variants), walking; none to skip")
+    parser.add_argument("--quick", action="store_true", help="only the first pose, no remeshing, no other subjects")
     parser.add_argument("--no-blender", action="store_true", help="skip Blender's Data Transfer and the remeshed cases")
     parser.add_argument("--k", type=int, default=Settings().k)
     parser.add_argument("--out", help="write the rows as JSON")
@@ -213,6 +222,9 @@ def main(argv=None) -> int:
         posed = makehuman.pose_body(bench.body, pose_rotations(pose))
         posed_copies[pose] = posed
         bench.run(f"posed {pose}", posed, bench.body.faces, identity, "intrinsic", (5, 0), posed)
+    for seed in [] if args.quick else args.variants:
+        other = subject_variant(bench.body, seed=seed, pose="walking")
+        bench.run(f"variant {seed} walking", other, bench.body.faces, identity, "intrinsic", (5, 0), other)
     notoes_vertices, notoes_faces = makehuman.load_notoes()
     truth, _ = makehuman.ground_truth_p2p_to_body(notoes_vertices, bench.body)
     bench.run("notoes", notoes_vertices, notoes_faces, truth, "spatial")
