@@ -109,9 +109,11 @@ class SurfacePatches:
         """For each query, the nearest of ``points`` within the neighbourhood of the patch of ``start[q]``.
 
         Exhaustive inside each neighbourhood (:func:`nearest_by_products`),
-        queries grouped by patch; cost about queries × 7 patches × dimension.
+        queries grouped by patch; cost about queries × (the vertices of some 7
+        patches) × dimension.
         """
-        points32, queries32, squared = single_precision(np.asarray(points, dtype=np.float64), np.asarray(queries, dtype=np.float64))
+        points = np.asarray(points, dtype=np.float64)
+        points32, queries32, squared = single_precision(points, np.asarray(queries, dtype=np.float64))
         result = np.empty(queries.shape[0], dtype=np.int64)
         patch_of_query = self.labels[np.asarray(start)]
         order = np.argsort(patch_of_query, kind="stable")
