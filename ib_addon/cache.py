@@ -95,12 +95,11 @@ def cached_spectrum(shape: Shape, k: int, cache_dir=None, method: str = "auto", 
     :func:`cache_folder`) this is ``shape``'s own computation.
     """
     folder = cache_folder(cache_dir)
-    method = select_method(shape.vertex_count, method)
     if folder is None:
         spectrum = laplacian_spectrum(shape.stiffness, shape.mass, k, method=method, progress=progress)
         shape.set_spectrum(spectrum)
         return spectrum, False
-    key = spectrum_key(shape.mesh.vertices, shape.mesh.faces, k, method)
+    key = spectrum_key(shape.mesh.vertices, shape.mesh.faces, k, select_method(shape.vertex_count, method, k))
     path = entry_path(folder, key)
     spectrum = load_spectrum(path, key, shape.vertex_count, k)
     hit = spectrum is not None

@@ -9,7 +9,7 @@ import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .eigensolvers import block_lanczos, interior_block_lanczos
+from .eigensolvers import NotConverged, block_lanczos, interior_block_lanczos
 from .errors import InputError
 
 #: Up to this many vertices ``method="auto"`` uses the dense generalised
@@ -19,6 +19,11 @@ from .errors import InputError
 #: within 0.006 degrees (docs/performance.md). ``method="arpack"`` keeps the
 #: exact solver.
 DENSE_LIMIT = 600
+
+#: ``method="auto"`` uses block Lanczos while its largest Krylov space (6 k
+#: vectors) fits the mesh, ``KRYLOV_ROOM · k ≤ n``, and ARPACK for a larger k
+#: (block Lanczos did not converge for k = 650 of 701 vertices).
+KRYLOV_ROOM = 6
 
 #: Shift-invert point σ for unit-area meshes, whose λ_2 is of order 10.
 SHIFT = -1e-2
@@ -63,17 +68,18 @@ def fix_signs(eigenvectors: np.ndarray) -> np.ndarray:
     return eigenvectors * signs
 
 
-def select_method(vertex_count: int, method: str = "auto") -> str:
-    """The solver ``method="auto"`` stands for: dense up to ``DENSE_LIMIT`` vertices,
-    interior-shift block Lanczos above; other values are returned as they
-    are after validation."""
+def select_method(vertex_count: int, method: str = "auto", k: int = 1) -> str:
+    """The solver ``method="auto"`` stands for, for k eigenpairs: dense up to
+    ``DENSE_LIMIT`` vertices, interior-shift block Lanczos above while
+    ``KRYLOV_ROOM · k ≤ n``, ARPACK for a larger k; other values are
+    returned as they are after validation."""
     if method not in METHODS:
         raise InputError(f"unknown eigensolver {method!r} (one of {', '.join(METHODS)})")
     if method != "auto":
         return method
     if vertex_count <= DENSE_LIMIT:
         return "dense"
-    return "interior-lanczos"
+    return "interior-lanczos" if KRYLOV_ROOM * k <= vertex_count else "arpack"
 
 
 def laplacian_spectrum(
@@ -103,7 +109,14 @@ def laplacian_spectrum(
         raise InputError("k must be at least 1")
     if k >= n:
         raise InputError(f"k ({k}) must be smaller than the number of vertices ({n})")
-    method = select_method(n, method)
+    requested, method = method, select_method(n, method, k)
+    if method == "interior-lanczos":
+        try:
+            values, vectors = interior_block_lanczos(stiffness, mass, k, SHIFT, progress=progress)
+        except NotConverged:
+            if requested != "auto":
+                raise
+            method = "arpack"  # the Krylov space ran out of room after all
     if method == "dense":
         values, vectors = scipy.linalg.eigh(
             stiffness.toarray(), np.diag(mass), subset_by_index=[0, k - 1]
@@ -115,8 +128,6 @@ def laplacian_spectrum(
         )
     elif method == "block-lanczos":
         values, vectors = block_lanczos(stiffness, mass, k, SHIFT, progress=progress)
-    else:
-        values, vectors = interior_block_lanczos(stiffness, mass, k, SHIFT, progress=progress)
     order = np.argsort(values, kind="stable")
     values = np.maximum(values[order], 0.0)
     if np.any(order != np.arange(k)):

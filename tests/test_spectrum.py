@@ -5,6 +5,8 @@ import pytest
 import scipy.linalg
 import trimesh
 
+from ib_addon import spectrum as spectrum_module
+from ib_addon.eigensolvers import NotConverged
 from ib_addon.errors import InputError
 from ib_addon.laplacian import cotangent_stiffness, lumped_mass
 from ib_addon.mesh import prepare_mesh
@@ -95,5 +97,20 @@ def test_method_selection_and_validation():
     assert select_method(13380) == "interior-lanczos"
     assert select_method(200_000) == "interior-lanczos"
     assert select_method(13380, "block-lanczos") == "block-lanczos"
+    assert select_method(601, k=100) == "interior-lanczos"
+    assert select_method(599 + 1, k=100) == "dense"
+    assert select_method(1000, k=200) == "arpack"  # no room for 6 k Krylov vectors
     with pytest.raises(InputError):
         select_method(1000, "magic")
+
+
+def test_auto_uses_arpack_when_k_leaves_block_lanczos_no_room_and_falls_back_to_it(monkeypatch):
+    stiffness, mass = operators(trimesh.creation.icosphere(subdivisions=3))  # 642 vertices
+    dense = laplacian_spectrum(stiffness, mass, 600, method="dense").eigenvalues
+    assert select_method(642, k=600) == "arpack"
+    assert np.allclose(laplacian_spectrum(stiffness, mass, 600).eigenvalues, dense, rtol=1e-8, atol=1e-8)
+    monkeypatch.setattr(spectrum_module, "KRYLOV_ROOM", 1)  # block Lanczos chosen, runs out of room
+    assert select_method(642, k=600) == "interior-lanczos"
+    assert np.allclose(laplacian_spectrum(stiffness, mass, 600).eigenvalues, dense, rtol=1e-8, atol=1e-8)
+    with pytest.raises(NotConverged):
+        laplacian_spectrum(stiffness, mass, 600, method="interior-lanczos")

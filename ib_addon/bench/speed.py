@@ -151,7 +151,7 @@ def worker_pipeline(size: int, folder: Path, k: int, repeats: int, out: Path, ma
     np.savez(out.with_suffix(".npz"), eigenvalues=spectra[0].eigenvalues, eigenvectors=spectra[0].eigenvectors)
     report = {
         "vertices": int(source.vertex_count),
-        "method": select_method(source.vertex_count),
+        "method": select_method(source.vertex_count, k=k),
         "basis_size": int(result.report["basis_size"]),
         "samples": int(result.report["samples"]),
         "seconds": median,
