@@ -66,9 +66,10 @@ def nearest_by_products(points32: np.ndarray, squared: np.ndarray, queries32: np
 
 
 #: Above this many (query, point) pairs, :func:`nearest_on_surface` searches
-#: locally instead of exhaustively (20K × 20K vertices; the bundled 13K human
-#: stays exhaustive).
-EXHAUSTIVE_PAIRS = 4e8
+#: locally instead of exhaustively (5K × 5K vertices): on the bundled 13K
+#: human the maps come out as good (``bench correspondence``, to the digits
+#: printed) in about half the time.
+EXHAUSTIVE_PAIRS = 2.5e7
 
 #: Vertices per patch of :class:`SurfacePatches` (about).
 PATCH_VERTICES = 400
