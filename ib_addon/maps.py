@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from .errors import InputError
@@ -84,8 +85,6 @@ class SurfacePatches:
     """
 
     def __init__(self, graph: sp.spmatrix, mass: np.ndarray, seed: int = 0):
-        from scipy.sparse.csgraph import dijkstra
-
         n = graph.shape[0]
         count = max(1, int(round(n / PATCH_VERTICES)))
         rng = np.random.default_rng(seed)
