@@ -14,9 +14,9 @@ from .errors import InputError
 
 #: Up to this many vertices ``method="auto"`` uses the dense generalised
 #: eigensolver, and interior-shift block Lanczos above: on the bundled human
-#: that is 1.6–1.9× faster than ARPACK at 1K–4K vertices, 2.6× at 7K and
-#: 4.5× at 13K, with eigenvalues within 2·10⁻⁹ (relative) and eigenspaces
-#: within 0.006 degrees (docs/performance.md). ``method="arpack"`` keeps the
+#: that is 1.5–2× faster than ARPACK at 1K–7K vertices and 3.2× at 13K, with
+#: eigenvalues within 2·10⁻⁹ (relative) and eigenspaces within 0.005 degrees
+#: (``bench spectrum``, docs/performance.md). ``method="arpack"`` keeps the
 #: exact solver.
 DENSE_LIMIT = 600
 

@@ -4,12 +4,15 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_speed_bench_with_the_intrinsic_map_reports_stages_and_agreement(tmp_path):
+@pytest.mark.parametrize("search", [[], ["--exhaustive"]])
+def test_speed_bench_with_the_intrinsic_map_reports_stages_and_agreement(tmp_path, search):
     command = [sys.executable, "-m", "ib_addon", "bench", "speed", "--sizes", "7000", "--repeats", "1",
-               "--no-baseline", "--map", "intrinsic", "--folder", str(tmp_path)]
+               "--no-baseline", "--map", "intrinsic", "--folder", str(tmp_path)] + search
     out = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600, check=True).stdout
     assert "intrinsic map" in out and "solver interior-lanczos" in out
     stages = out.split("seconds: ")[1].split(";")[0]

@@ -30,7 +30,7 @@ import numpy as np
 from .speed import peak_megabytes, principal_angles_degrees, test_mesh
 
 DEFAULT_SIZES = (53514, 214050)
-SOLVERS = ("eigsh", "block-lanczos", "interior-lanczos")
+SOLVERS = ("eigsh", "arpack", "block-lanczos", "interior-lanczos")
 
 
 def worker(size: int, folder: Path, k: int, solver: str) -> None:

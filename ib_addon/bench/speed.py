@@ -117,13 +117,18 @@ def peak_megabytes() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def worker_pipeline(size: int, folder: Path, k: int, repeats: int, out: Path, map_mode: str = "identity") -> None:
+def worker_pipeline(
+    size: int, folder: Path, k: int, repeats: int, out: Path, map_mode: str = "identity", exhaustive: bool = False
+) -> None:
+    from .. import maps
     from ..laplacian import cotangent_stiffness
     from ..settings import Settings
     from ..shape import Shape
     from ..spectrum import laplacian_spectrum, select_method
     from ..transfer import transfer_groups
 
+    if exhaustive:  # the point maps' nearest-neighbour searches over every vertex, for comparison
+        maps.EXHAUSTIVE_PAIRS = float("inf")
     vertices, faces = test_mesh(size, folder)
     groups = groups_of(vertices)
     runs = []
@@ -210,10 +215,10 @@ def compare(size: int, folder: Path, k: int, ours: Path, base: Path) -> dict:
     }
 
 
-def run_worker(kind: str, size: int, folder: Path, k: int, repeats: int, map_mode: str = "identity") -> dict:
+def run_worker(kind: str, size: int, folder: Path, k: int, repeats: int, map_mode: str = "identity", exhaustive: bool = False) -> dict:
     out = folder / f"{kind}-{size}.json"
     command = [sys.executable, "-m", "ib_addon", "bench", "speed", "--worker", kind, "--sizes", str(size),
-               "--k", str(k), "--repeats", str(repeats), "--folder", str(folder), "--map", map_mode]
+               "--k", str(k), "--repeats", str(repeats), "--folder", str(folder), "--map", map_mode] + (["--exhaustive"] if exhaustive else [])
     subprocess.run(command, check=True, cwd=Path(__file__).resolve().parents[2])
     return json.loads(out.read_text())
 
@@ -227,6 +232,8 @@ def main(argv=None) -> int:
     parser.add_argument("--folder", default=None, help="where generated meshes are cached (default: a temp folder)")
     parser.add_argument("--map", choices=["identity", "intrinsic"], default="identity",
                         help="map of the pair: the known identity (default) or the intrinsic estimate")
+    parser.add_argument("--exhaustive", action="store_true",
+                        help="intrinsic map: nearest neighbours over every vertex instead of nearby patches")
     parser.add_argument("--worker", choices=["pipeline", "baseline"], help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     warnings.filterwarnings("ignore", category=RuntimeWarning, module="trimesh")
@@ -236,7 +243,7 @@ def main(argv=None) -> int:
         size = args.sizes[0]
         out = folder / f"{args.worker}-{size}.json"
         if args.worker == "pipeline":
-            worker_pipeline(size, folder, args.k, args.repeats, out, args.map)
+            worker_pipeline(size, folder, args.k, args.repeats, out, args.map, args.exhaustive)
         else:
             worker_baseline(size, folder, args.k, out)
         return 0
@@ -244,7 +251,7 @@ def main(argv=None) -> int:
     for size in args.sizes:
         test_mesh(size, folder)
         repeats = args.repeats if size < 20_000 else 1
-        ours = run_worker("pipeline", size, folder, args.k, repeats, args.map)
+        ours = run_worker("pipeline", size, folder, args.k, repeats, args.map, args.exhaustive)
         s = ours["seconds"]
         solves = s["spectrum_source"] + s["spectrum_target"]
         ib = s["basis"] + s["coefficients"] + s["transfer"]
