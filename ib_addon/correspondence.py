@@ -187,7 +187,7 @@ def map_quality(source: Shape, target: Shape, p2p: np.ndarray, oriented: tuple[n
     )
     xs, xt = source.mesh.vertices, target.mesh.vertices
     areas = 0.5 * np.linalg.norm(np.cross(xt[target_faces[:, 1]] - xt[target_faces[:, 0]], xt[target_faces[:, 2]] - xt[target_faces[:, 0]]), axis=1)
-    edges = np.unique(np.sort(target.mesh.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
+    edges = target.edges
     length = np.linalg.norm(xt[edges[:, 0]] - xt[edges[:, 1]], axis=1)
     mapped = np.linalg.norm(xs[p2p[edges[:, 0]]] - xs[p2p[edges[:, 1]]], axis=1)
     # an edge collapsed onto one source vertex counts as stretched by the source's edge length
@@ -322,6 +322,21 @@ def operator_columns(options: IntrinsicOptions, landmark_count: int) -> np.ndarr
     return np.concatenate([signature, landmark])
 
 
+def descriptor_terms(
+    shape: Shape, landmarks: np.ndarray, faces: np.ndarray, size: int, k0: int, ops: np.ndarray,
+    options: IntrinsicOptions, energies: tuple,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One side of the descriptor map's energy: the descriptors' coefficients ``Φᵀ A F`` (k₀ × descriptors),
+    and the multiplication and orientation operators of the columns ``ops``."""
+    descriptors = spectral_descriptors(shape, size, landmarks, options, energies)
+    phi = shape.spectrum(k0).eigenvectors
+    return (
+        phi.T @ (shape.mass[:, None] * descriptors),
+        multiplication_operators(phi, shape.mass, descriptors[:, ops]),
+        orientation_operators(shape.mesh.vertices, faces, phi, descriptors[:, ops]),
+    )
+
+
 def intrinsic_candidates(
     source: Shape,
     target: Shape,
@@ -331,22 +346,18 @@ def intrinsic_candidates(
     source_faces: np.ndarray,
     target_faces: np.ndarray,
 ) -> list[tuple[str, np.ndarray]]:
-    """The orientation-preserving and -reversing descriptor maps (k₀ × k₀), both solved."""
+    """The orientation-preserving and -reversing descriptor maps (k₀ × k₀), both solved.
+
+    A shape mapped to itself (:func:`self_symmetry`) has the same
+    descriptors and operators on both sides; they are computed once.
+    """
     k0 = min(options.initial_size, size)
     values = (source.spectrum(size).eigenvalues, target.spectrum(size).eigenvalues)
     energies = (*log_energies(values, options.descriptor_count), *log_energies(values, options.landmark_energies))
-    fm, fn = (
-        spectral_descriptors(s, size, lm, options, energies) for s, lm in ((source, landmarks[:, 0]), (target, landmarks[:, 1]))
-    )
-    phi_m = source.spectrum(k0).eigenvectors
-    phi_n = target.spectrum(k0).eigenvectors
-    a = phi_m.T @ (source.mass[:, None] * fm)
-    b = phi_n.T @ (target.mass[:, None] * fn)
-    ops = operator_columns(options, landmarks.shape[0])
-    dm = multiplication_operators(phi_m, source.mass, fm[:, ops])
-    dn = multiplication_operators(phi_n, target.mass, fn[:, ops])
-    om = orientation_operators(source.mesh.vertices, source_faces, phi_m, fm[:, ops])
-    on = orientation_operators(target.mesh.vertices, target_faces, phi_n, fn[:, ops])
+    terms = (size, k0, operator_columns(options, landmarks.shape[0]), options, energies)
+    a, dm, om = descriptor_terms(source, landmarks[:, 0], source_faces, *terms)
+    itself = target is source and target_faces is source_faces and np.array_equal(landmarks[:, 0], landmarks[:, 1])
+    b, dn, on = (a, dm, om) if itself else descriptor_terms(target, landmarks[:, 1], target_faces, *terms)
     lam_m, lam_n = source.spectrum(k0).eigenvalues, target.spectrum(k0).eigenvalues
     preserving, reversing = solve_descriptor_maps(a, b, lam_m, lam_n, dm, dn, om, on, options.weights)
     return [("preserving", preserving), ("reversing", reversing)]
@@ -430,7 +441,7 @@ def torn_regions(p2p: np.ndarray, source: Shape, target: Shape, min_area: float)
     other foot).
     """
     xs, xt = source.mesh.vertices, target.mesh.vertices
-    edges = np.unique(np.sort(target.mesh.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
+    edges = target.edges
     length = np.linalg.norm(xt[edges[:, 0]] - xt[edges[:, 1]], axis=1)
     mapped = np.linalg.norm(xs[p2p[edges[:, 0]]] - xs[p2p[edges[:, 1]]], axis=1)
     whole = edges[mapped <= 10.0 * np.median(length)]

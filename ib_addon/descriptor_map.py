@@ -36,12 +36,13 @@ def face_gradients(vertices: np.ndarray, faces: np.ndarray, values: np.ndarray) 
     """
     normals, areas = face_normals_and_areas(vertices, faces)
     values = values.reshape(values.shape[0], -1)
-    gradient = np.zeros((faces.shape[0], 3, values.shape[1]))
+    scale = 1.0 / np.maximum(2.0 * areas, 1e-300)
+    # rotated[t, d, c]: component d of (n × e_c) / (2 area) on triangle t
+    rotated = np.empty((faces.shape[0], 3, 3))
     for c in range(3):
         edge = vertices[faces[:, (c + 2) % 3]] - vertices[faces[:, (c + 1) % 3]]
-        rotated = np.cross(normals, edge) / np.maximum(2.0 * areas, 1e-300)[:, None]
-        gradient += rotated[:, :, None] * values[faces[:, c]][:, None, :]
-    return gradient
+        rotated[:, :, c] = np.cross(normals, edge) * scale[:, None]
+    return np.matmul(rotated, values[faces])  # one 3 × 3 by 3 × p product per triangle
 
 
 #: Working memory of one block of :func:`multiplication_operators` and
@@ -97,7 +98,7 @@ def orientation_operators(
         grad_phi = face_gradients(vertices, block, eigenvectors)  # b × 3 × k
         mean_phi = eigenvectors[block].mean(axis=1) * areas[:, None]  # b × k
         # derivative of φ_j along (n × ∇f) per face: b × p × k
-        along = np.einsum("mdp,mdk->mpk", turned, grad_phi)
+        along = np.matmul(turned.transpose(0, 2, 1), grad_phi)
         total += mean_phi.T @ along.reshape(-1, p * k)
     return total.reshape(k, p, k).transpose(1, 0, 2).copy()
 
@@ -121,6 +122,11 @@ def commutator_gram(xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndar
     return squares, kron_sum + kron_sum.T
 
 
+#: The orientation operators count as commuting at ``C = I`` when
+#: ``‖O_M - O_N‖²`` summed is below this share of ``‖O_M‖² + ‖O_N‖²``.
+COMMUTING_AT_IDENTITY = 1e-9
+
+
 def descriptor_map_energy(
     source_descriptors: np.ndarray,
     target_descriptors: np.ndarray,
@@ -138,6 +144,10 @@ def descriptor_map_energy(
     enters with its own weight ``w_o`` times a scale chosen so that at
     ``C = I`` it weighs as much as the other terms together; that makes
     ``w_o`` independent of how strong the descriptors' gradients are.
+    When the orientation operators commute at ``C = I`` (a shape mapped
+    onto itself, where every term vanishes there and that ratio is
+    rounding noise over rounding noise), the scale balances the two
+    quadratic forms' traces instead, ``tr Q_others / tr Q_orientation``.
     """
     w_d, w_l, w_c, w_o = weights
     k_m, k_n = source_descriptors.shape[0], target_descriptors.shape[0]
@@ -155,7 +165,11 @@ def descriptor_map_energy(
         squares, cross = commutator_gram(source_orientations, target_orientations)
         identity = np.eye(k_n, k_m).reshape(-1)
         others = identity @ normal @ identity - 2 * rhs @ identity + w_d * np.sum(target_descriptors**2)
-        scale = w_o * others / max(identity @ (squares - cross) @ identity, 1e-300)
+        at_identity = identity @ (squares - cross) @ identity
+        if at_identity > COMMUTING_AT_IDENTITY * (identity @ squares @ identity):
+            scale = w_o * others / at_identity
+        else:
+            scale = w_o * np.trace(normal) / max(np.trace(squares), 1e-300)
         preserving = normal + scale * (squares - cross)
         reversing = normal + scale * (squares + cross)
     return preserving, reversing, rhs

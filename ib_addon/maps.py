@@ -75,20 +75,34 @@ EXHAUSTIVE_PAIRS = 2.5e7
 #: Vertices per patch of :class:`SurfacePatches` (about).
 PATCH_VERTICES = 400
 
+#: Vertices (drawn uniformly) that a search from a start also looks at,
+#: wherever the start is (:meth:`SurfacePatches.nearest`).
+JUMP_VERTICES = 1000
+
+
+def partial_distances(points32: np.ndarray, squared: np.ndarray, queries32: np.ndarray, chosen: np.ndarray) -> np.ndarray:
+    """``|p|² - 2 q·p`` for each query q and its chosen point p: the squared distance less ``|q|²``."""
+    return squared[chosen] - 2.0 * np.einsum("ij,ij->i", queries32, points32[chosen])
+
 
 class SurfacePatches:
     """A surface cut into patches of about ``PATCH_VERTICES`` vertices, for nearest-point searches near a start.
 
     Patches are the geodesic Voronoi cells (along edges) of vertices drawn
-    with probability proportional to their area from a fixed seed; a
-    patch's *neighbourhood* is the patch and those sharing an edge with it.
+    uniformly from a fixed seed; a patch's *neighbourhood* is the patch and
+    those sharing an edge with it. Uniform centres give patches of similar
+    vertex counts where the mesh is denser (a face, hands), which is what
+    the search's cost depends on: ``Σ_P |P| · |neighbourhood(P)|``. On the
+    human subdivided to 214K vertices centres drawn by area gave cells of up
+    to 9665 vertices and 3× the cost. ``jumps`` are ``JUMP_VERTICES``
+    vertices drawn uniformly from the same seed.
     """
 
-    def __init__(self, graph: sp.spmatrix, mass: np.ndarray, seed: int = 0):
+    def __init__(self, graph: sp.spmatrix, seed: int = 0):
         n = graph.shape[0]
         count = max(1, int(round(n / PATCH_VERTICES)))
         rng = np.random.default_rng(seed)
-        centres = np.unique(rng.choice(n, size=count, replace=False, p=mass / mass.sum()))
+        centres = np.unique(rng.choice(n, size=count, replace=False))
         _, _, nearest_centre = dijkstra(graph, directed=False, indices=centres, min_only=True, return_predecessors=True)
         position = np.full(n, -1, dtype=np.int64)
         position[centres] = np.arange(centres.size)
@@ -104,13 +118,18 @@ class SurfacePatches:
         self.touching = touching.tocsr()
         order = np.argsort(labels, kind="stable")
         self.members = np.split(order, np.cumsum(np.bincount(labels, minlength=self.count))[:-1])
+        self.jumps = np.sort(rng.choice(n, size=min(n, JUMP_VERTICES), replace=False))
 
-    def nearest(self, points: np.ndarray, queries: np.ndarray, start: np.ndarray) -> np.ndarray:
+    def nearest(self, points: np.ndarray, queries: np.ndarray, start: np.ndarray, jumps: bool = False) -> np.ndarray:
         """For each query, the nearest of ``points`` within the neighbourhood of the patch of ``start[q]``.
 
         Exhaustive inside each neighbourhood (:func:`nearest_by_products`),
         queries grouped by patch; cost about queries × (the vertices of some 7
-        patches) × dimension.
+        patches) × dimension. With ``jumps`` the ``JUMP_VERTICES`` fixed
+        vertices ``self.jumps`` are searched too and the closer answer kept,
+        so a query whose start is far off can reach another part of the
+        surface (which an exhaustive search can), at the cost of
+        queries × ``JUMP_VERTICES`` × dimension.
         """
         points = np.asarray(points, dtype=np.float64)
         points32, queries32, squared = single_precision(points, np.asarray(queries, dtype=np.float64))
@@ -123,6 +142,10 @@ class SurfacePatches:
             rows = order[bounds[patch] : bounds[patch + 1]]
             candidates = np.concatenate([self.members[p] for p in indices[indptr[patch] : indptr[patch + 1]]])
             result[rows] = candidates[nearest_by_products(points32[candidates], squared[candidates], queries32[rows])]
+        if jumps and self.jumps.size:
+            far = self.jumps[nearest_by_products(points32[self.jumps], squared[self.jumps], queries32)]
+            better = partial_distances(points32, squared, queries32, far) < partial_distances(points32, squared, queries32, result)
+            result[better] = far[better]
         return result
 
 
@@ -140,14 +163,15 @@ def nearest_on_surface(
     exhaustive search grows with the product of the vertex counts (minutes
     at 200K): each query is matched exhaustively within the surface patches
     around a start (:meth:`SurfacePatches.nearest`). The start is ``start``
-    (a previous map, as in the rounds of an iteration: one search), or the
-    query's nearest among the ``seeds`` (a sub-sample of the points: a
-    second search then starts from the first answer).
+    (a previous map, as in the rounds of an iteration: one search, which
+    also looks at the patches' fixed jump vertices), or the query's nearest
+    among the ``seeds`` (a sub-sample of the points: a second search then
+    starts from the first answer).
     """
     if patches is None or points.shape[0] * queries.shape[0] <= EXHAUSTIVE_PAIRS:
         return nearest_neighbours(points, queries)
     if start is not None:
-        return patches.nearest(points, queries, start)
+        return patches.nearest(points, queries, start, jumps=True)
     if seeds is None:
         return nearest_neighbours(points, queries)
     seeds = np.asarray(seeds)

@@ -9,10 +9,24 @@ from scipy.sparse.csgraph import dijkstra
 from .errors import InputError
 
 
-def edge_graph(vertices: np.ndarray, faces: np.ndarray) -> sp.csr_matrix:
-    """Symmetric sparse graph of mesh edges weighted by their Euclidean length."""
-    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    edges = np.unique(np.sort(edges, axis=1), axis=0)
+def mesh_edges(faces: np.ndarray) -> np.ndarray:
+    """The triangles' edges, each once, as sorted vertex pairs (e × 2) in lexicographic order.
+
+    Each pair (a < b) is encoded as the integer ``a · n + b`` (n above every
+    index), so one sort of integers replaces a sort of rows.
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    if faces.size == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    pairs = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    n = int(faces.max()) + 1
+    codes = np.unique(pairs[:, 0] * n + pairs[:, 1])
+    return np.stack([codes // n, codes % n], axis=1)
+
+
+def edge_graph(vertices: np.ndarray, faces: np.ndarray, edges: np.ndarray | None = None) -> sp.csr_matrix:
+    """Symmetric sparse graph of mesh edges weighted by their Euclidean length (``edges`` from :func:`mesh_edges`)."""
+    edges = mesh_edges(faces) if edges is None else edges
     lengths = np.linalg.norm(vertices[edges[:, 0]] - vertices[edges[:, 1]], axis=1)
     n = vertices.shape[0]
     graph = sp.coo_matrix(

@@ -10,7 +10,7 @@ import scipy.sparse as sp
 from .laplacian import cotangent_stiffness, lumped_mass
 from .maps import SurfacePatches
 from .mesh import PreparedMesh, prepare_mesh
-from .sampling import edge_graph, farthest_point_samples, sample_count
+from .sampling import edge_graph, farthest_point_samples, mesh_edges, sample_count
 from .spectrum import Spectrum, laplacian_spectrum
 
 
@@ -66,14 +66,19 @@ class Shape:
         return out
 
     @cached_property
+    def edges(self) -> np.ndarray:
+        """The mesh's edges, each once, as sorted vertex pairs (e × 2)."""
+        return mesh_edges(self.mesh.faces)
+
+    @cached_property
     def graph(self) -> sp.csr_matrix:
         """Edge graph with Euclidean edge lengths, for geodesic distances."""
-        return edge_graph(self.mesh.vertices, self.mesh.faces)
+        return edge_graph(self.mesh.vertices, self.mesh.faces, self.edges)
 
     @cached_property
     def patches(self) -> SurfacePatches:
         """The surface in patches (:class:`~ib_addon.maps.SurfacePatches`), for point-map searches on large meshes."""
-        return SurfacePatches(self.graph, self.mass)
+        return SurfacePatches(self.graph)
 
     def spectrum(self, k: int) -> Spectrum:
         """The first k eigenpairs; computed once, truncated for smaller k."""

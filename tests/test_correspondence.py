@@ -6,7 +6,7 @@ import trimesh
 from scipy.sparse.csgraph import dijkstra
 
 from ib_addon.alignment import SurfaceIndex, closest_points_on_triangles, icp_align
-from ib_addon.correspondence import IntrinsicOptions, estimate_map, map_quality, same_topology
+from ib_addon.correspondence import IntrinsicOptions, estimate_map, intrinsic_candidates, map_quality, same_topology
 from ib_addon.errors import InputError
 from ib_addon.landmarks import landmarks_from_groups, load_landmarks, parse_landmarks
 from ib_addon import maps
@@ -78,7 +78,7 @@ def test_nearest_neighbours_matches_brute_force_in_low_and_high_dimension():
 def test_surface_patches_cover_every_vertex_and_search_their_neighbourhood(monkeypatch):
     monkeypatch.setattr(maps, "PATCH_VERTICES", 60)
     shape = Shape(*lumpy_sphere(4))
-    patches = SurfacePatches(shape.graph, shape.mass)
+    patches = SurfacePatches(shape.graph)
     n = shape.vertex_count
     assert patches.labels.shape == (n,) and patches.labels.min() >= 0
     assert 10 < patches.count < 60
@@ -94,11 +94,35 @@ def test_surface_patches_cover_every_vertex_and_search_their_neighbourhood(monke
         assert found[q] == allowed[np.argmin(((points[allowed] - queries[q]) ** 2).sum(1))]
 
 
-def test_surface_patches_give_unreached_pieces_a_patch_of_their_own():
+def test_surface_patches_search_from_a_start_can_jump_to_the_jump_vertices(monkeypatch):
+    monkeypatch.setattr(maps, "PATCH_VERTICES", 60)
+    monkeypatch.setattr(maps, "JUMP_VERTICES", 50)
+    shape = Shape(*lumpy_sphere(4))
+    patches = SurfacePatches(shape.graph)
+    assert patches.jumps.size == 50 and np.unique(patches.jumps).size == 50
+    rng = np.random.default_rng(1)
+    points = rng.normal(size=(shape.vertex_count, 6))
+    targets = patches.jumps[rng.integers(50, size=200)]
+    start = rng.integers(shape.vertex_count, size=200)  # mostly far from the targets
+    local = patches.nearest(points, points[targets], start)
+    found = patches.nearest(points, points[targets], start, jumps=True)
+    assert np.array_equal(found, targets)
+    assert np.mean(local == targets) < 0.5
+    # otherwise the local answer stands whenever it is at least as close
+    queries = rng.normal(size=(200, 6))
+    found = patches.nearest(points, queries, start, jumps=True)
+    local = patches.nearest(points, queries, start)
+    best_jump = patches.jumps[np.argmin(((queries[:, None] - points[patches.jumps][None]) ** 2).sum(-1), axis=1)]
+    distance = lambda chosen: ((points[chosen] - queries) ** 2).sum(1)
+    assert np.allclose(distance(found), np.minimum(distance(local), distance(best_jump)), rtol=1e-5)
+
+
+def test_surface_patches_give_unreached_pieces_a_patch_of_their_own(monkeypatch):
     big, small = trimesh.creation.icosphere(3), trimesh.creation.icosphere(1)
     mesh = trimesh.util.concatenate([big, trimesh.Trimesh(small.vertices + 5, small.faces)])
     shape = Shape(mesh.vertices, mesh.faces)
-    patches = SurfacePatches(shape.graph, shape.mass)  # one centre for 684 vertices: one piece is unreached
+    monkeypatch.setattr(maps, "PATCH_VERTICES", 700)
+    patches = SurfacePatches(shape.graph)  # one centre for 684 vertices: one piece is unreached
     assert sorted(np.bincount(patches.labels).tolist()) == [42, 642]
     points = np.random.default_rng(0).normal(size=(shape.vertex_count, 4))
     rows = np.r_[500:600, 650:684]  # both pieces
@@ -113,7 +137,7 @@ def test_nearest_on_surface_above_the_exhaustive_limit_finds_a_smooth_embedding(
     monkeypatch.setattr(maps, "PATCH_VERTICES", 100)
     monkeypatch.setattr(maps, "EXHAUSTIVE_PAIRS", 10)  # force the patch search
     seeds = np.arange(0, shape.vertex_count, 9)
-    found = nearest_on_surface(phi, phi[truth], SurfacePatches(shape.graph, shape.mass), seeds=seeds)
+    found = nearest_on_surface(phi, phi[truth], SurfacePatches(shape.graph), seeds=seeds)
     assert np.mean(found == truth) > 0.99
     assert np.array_equal(nearest_on_surface(phi, phi[truth]), nearest_neighbours(phi, phi[truth]))  # no patches: exhaustive
 
@@ -268,15 +292,28 @@ def test_intrinsic_recovers_a_bent_reindexed_shape():
 
 
 def test_intrinsic_with_the_patch_search_matches_the_exhaustive_one(monkeypatch):
-    vertices, faces = lumpy_sphere(3)
+    vertices, faces = lumpy_sphere(4)  # 2562 vertices: the 1000 jump vertices are a sample
     new_vertices, new_faces, order = permuted(bend(vertices), faces)
     source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
     exhaustive = estimate_map(source, target, 40, 40, "intrinsic")
-    monkeypatch.setattr(maps, "PATCH_VERTICES", 80)
+    monkeypatch.setattr(maps, "PATCH_VERTICES", 120)
     monkeypatch.setattr(maps, "EXHAUSTIVE_PAIRS", 10)
     source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
     local = estimate_map(source, target, 40, 40, "intrinsic")
     assert geodesic_error(source, local.p2p, order) < 1.2 * geodesic_error(source, exhaustive.p2p, order) + 0.005
+
+
+def test_descriptor_maps_of_a_shape_onto_itself_reuse_one_side():
+    vertices, faces = lumpy_sphere(3, mirror_symmetric=True)
+    shape, twin = Shape(vertices, faces), Shape(vertices, faces)
+    oriented = outward_faces(shape.mesh.vertices, shape.mesh.faces)
+    none = np.zeros((0, 2), dtype=np.int64)
+    options = IntrinsicOptions()
+    reused = intrinsic_candidates(shape, shape, 30, none, options, oriented, oriented)  # one side computed
+    separate = intrinsic_candidates(shape, twin, 30, none, options, oriented, oriented.copy())  # both sides
+    for (name, a), (other, b) in zip(reused, separate):
+        assert name == other
+        assert np.allclose(a, b, rtol=0, atol=1e-9 * np.abs(b).max())
 
 
 def test_intrinsic_keeps_left_and_right_on_a_mirror_symmetric_shape():

@@ -39,3 +39,15 @@ def test_orientation_operators_in_blocks_equal_the_per_face_sum(monkeypatch):
     expected = (phi[faces].mean(axis=1) * areas[:, None]).T @ along
     assert np.allclose(blocked, whole, rtol=0, atol=1e-12 * np.abs(whole).max())
     assert np.allclose(blocked[2], expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+
+
+def test_face_gradients_of_a_linear_function_are_its_tangential_part():
+    shape, _, _ = shape_and_descriptors()
+    vertices, faces = shape.mesh.vertices, shape.mesh.faces
+    slopes = np.array([[0.3, -1.2], [2.0, 0.5], [-0.7, 0.1]])  # two linear functions x ↦ x · a
+    gradients = face_gradients(vertices, faces, vertices @ slopes)  # m × 3 × 2
+    normals, _ = face_normals_and_areas(vertices, faces)
+    for j in range(2):
+        a = slopes[:, j]
+        tangential = a[None, :] - (normals @ a)[:, None] * normals
+        assert np.allclose(gradients[:, :, j], tangential, rtol=0, atol=1e-9)

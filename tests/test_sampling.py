@@ -7,7 +7,7 @@ import trimesh
 from scipy.sparse.csgraph import dijkstra
 
 from ib_addon import sampling
-from ib_addon.sampling import NeighbourTable, edge_graph, farthest_point_samples
+from ib_addon.sampling import NeighbourTable, edge_graph, farthest_point_samples, mesh_edges
 
 
 def reference_fps(graph, count, seed=0):
@@ -87,3 +87,15 @@ def test_ties_go_to_the_lowest_index(share, monkeypatch):
     graph = sp.coo_matrix((np.ones(2 * len(edges)), (np.concatenate(edges.T), np.concatenate(edges.T[::-1]))), shape=(side**2,) * 2).tocsr()
     for seed in range(3):
         assert np.array_equal(farthest_point_samples(graph, 40, seed), reference_fps(graph, 40, seed))
+
+
+def test_mesh_edges_lists_each_edge_once_in_lexicographic_order():
+    mesh = trimesh.creation.icosphere(2)
+    faces = mesh.faces[np.random.default_rng(0).permutation(len(mesh.faces))]
+    edges = mesh_edges(faces)
+    expected = np.unique(np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
+    assert np.array_equal(edges, expected)
+    assert edges.shape[0] == len(mesh.edges_unique)  # closed surface: E = 3F / 2
+    graph = edge_graph(mesh.vertices, faces)
+    assert graph.nnz == 2 * edges.shape[0]
+    assert np.array_equal(mesh_edges(np.zeros((0, 3), dtype=np.int64)), np.zeros((0, 2), dtype=np.int64))
