@@ -81,8 +81,16 @@ JUMP_VERTICES = 1000
 
 
 def partial_distances(points32: np.ndarray, squared: np.ndarray, queries32: np.ndarray, chosen: np.ndarray) -> np.ndarray:
-    """``|p|² - 2 q·p`` for each query q and its chosen point p: the squared distance less ``|q|²``."""
-    return squared[chosen] - 2.0 * np.einsum("ij,ij->i", queries32, points32[chosen])
+    """``|p|² - 2 q·p`` for each query q and its chosen point p: the squared distance less ``|q|²``.
+
+    The chosen points are gathered ``BLOCK_ENTRIES`` coordinates at a time.
+    """
+    out = squared[chosen]
+    block = max(1, BLOCK_ENTRIES // max(1, queries32.shape[1]))
+    for start in range(0, chosen.size, block):
+        part = slice(start, start + block)
+        out[part] -= 2.0 * np.einsum("ij,ij->i", queries32[part], points32[chosen[part]])
+    return out
 
 
 class SurfacePatches:
