@@ -414,6 +414,14 @@ def self_symmetry(shape: Shape, size: int, options: IntrinsicOptions, faces: np.
     return nearest_on_surface(phi @ refined.T, phi, shape.patches, seeds=candidates)
 
 
+def source_reflection(shape: Shape, size: int, options: IntrinsicOptions, faces: np.ndarray) -> np.ndarray:
+    """:func:`self_symmetry`, kept in ``shape.derived`` per size and options: computed once per shape."""
+    key = ("reflection", size, options)
+    if key not in shape.derived:
+        shape.derived[key] = self_symmetry(shape, size, options, faces)
+    return shape.derived[key]
+
+
 def mirrored_regions(field: np.ndarray, target: Shape, threshold: float, min_area: float) -> list[np.ndarray]:
     """Connected regions of target vertices where ``field < -threshold``, each covering at least ``min_area``."""
     inside = np.flatnonzero(field < -threshold)
@@ -507,7 +515,8 @@ def repair_reflections(
     global orientation term does not reach there. Where the orientation
     field is clearly negative over a region of some size
     (:func:`mirrored_regions`) and the source's own reflection
-    (:func:`self_symmetry`, computed only when needed) maps the region's
+    (:func:`self_symmetry`, computed only when needed and once per source
+    shape, :func:`source_reflection`) maps the region's
     images onto themselves (:func:`maps_onto_itself`: a part on the plane
     of symmetry) or joins them to their surroundings
     (:func:`attaches_better`: a part mapped onto its twin), the images are
@@ -534,7 +543,7 @@ def repair_reflections(
         if mirror is None:
             if progress:
                 progress("symmetry", 0.85)
-            mirror = self_symmetry(source, size, options, source_faces)
+            mirror = source_reflection(source, size, options, source_faces)
         regions = [
             r for r in regions
             if maps_onto_itself(p2p[r], mirror, xs, source.mass) or attaches_better(r, p2p, mirror, target, xs)

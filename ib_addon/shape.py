@@ -27,6 +27,10 @@ class Shape:
         self.mesh: PreparedMesh = prepare_mesh(vertices, faces, weld=weld)
         self.name = name
         self._spectrum: Spectrum | None = None
+        #: Results other modules derive from this shape alone, under their own keys
+        #: (the source's reflection in :mod:`ib_addon.correspondence`), so a
+        #: shape mapped to several targets computes them once.
+        self.derived: dict = {}
 
     @classmethod
     def from_file(cls, path, *, weld: bool = True) -> "Shape":

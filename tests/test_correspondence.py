@@ -303,6 +303,26 @@ def test_intrinsic_with_the_patch_search_matches_the_exhaustive_one(monkeypatch)
     assert geodesic_error(source, local.p2p, order) < 1.2 * geodesic_error(source, exhaustive.p2p, order) + 0.005
 
 
+def test_the_source_reflection_is_computed_once_per_shape(monkeypatch):
+    from ib_addon import correspondence
+
+    vertices, faces = lumpy_sphere(3, mirror_symmetric=True)
+    shape = Shape(vertices, faces)
+    oriented = outward_faces(shape.mesh.vertices, shape.mesh.faces)
+    calls = []
+    original = correspondence.self_symmetry
+    monkeypatch.setattr(correspondence, "self_symmetry", lambda *args: calls.append(1) or original(*args))
+    first = correspondence.source_reflection(shape, 30, IntrinsicOptions(), oriented)
+    again = correspondence.source_reflection(shape, 30, IntrinsicOptions(), oriented)
+    assert len(calls) == 1 and again is first
+    correspondence.source_reflection(shape, 20, IntrinsicOptions(), oriented)  # another size: computed
+    assert len(calls) == 2
+    # a reflection: mostly not the identity, and applied twice it comes back near the start
+    positions = shape.mesh.vertices
+    assert np.mean(first == np.arange(shape.vertex_count)) < 0.2
+    assert np.median(np.linalg.norm(positions[first[first]] - positions, axis=1)) < 0.1
+
+
 def test_descriptor_maps_of_a_shape_onto_itself_reuse_one_side():
     vertices, faces = lumpy_sphere(3, mirror_symmetric=True)
     shape, twin = Shape(vertices, faces), Shape(vertices, faces)
@@ -314,6 +334,12 @@ def test_descriptor_maps_of_a_shape_onto_itself_reuse_one_side():
     for (name, a), (other, b) in zip(reused, separate):
         assert name == other
         assert np.allclose(a, b, rtol=0, atol=1e-9 * np.abs(b).max())
+    # every term vanishes at C = I for a self-map: the orientation term is weighed by traces,
+    # and the maps are the identity and a reflection (diagonal ±1 on this symmetric sphere)
+    preserving, reversing = reused[0][1], reused[1][1]
+    assert np.allclose(preserving[:10, :10], np.eye(10), atol=1e-3)
+    diagonal = np.diag(reversing)[:10]
+    assert np.allclose(np.abs(diagonal), 1.0, atol=0.05) and np.any(diagonal < 0)
 
 
 def test_intrinsic_keeps_left_and_right_on_a_mirror_symmetric_shape():
