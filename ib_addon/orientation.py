@@ -20,6 +20,7 @@ def consistent_winding(faces: np.ndarray, vertex_count: int) -> np.ndarray:
     Two triangles sharing the edge {a, b} agree when one runs a→b and the
     other b→a. A breadth-first walk over the triangles (across edges with
     exactly two triangles) fixes each triangle's flip from its parent's;
+    each piece's lowest-numbered triangle keeps its winding, and
     non-orientable pieces keep whatever the walk gives.
     """
     m = faces.shape[0]
@@ -36,25 +37,28 @@ def consistent_winding(faces: np.ndarray, vertex_count: int) -> np.ndarray:
     # same direction on both sides: the two triangles disagree
     disagree = (directed[first, 0] == directed[second, 0]).astype(np.float64)
     f1, f2 = owner[first], owner[second]
-    graph = sp.coo_matrix((np.ones(2 * f1.size), (np.r_[f1, f2], np.r_[f2, f1])), shape=(m, m)).tocsr()
     link = np.r_[f1 * m + f2, f2 * m + f1]
     link_order = np.argsort(link)
     link, link_disagree = link[link_order], np.r_[disagree, disagree][link_order] > 0
-    flip = np.zeros(m, dtype=bool)
-    seen = np.zeros(m, dtype=bool)
-    for root in range(m):
-        if seen[root]:
-            continue
-        visit, parent = breadth_first_order(graph, root, directed=False, return_predecessors=True)
-        seen[visit] = True
-        children = visit[1:]
-        relative = link_disagree[np.searchsorted(link, children * m + parent[children])].tolist()
-        parents = parent[children].tolist()
-        state = flip.tolist() if children.size else None
-        for face, up, rel in zip(children.tolist(), parents, relative):
-            state[face] = state[up] ^ rel
-        if state is not None:
-            flip = np.asarray(state, dtype=bool)
+    # one walk over every piece: an extra node m joined to each piece's lowest-numbered triangle,
+    # so the cost stays linear however many pieces there are
+    graph = sp.coo_matrix((np.ones(2 * f1.size), (np.r_[f1, f2], np.r_[f2, f1])), shape=(m, m))
+    _, piece = connected_components(graph, directed=False)
+    roots = np.unique(piece, return_index=True)[1]
+    hub = np.full(roots.size, m)
+    graph = sp.coo_matrix(
+        (np.ones(2 * f1.size + 2 * roots.size), (np.r_[f1, f2, hub, roots], np.r_[f2, f1, roots, hub])), shape=(m + 1, m + 1)
+    ).tocsr()
+    visit, parent = breadth_first_order(graph, m, directed=False, return_predecessors=True)
+    children = visit[1:]
+    parents = parent[children]
+    relative = np.zeros(children.size, dtype=bool)
+    inner = parents < m
+    relative[inner] = link_disagree[np.searchsorted(link, children[inner] * m + parents[inner])]
+    state = [False] * (m + 1)
+    for face, up, rel in zip(children.tolist(), parents.tolist(), relative.tolist()):
+        state[face] = state[up] ^ rel
+    flip = np.asarray(state[:m], dtype=bool)
     fixed = faces.copy()
     fixed[flip] = fixed[flip][:, ::-1]
     return fixed

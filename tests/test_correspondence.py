@@ -242,6 +242,17 @@ def test_outward_faces_repairs_flipped_triangles():
     assert np.array_equal(fixed, sphere.faces)
 
 
+def test_outward_faces_repairs_every_piece_of_a_mesh_in_many_pieces():
+    rng = np.random.default_rng(0)
+    spheres = [trimesh.creation.icosphere(1) for _ in range(200)]
+    mesh = trimesh.util.concatenate([trimesh.Trimesh(s.vertices + 10 * rng.normal(size=3), s.faces) for s in spheres])
+    broken = mesh.faces.copy()
+    flipped = rng.random(len(broken)) < 0.3
+    broken[flipped] = broken[flipped][:, ::-1]
+    fixed = outward_faces(mesh.vertices, broken)
+    assert np.array_equal(fixed, mesh.faces)  # each piece wound consistently and outward, as built
+
+
 # ---------------------------------------------------------------- modes
 
 
