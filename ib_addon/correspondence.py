@@ -284,13 +284,23 @@ def main_component(shape: Shape) -> tuple[Shape, np.ndarray]:
     """The connected piece with the largest area as its own shape, and its vertices' indices in ``shape``.
 
     Returns ``(shape, all active vertices)`` when the shape is connected.
+    The piece is kept in ``shape.derived``, so its spectrum (and
+    reflection) are computed once per shape, not once per map.
     """
+    if "main component" not in shape.derived:
+        shape.derived["main component"] = largest_piece(shape)
+    piece = shape.derived["main component"]
+    return (shape, np.arange(shape.vertex_count)) if piece is None else piece
+
+
+def largest_piece(shape: Shape) -> tuple[Shape, np.ndarray] | None:
+    """:func:`main_component` of a shape in several pieces; None when it is connected."""
     n = shape.vertex_count
     faces = shape.mesh.faces
     adjacency = sp.coo_matrix((np.ones(faces.size), (faces.reshape(-1), np.roll(faces, 1, axis=1).reshape(-1))), shape=(n, n))
     count, label = connected_components(adjacency, directed=False)
     if count == 1:
-        return shape, np.arange(n)
+        return None
     area = np.bincount(label, weights=shape.mass, minlength=count)
     keep = np.flatnonzero(label == int(np.argmax(area)))
     renumber = np.full(n, -1, dtype=np.int64)

@@ -28,8 +28,8 @@ class Shape:
         self.name = name
         self._spectrum: Spectrum | None = None
         #: Results other modules derive from this shape alone, under their own keys
-        #: (the source's reflection in :mod:`ib_addon.correspondence`), so a
-        #: shape mapped to several targets computes them once.
+        #: (its largest piece and its reflection in :mod:`ib_addon.correspondence`),
+        #: so a shape mapped more than once computes them once.
         self.derived: dict = {}
 
     @classmethod

@@ -415,6 +415,14 @@ def test_several_components_get_a_map_for_every_vertex():
     assert estimate.p2p.shape == (len(all_vertices),) and estimate.p2p.min() >= 0
     quality = map_quality(source, target, source.mesh.active_of_input[estimate.p2p])
     assert 0 <= quality["coverage"] <= 1
+    # the largest piece is kept with its spectrum: a second map reuses both and gives the same answer
+    from ib_addon.correspondence import main_component
+
+    piece, keep = main_component(target)
+    assert piece is not target and keep.size == len(vertices) and main_component(target)[0] is piece
+    assert main_component(source)[0] is source  # connected: the shape itself
+    again = estimate_map(source, target, 40, 40, "intrinsic")
+    assert np.array_equal(again.p2p, estimate.p2p)
 
 
 def test_zoomout_fit_returns_c_not_its_transpose():
