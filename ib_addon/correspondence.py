@@ -284,12 +284,10 @@ def main_component(shape: Shape) -> tuple[Shape, np.ndarray]:
     """The connected piece with the largest area as its own shape, and its vertices' indices in ``shape``.
 
     Returns ``(shape, all active vertices)`` when the shape is connected.
-    The piece is kept in ``shape.derived``, so its spectrum (and
-    reflection) are computed once per shape, not once per map.
+    The piece is kept with the shape (:meth:`Shape.derive`), so its
+    spectrum (and reflection) are computed once per shape, not once per map.
     """
-    if "main component" not in shape.derived:
-        shape.derived["main component"] = largest_piece(shape)
-    piece = shape.derived["main component"]
+    piece = shape.derive("main component", lambda: largest_piece(shape))
     return (shape, np.arange(shape.vertex_count)) if piece is None else piece
 
 
@@ -425,11 +423,8 @@ def self_symmetry(shape: Shape, size: int, options: IntrinsicOptions, faces: np.
 
 
 def source_reflection(shape: Shape, size: int, options: IntrinsicOptions, faces: np.ndarray) -> np.ndarray:
-    """:func:`self_symmetry`, kept in ``shape.derived`` per size and options: computed once per shape."""
-    key = ("reflection", size, options)
-    if key not in shape.derived:
-        shape.derived[key] = self_symmetry(shape, size, options, faces)
-    return shape.derived[key]
+    """:func:`self_symmetry`, kept with the shape per size and options (:meth:`Shape.derive`)."""
+    return shape.derive(("reflection", size, options), lambda: self_symmetry(shape, size, options, faces))
 
 
 def mirrored_regions(field: np.ndarray, target: Shape, threshold: float, min_area: float) -> list[np.ndarray]:

@@ -27,9 +27,7 @@ class Shape:
         self.mesh: PreparedMesh = prepare_mesh(vertices, faces, weld=weld)
         self.name = name
         self._spectrum: Spectrum | None = None
-        #: Results other modules derive from this shape alone, under their own keys
-        #: (its largest piece and its reflection in :mod:`ib_addon.correspondence`),
-        #: so a shape mapped more than once computes them once.
+        #: Results other modules derive from this shape alone (:meth:`derive`).
         self.derived: dict = {}
 
     @classmethod
@@ -99,6 +97,14 @@ class Shape:
     def farthest_point_samples(self, ratio: float, seed: int = 0, max_samples: int = 0) -> np.ndarray:
         """Geodesic farthest-point samples (active vertex indices): ``ratio`` of the vertices, at most ``max_samples`` (> 0)."""
         return farthest_point_samples(self.graph, sample_count(self.vertex_count, ratio, max_samples), seed)
+
+    def derive(self, key, compute):
+        """``compute()``, once per key: kept in ``derived`` (the largest piece
+        and the reflection in :mod:`ib_addon.correspondence`), so a shape
+        mapped more than once computes them once."""
+        if key not in self.derived:
+            self.derived[key] = compute()
+        return self.derived[key]
 
     def to_input(self, values: np.ndarray, fill: float = 0.0) -> np.ndarray:
         return self.mesh.to_input(values, fill)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .maps import SurfacePatches, nearest_neighbours, nearest_on_surface
+from .maps import SurfacePatches, functional_map_from_p2p, nearest_neighbours, nearest_on_surface
 
 
 def sizes(start: int, stop: int, step: int) -> list[int]:
@@ -116,7 +116,7 @@ def refine_at_size(
     """
     rounds = 0
     for rounds in range(1, iterations + 1):
-        functional_map = target_eigenvectors.T @ (target_mass[:, None] * source_eigenvectors[p2p])
+        functional_map = functional_map_from_p2p(target_eigenvectors, target_mass, source_eigenvectors, p2p)
         points, queries = source_eigenvectors @ functional_map.T, target_eigenvectors
         if features is not None:
             points, queries = np.hstack([points, features[0]]), np.hstack([queries, features[1]])
@@ -127,5 +127,5 @@ def refine_at_size(
         p2p = updated
         if changed <= tolerance:
             break
-    functional_map = target_eigenvectors.T @ (target_mass[:, None] * source_eigenvectors[p2p])
+    functional_map = functional_map_from_p2p(target_eigenvectors, target_mass, source_eigenvectors, p2p)
     return p2p, functional_map, rounds
