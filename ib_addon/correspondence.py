@@ -36,6 +36,8 @@ from .descriptor_map import multiplication_operators, orientation_operators, sol
 from .descriptors import biharmonic_distances, landmark_wave_kernels, log_energies, normalise_columns, wave_kernel_signature
 from .errors import InputError
 from .landmarks import validate_landmarks
+from .mesh import triangle_areas
+from . import maps
 from .maps import (
     barycentric_matrix,
     functional_map_from_matrix,
@@ -260,7 +262,9 @@ def spatial_map(
     if refine:
         size = min(k_source, k_target)
         phi_m, phi_n = source.spectrum(k_source).eigenvectors, target.spectrum(k_target).eigenvectors
-        p2p, _, rounds = refine_at_size(p2p, phi_m[:, :size], phi_n[:, :size], target.mass, patches=source.patches)
+        p2p, _, rounds = refine_at_size(
+            p2p, phi_m[:, :size], phi_n[:, :size], target.mass, patches=source.patches, target_cells=search_cells(target)
+        )
         functional_map = functional_map_from_p2p(phi_n, target.mass, phi_m, p2p)
     size = np.sqrt(source.mesh.total_area)
     quality = {
@@ -335,14 +339,43 @@ def descriptor_terms(
     options: IntrinsicOptions, energies: tuple,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One side of the descriptor map's energy: the descriptors' coefficients ``Φᵀ A F`` (k₀ × descriptors),
-    and the multiplication and orientation operators of the columns ``ops``."""
+    and the multiplication and orientation operators of the columns ``ops``.
+
+    The operators are sums over vertices and triangles; on a shape of more
+    than twice ``maps.THINNED_VERTICES`` vertices they are summed over a
+    sample (:func:`operator_quadrature`), since the k₀ × k₀ operators of
+    smooth functions need no more (the descriptor map only starts ZoomOut).
+    """
     descriptors = spectral_descriptors(shape, size, landmarks, options, energies)
     phi = shape.spectrum(k0).eigenvectors
+    rows, weights, chosen, face_scale = operator_quadrature(shape, faces)
     return (
         phi.T @ (shape.mass[:, None] * descriptors),
-        multiplication_operators(phi, shape.mass, descriptors[:, ops]),
-        orientation_operators(shape.mesh.vertices, faces, phi, descriptors[:, ops]),
+        multiplication_operators(phi[rows], weights, descriptors[rows][:, ops]),
+        face_scale * orientation_operators(shape.mesh.vertices, chosen, phi, descriptors[:, ops]),
     )
+
+
+def operator_quadrature(shape: Shape, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Vertices with weights, and triangles with a scale, over which :func:`descriptor_terms` sums its operators.
+
+    Every vertex with its mass and every triangle (scale 1), up to twice
+    ``maps.THINNED_VERTICES`` vertices. Above, a quadrature: the vertices of
+    :func:`search_cells`, each weighted by the mass of its geodesic Voronoi
+    cell, ``w_r = Σ_{v: nearest(v) = r} A_v`` (so the weights still sum to
+    the area), and as many triangles as twice those vertices, drawn
+    uniformly (seeded), their sum scaled by ``area(all) / area(drawn)``.
+    """
+    cells = search_cells(shape)
+    if cells is None:
+        return np.arange(shape.vertex_count), shape.mass, faces, 1.0
+    rows, nearest = cells
+    weights = np.bincount(np.searchsorted(rows, nearest), weights=shape.mass, minlength=rows.size)
+    count = min(faces.shape[0], 2 * rows.size)
+    chosen = faces[np.sort(np.random.default_rng(0).choice(faces.shape[0], size=count, replace=False))]
+    vertices = shape.mesh.vertices
+    scale = float(triangle_areas(vertices, faces).sum() / triangle_areas(vertices, chosen).sum())
+    return rows, weights, chosen, scale
 
 
 def intrinsic_candidates(
@@ -419,7 +452,16 @@ def self_symmetry(shape: Shape, size: int, options: IntrinsicOptions, faces: np.
     candidates = zoomout_samples(shape, options.zoomout_candidates, options.seed + 1, none[:, 0])
     weights = np.ones(rows.size) if rows.size < shape.vertex_count else shape.mass
     refined, _ = zoomout(reversing[1], phi, phi, size, options.zoomout_step, rows, weights, None, candidates)
-    return nearest_on_surface(phi @ refined.T, phi, shape.patches, seeds=candidates)
+    return nearest_on_surface(phi @ refined.T, phi, shape.patches, seeds=candidates, query_cells=search_cells(shape))
+
+
+def search_cells(shape: Shape) -> tuple[np.ndarray, np.ndarray] | None:
+    """On a shape of more than twice ``THINNED_VERTICES`` vertices, that many
+    drawn uniformly and each vertex's nearest of them (:meth:`Shape.cells`):
+    point-map searches and refinement rounds start from them
+    (:func:`~ib_addon.maps.nearest_on_surface`, :func:`~ib_addon.zoomout.refine_at_size`). None below."""
+    count = maps.THINNED_VERTICES
+    return shape.cells(count) if shape.vertex_count > 2 * count else None
 
 
 def source_reflection(shape: Shape, size: int, options: IntrinsicOptions, faces: np.ndarray) -> np.ndarray:
@@ -559,7 +601,8 @@ def repair_reflections(
         for region in regions:
             candidate[region] = mirror[candidate[region]]
         candidate, _, _ = refine_at_size(
-            candidate, phi_m, phi_n, target.mass, options.refine_rounds, fixed=fixed, features=features, patches=source.patches
+            candidate, phi_m, phi_n, target.mass, options.refine_rounds, fixed=fixed, features=features,
+            patches=source.patches, target_cells=search_cells(target),
         )
         candidate_score = map_quality(source, target, candidate, oriented)["orientation"]
         if candidate_score <= score:
@@ -590,12 +633,15 @@ def intrinsic_active_map(
     phi_n = target.spectrum(size).eigenvectors
     features = landmark_features(source, target, size, landmarks, options.landmark_feature_weight)
     selection = min(max(options.selection_size, options.initial_size), size)
+    cells = search_cells(target)
     results = []
     for number, (name, initial) in enumerate(candidates):
         if progress:
             progress(f"zoomout ({name})", 0.2 + 0.2 * number)
         refined, _ = zoomout(initial, phi_m, phi_n, selection, options.zoomout_step, rows, weights, fixed, source_rows, features)
-        p2p = nearest_on_surface(phi_m[:, :selection] @ refined.T, phi_n[:, :selection], source.patches, seeds=source_rows)
+        p2p = nearest_on_surface(
+            phi_m[:, :selection] @ refined.T, phi_n[:, :selection], source.patches, seeds=source_rows, query_cells=cells
+        )
         if landmarks.size:
             p2p[landmarks[:, 1]] = landmarks[:, 0]
         results.append((name, refined, map_quality(source, target, p2p, oriented)))
@@ -604,14 +650,15 @@ def intrinsic_active_map(
     if progress:
         progress("zoomout", 0.6)
     refined, _ = zoomout(refined, phi_m, phi_n, size, options.zoomout_step, rows, weights, fixed, source_rows, features)
-    p2p = nearest_on_surface(phi_m @ refined.T, phi_n, source.patches, seeds=source_rows)
+    p2p = nearest_on_surface(phi_m @ refined.T, phi_n, source.patches, seeds=source_rows, query_cells=cells)
     full_fixed = (landmarks[:, 1], landmarks[:, 0]) if landmarks.size else None
     if full_fixed is not None:
         p2p[full_fixed[0]] = full_fixed[1]
     if progress:
         progress("refinement", 0.8)
     p2p, _, rounds = refine_at_size(
-        p2p, phi_m, phi_n, target.mass, options.refine_rounds, fixed=full_fixed, features=features, patches=source.patches
+        p2p, phi_m, phi_n, target.mass, options.refine_rounds, fixed=full_fixed, features=features,
+        patches=source.patches, target_cells=search_cells(target),
     )
     p2p, repaired = repair_reflections(source, target, p2p, size, options, oriented, full_fixed, features, progress)
     quality = {**map_quality(source, target, p2p, oriented), "orientation_candidate": name,

@@ -10,6 +10,8 @@ per row.
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
@@ -75,6 +77,12 @@ EXHAUSTIVE_PAIRS = 2.5e7
 #: Vertices per patch of :class:`SurfacePatches` (about).
 PATCH_VERTICES = 400
 
+#: Candidates of the cheaper searches on large surfaces (:meth:`SurfacePatches.thinned`).
+THINNED_VERTICES = 60_000
+
+#: Queries per block of :meth:`SurfacePatches.descend`.
+DESCENT_BLOCK = 16_384
+
 #: Vertices (drawn uniformly) that a search from a start also looks at,
 #: wherever the start is (:meth:`SurfacePatches.nearest`).
 JUMP_VERTICES = 1000
@@ -124,11 +132,34 @@ class SurfacePatches:
             (np.ones(edges.nnz), (labels[edges.row], labels[edges.col])), shape=(self.count, self.count)
         ).tocsr() + sp.identity(self.count, format="csr")
         self.touching = touching.tocsr()
+        self.graph = sp.csr_matrix(graph)
         order = np.argsort(labels, kind="stable")
         self.members = np.split(order, np.cumsum(np.bincount(labels, minlength=self.count))[:-1])
         self.jumps = np.sort(rng.choice(n, size=min(n, JUMP_VERTICES), replace=False))
+        self._thinned: dict[int, SurfacePatches] = {}
 
-    def nearest(self, points: np.ndarray, queries: np.ndarray, start: np.ndarray, jumps: bool = False) -> np.ndarray:
+    def thinned(self, count: int) -> "SurfacePatches":
+        """The same patches and jumps with only ``count`` of the vertices (drawn uniformly, seeded) as candidates.
+
+        Its searches return nearest points among those vertices: cheaper, for
+        the early rounds of an iteration on a large mesh. Kept per count.
+        """
+        n = self.labels.size
+        if count >= n:
+            return self
+        if count not in self._thinned:
+            thin = copy.copy(self)
+            keep = np.zeros(n, dtype=bool)
+            keep[np.random.default_rng(count).choice(n, size=count, replace=False)] = True
+            keep[self.jumps] = True
+            thin.members = [members[keep[members]] for members in self.members]
+            thin._thinned = {}
+            self._thinned[count] = thin
+        return self._thinned[count]
+
+    def nearest(
+        self, points: np.ndarray, queries: np.ndarray, start: np.ndarray, jumps: bool = False, converted=None
+    ) -> np.ndarray:
         """For each query, the nearest of ``points`` within the neighbourhood of the patch of ``start[q]``.
 
         Exhaustive inside each neighbourhood (:func:`nearest_by_products`),
@@ -137,10 +168,12 @@ class SurfacePatches:
         vertices ``self.jumps`` are searched too and the closer answer kept,
         so a query whose start is far off can reach another part of the
         surface (which an exhaustive search can), at the cost of
-        queries × ``JUMP_VERTICES`` × dimension.
+        queries × ``JUMP_VERTICES`` × dimension. ``converted``: the result of
+        :func:`single_precision` for these points and queries, if at hand.
         """
-        points = np.asarray(points, dtype=np.float64)
-        points32, queries32, squared = single_precision(points, np.asarray(queries, dtype=np.float64))
+        points32, queries32, squared = converted or single_precision(
+            np.asarray(points, dtype=np.float64), np.asarray(queries, dtype=np.float64)
+        )
         result = np.empty(queries.shape[0], dtype=np.int64)
         patch_of_query = self.labels[np.asarray(start)]
         order = np.argsort(patch_of_query, kind="stable")
@@ -156,6 +189,53 @@ class SurfacePatches:
             result[better] = far[better]
         return result
 
+    def descend(self, points: np.ndarray, queries: np.ndarray, start: np.ndarray, converted=None) -> np.ndarray:
+        """For each query, a local minimum of its distance to ``points`` along the mesh edges, reached from ``start[q]``.
+
+        Steepest descent over the edge graph: a query moves to its nearest
+        neighbour of the current vertex while that is strictly closer, all
+        queries together (those still moving, ``DESCENT_BLOCK`` at a time).
+        Cost: queries × degree × dimension per step. From a start near the
+        answer (a search among :meth:`thinned` vertices) it mostly ends at
+        the vertex :meth:`nearest` finds, and elsewhere a few edges from it
+        (docs/correspondence.md, "Very large meshes").
+        """
+        points32, queries32, squared = converted or single_precision(
+            np.asarray(points, dtype=np.float64), np.asarray(queries, dtype=np.float64)
+        )
+        indptr, indices = self.graph.indptr, self.graph.indices
+        degree = np.diff(indptr)
+        current = np.array(start, dtype=np.int64)
+        best = partial_distances(points32, squared, queries32, current)
+        moving = np.arange(current.size)
+        while moving.size:
+            moved = []
+            for first in range(0, moving.size, DESCENT_BLOCK):
+                rows = moving[first : first + DESCENT_BLOCK]
+                counts = degree[current[rows]]
+                if not counts.sum():
+                    continue
+                owner = np.repeat(np.arange(rows.size), counts)
+                ends = np.cumsum(counts)
+                offsets = np.arange(ends[-1]) - np.repeat(ends - counts, counts)
+                candidates = indices[np.repeat(indptr[current[rows]], counts) + offsets]
+                scores = squared[candidates] - 2.0 * np.einsum("ij,ij->i", points32[candidates], queries32[rows[owner]])
+                has = counts > 0
+                lowest = np.full(rows.size, np.inf, dtype=scores.dtype)
+                lowest[has] = np.minimum.reduceat(scores, (ends - counts)[has])
+                # the first candidate reaching each row's lowest score (every row with neighbours has one)
+                hit = np.flatnonzero(scores == lowest[owner])
+                hit_rows, first = np.unique(owner[hit], return_index=True)
+                first_hit = np.zeros(rows.size, dtype=np.int64)
+                first_hit[hit_rows] = hit[first]
+                better = lowest < best[rows]
+                chosen = rows[better]
+                current[chosen] = candidates[first_hit[better]]
+                best[chosen] = lowest[better]
+                moved.append(chosen)
+            moving = np.concatenate(moved) if moved else np.zeros(0, dtype=np.int64)
+        return current
+
 
 def nearest_on_surface(
     points: np.ndarray,
@@ -163,6 +243,7 @@ def nearest_on_surface(
     patches: SurfacePatches | None = None,
     start: np.ndarray | None = None,
     seeds: np.ndarray | None = None,
+    query_cells: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Nearest row of ``points`` (vertices of a surface) for each query.
 
@@ -174,7 +255,14 @@ def nearest_on_surface(
     (a previous map, as in the rounds of an iteration: one search, which
     also looks at the patches' fixed jump vertices), or the query's nearest
     among the ``seeds`` (a sub-sample of the points: a second search then
-    starts from the first answer).
+    starts from the first answer). On more than twice ``THINNED_VERTICES``
+    points, the first of those two searches is among that many of them
+    (:meth:`SurfacePatches.thinned`) and the second a descent along the
+    edges from its answer (:meth:`SurfacePatches.descend`).
+    With ``query_cells = (R, nearest)`` (the queries are a surface's
+    vertices, R some of them and ``nearest[v]`` v's nearest in R), only R
+    looks for its nearest seed, and every query starts from that of its
+    nearest vertex in R.
     """
     if patches is None or points.shape[0] * queries.shape[0] <= EXHAUSTIVE_PAIRS:
         return nearest_neighbours(points, queries)
@@ -183,7 +271,17 @@ def nearest_on_surface(
     if seeds is None:
         return nearest_neighbours(points, queries)
     seeds = np.asarray(seeds)
-    start = seeds[nearest_neighbours(points[seeds], queries)]
+    if query_cells is None:
+        start = seeds[nearest_neighbours(points[seeds], queries)]
+    else:
+        rows, nearest = query_cells
+        start = np.empty(queries.shape[0], dtype=np.int64)
+        start[rows] = seeds[nearest_neighbours(points[seeds], queries[rows])]
+        start = start[nearest]
+    if points.shape[0] > 2 * THINNED_VERTICES:
+        converted = single_precision(np.asarray(points, dtype=np.float64), np.asarray(queries, dtype=np.float64))
+        start = patches.thinned(THINNED_VERTICES).nearest(points, queries, start, converted=converted)
+        return patches.descend(points, queries, start, converted=converted)
     return patches.nearest(points, queries, patches.nearest(points, queries, start))
 
 

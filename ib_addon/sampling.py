@@ -36,6 +36,21 @@ def edge_graph(vertices: np.ndarray, faces: np.ndarray, edges: np.ndarray | None
     return graph.tocsr()
 
 
+def uniform_cells(graph: sp.spmatrix, count: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """``count`` vertices drawn uniformly (seeded; sorted) and, for every vertex, the nearest of them along the edges.
+
+    Returns ``(rows, nearest)``: ``nearest[v]`` is the drawn vertex whose
+    geodesic Voronoi cell holds v (one multi-source Dijkstra); a vertex that
+    none reaches (another piece) is its own nearest.
+    """
+    n = graph.shape[0]
+    rows = np.sort(np.random.default_rng(seed).choice(n, size=min(count, n), replace=False))
+    _, _, nearest = dijkstra(graph, directed=False, indices=rows, min_only=True, return_predecessors=True)
+    unreached = nearest < 0
+    nearest[unreached] = np.flatnonzero(unreached)
+    return rows, nearest.astype(np.int64)
+
+
 def sample_count(vertex_count: int, ratio: float, max_samples: int = 0) -> int:
     """Number of samples: ``max(1, round(ratio · n))``, at most ``max_samples`` when that is > 0."""
     if not (0.0 < ratio <= 1.0):

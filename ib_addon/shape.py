@@ -10,7 +10,7 @@ import scipy.sparse as sp
 from .laplacian import cotangent_stiffness, lumped_mass
 from .maps import SurfacePatches
 from .mesh import PreparedMesh, prepare_mesh
-from .sampling import edge_graph, farthest_point_samples, mesh_edges, sample_count
+from .sampling import edge_graph, farthest_point_samples, mesh_edges, sample_count, uniform_cells
 from .spectrum import Spectrum, laplacian_spectrum
 
 
@@ -97,6 +97,10 @@ class Shape:
     def farthest_point_samples(self, ratio: float, seed: int = 0, max_samples: int = 0) -> np.ndarray:
         """Geodesic farthest-point samples (active vertex indices): ``ratio`` of the vertices, at most ``max_samples`` (> 0)."""
         return farthest_point_samples(self.graph, sample_count(self.vertex_count, ratio, max_samples), seed)
+
+    def cells(self, count: int) -> tuple[np.ndarray, np.ndarray]:
+        """``count`` vertices drawn uniformly and each vertex's nearest of them (:func:`~ib_addon.sampling.uniform_cells`), kept."""
+        return self.derive(("cells", count), lambda: uniform_cells(self.graph, count))
 
     def derive(self, key, compute):
         """``compute()``, once per key: kept in ``derived`` (the largest piece

@@ -13,6 +13,7 @@ and makes C nearly orthogonal.
 from __future__ import annotations
 
 import numpy as np
+import scipy.linalg
 
 from .maps import SurfacePatches, functional_map_from_p2p, nearest_neighbours, nearest_on_surface
 
@@ -25,6 +26,10 @@ def sizes(start: int, stop: int, step: int) -> list[int]:
     return values + [stop]
 
 
+#: Least-squares fits on more rows than this use the normal equations (:func:`fit_map`).
+NORMAL_EQUATIONS_ROWS = 20_000
+
+
 def fit_map(
     target_basis: np.ndarray, target_weights: np.ndarray, source_values: np.ndarray
 ) -> np.ndarray:
@@ -33,8 +38,16 @@ def fit_map(
     With every target vertex and its lumped mass as weights this is exactly
     ``Φ_Nᵀ A_N Π Φ_M`` (Φ_N is A-orthonormal); on a subset of vertices the
     weighted least-squares fit ``argmin Σ_y w_y |Φ_N(y) C - (ΠΦ_M)(y)|²`` is
-    used instead, as orthonormality no longer holds there.
+    used instead, as orthonormality no longer holds there. On more than
+    ``NORMAL_EQUATIONS_ROWS`` rows (and 4 per unknown column) it is solved
+    by the normal equations ``(Φ_Nᵀ W Φ_N) C = Φ_Nᵀ W ΠΦ_M``: there the basis
+    is nearly W-orthonormal, so squaring its condition number costs no
+    accuracy, and a Cholesky solve is a fraction of the SVD's cost.
     """
+    rows, size = target_basis.shape
+    if rows > max(NORMAL_EQUATIONS_ROWS, 4 * size):
+        weighted = target_basis * np.asarray(target_weights)[:, None]
+        return scipy.linalg.solve(weighted.T @ target_basis, weighted.T @ source_values, assume_a="pos")
     root = np.sqrt(target_weights)[:, None]
     solution, *_ = np.linalg.lstsq(root * target_basis, root * source_values, rcond=None)
     return solution
@@ -100,6 +113,7 @@ def refine_at_size(
     fixed: tuple[np.ndarray, np.ndarray] | None = None,
     features: tuple[np.ndarray, np.ndarray] | None = None,
     patches: SurfacePatches | None = None,
+    target_cells: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """ZoomOut's two steps at the final size on *every* vertex, until the point map settles.
 
@@ -111,21 +125,82 @@ def refine_at_size(
     ``features`` as in :func:`zoomout`. ``patches`` (the source's
     :class:`~ib_addon.maps.SurfacePatches`) lets large meshes search each
     round's point map near the previous one
-    (:func:`~ib_addon.maps.nearest_on_surface`). Returns the point map, its
-    C and the number of rounds run.
+    (:func:`~ib_addon.maps.nearest_on_surface`). With ``target_cells =
+    (R, nearest)`` (:meth:`~ib_addon.shape.Shape.cells`: target vertices
+    drawn uniformly, and each vertex's nearest of them), all rounds but the
+    last run on R only (:func:`_refine_on_rows`), and the last moves every
+    vertex's match by descent along the source's edges
+    (:meth:`~ib_addon.maps.SurfacePatches.descend`) from the new match of
+    its nearest vertex of R. A round's
+    cost grows with the vertex count, while the k × k map it fits is as well
+    determined by 60K vertices as by all of a 200K or 1M mesh. Returns the
+    point map, its C and the number of rounds run.
     """
+    if target_cells is not None and patches is not None and iterations > 1:
+        rows, nearest_row = target_cells
+        p2p, rounds = _refine_on_rows(
+            p2p, source_eigenvectors, target_eigenvectors, target_mass, iterations - 1, tolerance, fixed, features, patches, rows
+        )
+        functional_map = fit_map(target_eigenvectors[rows], target_mass[rows], source_eigenvectors[p2p[rows]])
+        start = p2p[nearest_row]
+        p2p = _search(functional_map, source_eigenvectors, target_eigenvectors, features, patches, start, fixed, descend=True)
+        functional_map = functional_map_from_p2p(target_eigenvectors, target_mass, source_eigenvectors, p2p)
+        return p2p, functional_map, rounds + 1
     rounds = 0
     for rounds in range(1, iterations + 1):
         functional_map = functional_map_from_p2p(target_eigenvectors, target_mass, source_eigenvectors, p2p)
-        points, queries = source_eigenvectors @ functional_map.T, target_eigenvectors
-        if features is not None:
-            points, queries = np.hstack([points, features[0]]), np.hstack([queries, features[1]])
-        updated = nearest_on_surface(points, queries, patches, start=p2p)
-        if fixed is not None:
-            updated[fixed[0]] = fixed[1]
+        updated = _search(functional_map, source_eigenvectors, target_eigenvectors, features, patches, p2p, fixed)
         changed = np.mean(updated != p2p)
         p2p = updated
         if changed <= tolerance:
             break
     functional_map = functional_map_from_p2p(target_eigenvectors, target_mass, source_eigenvectors, p2p)
     return p2p, functional_map, rounds
+
+
+def _refine_on_rows(p2p, source_eigenvectors, target_eigenvectors, target_mass, iterations, tolerance, fixed, features, patches, rows):
+    """The rounds of :func:`refine_at_size` on the target ``rows`` only; the other vertices keep their match.
+
+    Their matches are searched among as many source vertices
+    (:meth:`~ib_addon.maps.SurfacePatches.thinned`).
+    C is fitted on the rows (:func:`fit_map`, weighted by their masses): on
+    a subset, ``Φ_Nᵀ A_N Π Φ_M`` would need Φ_N orthonormal there.
+    """
+    p2p = p2p.copy()
+    thin = patches.thinned(rows.size)
+    weights = target_mass[rows]
+    basis = target_eigenvectors[rows]
+    rounds = 0
+    for rounds in range(1, iterations + 1):
+        functional_map = fit_map(basis, weights, source_eigenvectors[p2p[rows]])
+        updated = _search(functional_map, source_eigenvectors, target_eigenvectors, features, thin, p2p[rows], fixed, rows)
+        changed = np.mean(updated != p2p[rows])
+        p2p[rows] = updated
+        if changed <= tolerance:
+            break
+    return p2p, rounds
+
+
+def _search(functional_map, source_eigenvectors, target_eigenvectors, features, patches, start, fixed, rows=None, descend=False):
+    """One nearest-neighbour step from ``start``: ``NN(Φ_N, Φ_M Cᵀ)`` on the target ``rows`` (all by default).
+
+    ``descend``: a descent along the source's edges (:meth:`~ib_addon.maps.SurfacePatches.descend`)
+    instead of a search of the patches around the start.
+    """
+    points = source_eigenvectors @ functional_map.T
+    queries = target_eigenvectors if rows is None else target_eigenvectors[rows]
+    if features is not None:
+        points = np.hstack([points, features[0]])
+        queries = np.hstack([queries, features[1] if rows is None else features[1][rows]])
+    if descend:
+        updated = patches.descend(points, queries, start)
+    else:
+        updated = nearest_on_surface(points, queries, patches, start=start)
+    if fixed is not None:
+        if rows is None:
+            updated[fixed[0]] = fixed[1]
+        else:  # the landmarks among the rows
+            position = np.minimum(np.searchsorted(rows, fixed[0]), rows.size - 1)
+            among = rows[position] == fixed[0]
+            updated[position[among]] = fixed[1][among]
+    return updated

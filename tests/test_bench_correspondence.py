@@ -15,3 +15,22 @@ def test_other_subjects_are_judged_apart_from_the_poses():
     assert len(variant) == 1 and "0.8500 (variant 1 walking)" in variant[0] and variant[0].endswith("below")
     posed = [line for line in lines if line.startswith("posed ") and " 0 landmarks" in line]
     assert len(posed) == 1 and posed[0].endswith("ok")
+
+
+def test_the_subdivided_bench_keeps_the_body_vertices_and_their_parts():
+    import numpy as np
+
+    from ib_addon.bench import makehuman
+    from ib_addon.bench.correspondence import Bench
+    from ib_addon.settings import Settings
+
+    bench = Bench(Settings(k=10), use_blender=False, subdivisions=1)
+    body = bench.body
+    n = body.vertices.shape[0]
+    assert bench.source_vertices.shape[0] > 3.5 * n and bench.source.vertex_count == bench.source_vertices.shape[0]
+    _, labels, _ = makehuman.body_part_segments(body)
+    assert np.array_equal(bench.labels[:n], labels)  # the body's own vertices keep their parts
+    assert bench.segments.shape == (bench.source_vertices.shape[0], len(bench.part_names))
+    # a posed copy subdivides to the same connectivity
+    posed, faces = bench.subdivided(body.vertices + 1.0)
+    assert np.array_equal(faces, bench.faces) and np.allclose(posed, bench.source_vertices + 1.0)

@@ -142,6 +142,78 @@ def test_nearest_on_surface_above_the_exhaustive_limit_finds_a_smooth_embedding(
     assert np.array_equal(nearest_on_surface(phi, phi[truth]), nearest_neighbours(phi, phi[truth]))  # no patches: exhaustive
 
 
+def test_descent_along_the_edges_ends_at_a_local_minimum_and_finds_vertices_of_a_sphere():
+    sphere = trimesh.creation.icosphere(4)
+    shape = Shape(sphere.vertices, sphere.faces)
+    patches = SurfacePatches(shape.graph)
+    rng = np.random.default_rng(2)
+    n = shape.vertex_count
+    # the vertices' own positions: greedy descent on the sphere reaches each from anywhere
+    targets = rng.integers(n, size=300)
+    found = patches.descend(shape.mesh.vertices, shape.mesh.vertices[targets], rng.integers(n, size=300))
+    assert np.array_equal(found, targets)
+    # any embedding: no neighbour of the answer is closer, and never farther than the start
+    points, queries = rng.normal(size=(n, 6)), rng.normal(size=(300, 6))
+    start = rng.integers(n, size=300)
+    found = patches.descend(points, queries, start)
+    distance = lambda chosen, q: ((points[chosen] - queries[q]) ** 2).sum(-1)
+    graph = shape.graph.tocsr()
+    for q in range(300):
+        neighbours = graph.indices[graph.indptr[found[q]] : graph.indptr[found[q] + 1]]
+        assert distance(neighbours, q).min() >= distance(found[q], q) - 1e-5
+        assert distance(found[q], q) <= distance(start[q], q) + 1e-5
+
+
+def test_thinned_patches_answer_among_their_vertices_only(monkeypatch):
+    monkeypatch.setattr(maps, "PATCH_VERTICES", 60)
+    monkeypatch.setattr(maps, "JUMP_VERTICES", 30)
+    shape = Shape(*lumpy_sphere(4))
+    patches = SurfacePatches(shape.graph)
+    thin = patches.thinned(500)
+    assert patches.thinned(500) is thin and patches.thinned(10**6) is patches
+    kept = np.concatenate(thin.members)
+    assert 500 <= kept.size <= 530 and np.all(np.isin(thin.jumps, kept))  # the jumps stay candidates
+    rng = np.random.default_rng(3)
+    points, queries = rng.normal(size=(shape.vertex_count, 5)), rng.normal(size=(200, 5))
+    start = rng.integers(shape.vertex_count, size=200)
+    found = thin.nearest(points, queries, start)
+    assert np.all(np.isin(found, kept))
+    for q in range(0, 200, 23):
+        near = np.isin(patches.labels, patches.touching[patches.labels[start[q]]].indices)
+        allowed = np.intersect1d(np.flatnonzero(near), kept)
+        assert found[q] == allowed[np.argmin(((points[allowed] - queries[q]) ** 2).sum(1))]
+
+
+def test_uniform_cells_give_each_vertex_its_nearest_drawn_vertex():
+    from ib_addon.sampling import uniform_cells
+
+    shape = Shape(*lumpy_sphere(3))
+    rows, nearest = uniform_cells(shape.graph, 60, seed=4)
+    assert rows.size == 60 and np.all(np.diff(rows) > 0)
+    distances = dijkstra(shape.graph, directed=False, indices=rows)  # 60 × n
+    own = distances[np.searchsorted(rows, nearest), np.arange(shape.vertex_count)]
+    assert np.all(np.isin(nearest, rows)) and np.allclose(own, distances.min(axis=0))
+    assert shape.cells(60) is shape.cells(60)  # kept with the shape
+
+
+def test_intrinsic_map_on_thinned_searches_matches_the_full_one(monkeypatch):
+    """Above twice ``THINNED_VERTICES`` vertices the map's searches and rounds run on samples (docs/correspondence.md)."""
+    vertices, faces = lumpy_sphere(4)
+    new_vertices, new_faces, order = permuted(bend(vertices), faces)
+    monkeypatch.setattr(maps, "PATCH_VERTICES", 120)
+    monkeypatch.setattr(maps, "EXHAUSTIVE_PAIRS", 10)
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    full = estimate_map(source, target, 40, 40, "intrinsic")
+    monkeypatch.setattr(maps, "THINNED_VERTICES", 600)  # 2562 vertices: the large-mesh path
+    calls = []
+    original = SurfacePatches.descend
+    monkeypatch.setattr(SurfacePatches, "descend", lambda *a, **k: calls.append(1) or original(*a, **k))
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    thinned = estimate_map(source, target, 40, 40, "intrinsic")
+    assert calls and ("cells", 600) in target.derived
+    assert geodesic_error(source, thinned.p2p, order) < 1.2 * geodesic_error(source, full.p2p, order) + 0.005
+
+
 def test_validate_p2p_rejects_bad_maps_and_accepts_minus_one():
     assert validate_p2p([0, 1, -1], 3, 2).tolist() == [0, 1, -1]
     with pytest.raises(InputError):

@@ -1,6 +1,6 @@
 """Quality of the estimated correspondence on the bundled CC0 human.
 
-``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--quick] [--no-blender] [--out FILE.json]``
+``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--quick] [--no-blender] [--subdivide LEVELS] [--out FILE.json]``
 
 Body-part segments (the 163 skin-weight bones grouped into parts, each
 vertex to its dominant part) go from the rest body to each target through
@@ -20,6 +20,11 @@ part (a vertex with no weight at all counts as wrong). Cases:
 - each pair also through Blender's own Data Transfer (vertex groups,
   nearest face interpolated) when ``bpy`` is importable.
 
+``--subdivide 2`` runs the posed and variant cases with the rest body and
+every target Loop-subdivided twice (214K vertices each, the same
+connectivity, so the truth is still the identity): the large-mesh path of
+the intrinsic map (docs/correspondence.md) on realistic pairs.
+
 The mean geodesic error of the point map is measured on 500 target
 vertices (seeded) as the edge-graph distance on the unit-area rest body
 between the estimated and the true source vertex (unit area: normalised
@@ -35,6 +40,7 @@ import json
 import time
 
 import numpy as np
+import trimesh
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
@@ -104,18 +110,30 @@ def blender_available() -> bool:
 class Bench:
     """The rest body, its segments and landmarks, and the rows measured so far."""
 
-    def __init__(self, settings: Settings, use_blender: bool):
+    def __init__(self, settings: Settings, use_blender: bool, subdivisions: int = 0):
         self.body = makehuman.load_body()
-        self.part_names, self.labels, self.segments = makehuman.body_part_segments(self.body)
+        self.subdivisions = subdivisions
+        self.part_names, labels, segments = makehuman.body_part_segments(self.body)
+        self.source_vertices, self.faces = self.subdivided(self.body.vertices)
+        # Loop subdivision keeps the body's vertices first; a new vertex takes the part of the nearest of them
+        nearest = cKDTree(self.source_vertices[: labels.size]).query(self.source_vertices, k=1)[1]
+        self.labels, self.segments = labels[nearest], segments[nearest]
         self.groups = {name: self.segments[:, j] for j, name in enumerate(self.part_names)}
         self.landmarks = makehuman.landmarks(self.body)
         self.settings = settings
         self.use_blender = use_blender
         start = time.perf_counter()
-        self.source = Shape(self.body.vertices, self.body.faces)
+        self.source = Shape(self.source_vertices, self.faces)
         self.source.spectrum(settings.k)
         self.source_spectrum_seconds = time.perf_counter() - start
         self.rows: list[dict] = []
+
+    def subdivided(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The body's connectivity with ``vertices``, Loop-subdivided ``subdivisions`` times (the same for every pose)."""
+        faces = self.body.faces
+        for _ in range(self.subdivisions):
+            vertices, faces = trimesh.remesh.subdivide_loop(vertices, faces)
+        return np.asarray(vertices), np.asarray(faces)
 
     def landmark_pairs(self, target_vertices: np.ndarray, posed: np.ndarray) -> np.ndarray:
         """Source landmark vertices and the target vertices nearest to their posed positions."""
@@ -147,10 +165,10 @@ class Bench:
             self.print_row(self.rows[-1])
         if self.use_blender:
             start = time.perf_counter()
-            weights = data_transfer_weights(self.body.vertices, self.body.faces, self.segments, vertices, faces)
+            weights = data_transfer_weights(self.source_vertices, self.faces, self.segments, vertices, faces)
             seconds = time.perf_counter() - start
-            hit = SurfaceIndex(self.body.vertices, self.body.faces).closest(np.asarray(vertices, dtype=np.float64))
-            nearest = hit.nearest_corner(self.body.faces)
+            hit = SurfaceIndex(self.source_vertices, self.faces).closest(np.asarray(vertices, dtype=np.float64))
+            nearest = hit.nearest_corner(self.faces)
             self.rows.append({
                 "case": case, "method": "Blender Data Transfer", "landmarks": 0, "target_vertices": int(len(vertices)),
                 "label_accuracy": label_accuracy(weights, labels),
@@ -208,23 +226,30 @@ def main(argv=None) -> int:
                         help="seeds of the other subjects (bench.variants), walking; none to skip")
     parser.add_argument("--quick", action="store_true", help="only the first pose, no remeshing, no other subjects")
     parser.add_argument("--no-blender", action="store_true", help="skip Blender's Data Transfer and the remeshed cases")
+    parser.add_argument("--subdivide", type=int, default=0, metavar="LEVELS",
+                        help="Loop-subdivide the rest body and every posed or variant target LEVELS times "
+                             "(2: 214K vertices; same connectivity, so the truth stays the identity); "
+                             "the notoes and remeshed cases are skipped")
     parser.add_argument("--k", type=int, default=Settings().k)
     parser.add_argument("--out", help="write the rows as JSON")
     args = parser.parse_args(argv)
     use_blender = not args.no_blender and blender_available()
-    bench = Bench(Settings(k=args.k), use_blender)
+    bench = Bench(Settings(k=args.k), use_blender, args.subdivide)
     poses = args.poses[:1] if args.quick else args.poses
     print(f"rest body: {bench.source.vertex_count} vertices, {len(bench.part_names)} parts; source spectrum {bench.source_spectrum_seconds:.1f} s")
     print(HEADER)
-    identity = np.arange(bench.body.vertices.shape[0])
+    identity = np.arange(bench.source_vertices.shape[0])
     posed_copies = {}
     for pose in poses:
         posed = makehuman.pose_body(bench.body, pose_rotations(pose))
         posed_copies[pose] = posed
-        bench.run(f"posed {pose}", posed, bench.body.faces, identity, "intrinsic", (5, 0), posed)
+        fine, _ = bench.subdivided(posed)
+        bench.run(f"posed {pose}", fine, bench.faces, identity, "intrinsic", (5, 0), fine)
     for seed in [] if args.quick else args.variants:
-        other = subject_variant(bench.body, seed=seed, pose="walking")
-        bench.run(f"variant {seed} walking", other, bench.body.faces, identity, "intrinsic", (5, 0), other)
+        other, _ = bench.subdivided(subject_variant(bench.body, seed=seed, pose="walking"))
+        bench.run(f"variant {seed} walking", other, bench.faces, identity, "intrinsic", (5, 0), other)
+    if args.subdivide:
+        return finish(bench.rows, args.out)
     notoes_vertices, notoes_faces = makehuman.load_notoes()
     truth, _ = makehuman.ground_truth_p2p_to_body(notoes_vertices, bench.body)
     bench.run("notoes", notoes_vertices, notoes_faces, truth, "spatial")
@@ -237,12 +262,17 @@ def main(argv=None) -> int:
             vertices, faces = remesh(posed, bench.body.faces, mode, voxel_size=VOXEL_SIZE, ratio=DECIMATE_RATIO)
             truth, _ = makehuman.closest_vertex_map(vertices, posed, bench.body.faces)
             bench.run(f"posed+{mode} {pose}", vertices, faces, truth, "intrinsic", (5, 0), posed)
+    return finish(bench.rows, args.out)
+
+
+def finish(rows: list[dict], out: str | None) -> int:
+    """Print the bar's summary and write the rows (``--out``)."""
     print()
-    for line in summary(bench.rows):
+    for line in summary(rows):
         print(line)
-    if args.out:
-        with open(args.out, "w") as stream:
-            json.dump(bench.rows, stream, indent=2)
+    if out:
+        with open(out, "w") as stream:
+            json.dump(rows, stream, indent=2)
     return 0
 
 
