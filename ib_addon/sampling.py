@@ -40,15 +40,16 @@ def uniform_cells(graph: sp.spmatrix, count: int, seed: int = 0) -> tuple[np.nda
     """``count`` vertices drawn uniformly (seeded; sorted) and, for every vertex, the nearest of them along the edges.
 
     Returns ``(rows, nearest)``: ``nearest[v]`` is the drawn vertex whose
-    geodesic Voronoi cell holds v (one multi-source Dijkstra); a vertex that
-    none reaches (another piece) is its own nearest.
+    geodesic Voronoi cell holds v (one multi-source Dijkstra), always one of
+    ``rows``: a vertex that none reaches (a piece without a drawn vertex)
+    joins the rows as its own nearest.
     """
     n = graph.shape[0]
     rows = np.sort(np.random.default_rng(seed).choice(n, size=min(count, n), replace=False))
     _, _, nearest = dijkstra(graph, directed=False, indices=rows, min_only=True, return_predecessors=True)
-    unreached = nearest < 0
-    nearest[unreached] = np.flatnonzero(unreached)
-    return rows, nearest.astype(np.int64)
+    unreached = np.flatnonzero(nearest < 0)
+    nearest[unreached] = unreached
+    return np.union1d(rows, unreached), nearest.astype(np.int64)
 
 
 def sample_count(vertex_count: int, ratio: float, max_samples: int = 0) -> int:

@@ -194,6 +194,16 @@ def test_uniform_cells_give_each_vertex_its_nearest_drawn_vertex():
     own = distances[np.searchsorted(rows, nearest), np.arange(shape.vertex_count)]
     assert np.all(np.isin(nearest, rows)) and np.allclose(own, distances.min(axis=0))
     assert shape.cells(60) is shape.cells(60)  # kept with the shape
+    # a piece no drawn vertex reaches: its vertices are rows of their own
+    big, small = trimesh.creation.icosphere(3), trimesh.creation.icosphere(1)
+    mesh = trimesh.util.concatenate([big, trimesh.Trimesh(small.vertices + 5, small.faces)])
+    two = Shape(mesh.vertices, mesh.faces)
+    from scipy.sparse.csgraph import connected_components
+
+    _, piece = connected_components(two.graph, directed=False)
+    for seed in range(5):
+        rows, nearest = uniform_cells(two.graph, 3, seed=seed)
+        assert np.all(np.isin(nearest, rows)) and np.array_equal(piece[nearest], piece)
 
 
 def test_intrinsic_map_on_thinned_searches_matches_the_full_one(monkeypatch):
@@ -518,3 +528,28 @@ def test_spatial_refinement_keeps_an_exact_overlap():
     estimate = estimate_map(source, target, 20, 20, "spatial", refine=True)
     assert np.mean(estimate.p2p == order) > 0.95
     assert estimate.quality["zoomout_rounds"] >= 1
+
+
+def test_fit_map_on_many_rows_solves_the_normal_equations_to_the_same_answer():
+    from ib_addon import zoomout
+
+    rng = np.random.default_rng(5)
+    rows = zoomout.NORMAL_EQUATIONS_ROWS + 500
+    basis, weights = rng.normal(size=(rows, 8)), rng.random(rows) + 0.1
+    values = basis @ rng.normal(size=(8, 6)) + 0.01 * rng.normal(size=(rows, 6))
+    root = np.sqrt(weights)[:, None]
+    reference = np.linalg.lstsq(root * basis, root * values, rcond=None)[0]
+    assert np.allclose(zoomout.fit_map(basis, weights, values), reference, atol=1e-10)
+
+
+def test_spatial_refinement_on_thinned_rounds_keeps_an_exact_overlap(monkeypatch):
+    mesh = trimesh.creation.icosphere(subdivisions=4)
+    v = np.asarray(mesh.vertices) * (1 + 0.1 * np.asarray(mesh.vertices)[:, :1] ** 2)
+    order = np.random.default_rng(2).permutation(len(v))
+    monkeypatch.setattr(maps, "PATCH_VERTICES", 120)
+    monkeypatch.setattr(maps, "EXHAUSTIVE_PAIRS", 10)
+    monkeypatch.setattr(maps, "THINNED_VERTICES", 600)
+    source, target = Shape(v, mesh.faces), Shape(v[order], np.argsort(order)[mesh.faces])
+    estimate = estimate_map(source, target, 20, 20, "spatial", refine=True)
+    assert ("cells", 600) in target.derived  # the rounds ran on 600 target vertices
+    assert np.mean(estimate.p2p == order) > 0.95
