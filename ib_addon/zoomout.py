@@ -131,10 +131,10 @@ def refine_at_size(
     last run on R only (:func:`_refine_on_rows`), and the last moves every
     vertex's match by descent along the source's edges
     (:meth:`~ib_addon.maps.SurfacePatches.descend`) from the new match of
-    its nearest vertex of R. A round's
-    cost grows with the vertex count, while the k × k map it fits is as well
-    determined by 60K vertices as by all of a 200K or 1M mesh. Returns the
-    point map, its C and the number of rounds run.
+    its nearest vertex of R. A round's cost grows with the vertex count,
+    while the k × k map it fits is as well determined by 60K vertices as by
+    all of a 200K or 1M mesh. Returns the point map, its C and the number
+    of rounds run.
     """
     if target_cells is not None and patches is not None and iterations > 1:
         rows, nearest_row = target_cells
