@@ -373,8 +373,8 @@ def operator_quadrature(shape: Shape, faces: np.ndarray) -> tuple[np.ndarray, np
     weights = np.bincount(np.searchsorted(rows, nearest), weights=shape.mass, minlength=rows.size)
     count = min(faces.shape[0], 2 * rows.size)
     chosen = faces[np.sort(np.random.default_rng(0).choice(faces.shape[0], size=count, replace=False))]
-    vertices = shape.mesh.vertices
-    scale = float(triangle_areas(vertices, faces).sum() / triangle_areas(vertices, chosen).sum())
+    # the lumped masses sum to the area of all triangles
+    scale = float(shape.mass.sum() / triangle_areas(shape.mesh.vertices, chosen).sum())
     return rows, weights, chosen, scale
 
 
