@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import InputError
 from .shape import Shape
 from .spectrum import SHIFT, Spectrum, laplacian_spectrum, select_method
 
@@ -34,6 +35,13 @@ def cache_folder(cache_dir=None) -> Path | None:
     if cache_dir is None:
         cache_dir = os.environ.get(ENVIRONMENT_VARIABLE) or None
     return None if cache_dir is None else Path(cache_dir)
+
+
+def check_cache_folder(cache_dir=None) -> None:
+    """Fail before any work when the cache folder in use (:func:`cache_folder`) exists but is not a folder."""
+    folder = cache_folder(cache_dir)
+    if folder is not None and folder.exists() and not folder.is_dir():
+        raise InputError(f"the cache folder is not a folder: {folder}")
 
 
 def spectrum_key(vertices: np.ndarray, faces: np.ndarray, k: int, method: str) -> str:
@@ -105,6 +113,9 @@ def cached_spectrum(shape: Shape, k: int, cache_dir=None, method: str = "auto", 
     hit = spectrum is not None
     if not hit:
         spectrum = laplacian_spectrum(shape.stiffness, shape.mass, k, method=method, progress=progress)
-        save_spectrum(path, key, spectrum)
+        try:
+            save_spectrum(path, key, spectrum)
+        except OSError as exc:
+            raise InputError(f"could not write to the cache folder {folder}: {exc.strerror or exc}") from None
     shape.set_spectrum(spectrum)
     return spectrum, hit

@@ -111,10 +111,14 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
 
 
 def check_output_paths(*paths) -> None:
-    """Fail before any work when an output folder is missing."""
-    for path in paths:
-        if path is not None and not Path(path).resolve().parent.is_dir():
-            raise InputError(f"output folder does not exist: {Path(path).parent}")
+    """Fail before any work when an output cannot be written as asked (:func:`ib_addon.io.check_output_path`),
+    or two outputs name the same file."""
+    given = [Path(path) for path in paths if path is not None]
+    for path in given:
+        io.check_output_path(path)
+    resolved = [path.resolve() for path in given]
+    if len(set(resolved)) < len(resolved):
+        raise InputError("two outputs name the same file")
 
 
 class ProgressBar:
@@ -150,6 +154,9 @@ def prepare_spectra(shapes_and_k, args, progress) -> None:
     """Compute (or load from the cache) each shape's spectrum, reporting the eigensolves' progress."""
     from .cache import cached_spectrum
 
+    from .cache import check_cache_folder
+
+    check_cache_folder(args.cache_dir)
     count = len(shapes_and_k)
     for i, (shape, k) in enumerate(shapes_and_k):
         report = None
@@ -224,6 +231,8 @@ def run_transfer(args) -> None:
         source, target, groups, settings, map_estimate=estimate, progress=later_stages(progress)
     )
     result.report.update({"source": args.source, "target": args.target})
+    for warning in result.report["warnings"]:
+        print(f"warning: {warning}", file=sys.stderr)
     io.save_groups(args.out, result.as_dict())
     if args.p2p_out:
         io.save_array(args.p2p_out, point_map_of(estimate, source, target))

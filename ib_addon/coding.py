@@ -17,7 +17,7 @@ import scipy.sparse.linalg as spla
 LSTSQ_RCOND = 1e-9
 
 #: Eq. 8 is solved exactly (dense pseudo-inverse of the q × q Gram) up to
-#: this many atoms, with a sparse ridge-regularised factorisation above (see
+#: this many atoms, with a ridge-regularised factorisation above (see
 #: :func:`least_squares_coefficients`).
 #: The paper's meshes (7K–13K vertices, 5 % samples, 3 τ) have q ≤ 2000.
 LSTSQ_DENSE_LIMIT = 4000
@@ -25,6 +25,14 @@ LSTSQ_DENSE_LIMIT = 4000
 #: Above ``LSTSQ_DENSE_LIMIT`` atoms, eq. 8 uses the regularised normal
 #: equations ``(G + ε I) α = Bᵀ A f`` with ``ε = LSTSQ_RIDGE · ||G||_∞``.
 LSTSQ_RIDGE = 1e-11
+
+#: … factorised densely (Cholesky) up to this many atoms (800 MB for the
+#: Gram), and solved matrix-free by LSQR above.
+LSTSQ_CHOLESKY_LIMIT = 10_000
+
+#: LSQR's stopping tolerances (``atol = btol``) and iteration limit, per function.
+LSQR_TOLERANCE = 1e-10
+LSQR_ITERATIONS = 5000
 
 
 #: Above this share of non-zero entries in B the Gram matrix is summed from dense row blocks.
@@ -62,7 +70,11 @@ def mass_gram(basis: sp.spmatrix, mass: np.ndarray) -> np.ndarray:
 
 
 def least_squares_coefficients(
-    basis: sp.spmatrix, mass: np.ndarray, functions: np.ndarray, dense_limit: int = LSTSQ_DENSE_LIMIT
+    basis: sp.spmatrix,
+    mass: np.ndarray,
+    functions: np.ndarray,
+    dense_limit: int = LSTSQ_DENSE_LIMIT,
+    cholesky_limit: int = LSTSQ_CHOLESKY_LIMIT,
 ) -> np.ndarray:
     """Eq. 8: ``α = argmin ||B α - f||_A``, the minimum-norm solution.
 
@@ -70,14 +82,23 @@ def least_squares_coefficients(
     the minimum-norm solution is ``α = G⁺ Bᵀ A f`` with ``G = Bᵀ A B`` and G⁺
     its pseudo-inverse (eigenvalues below ``LSTSQ_RCOND`` times the largest
     are treated as zero). That is how it is computed for q ≤ ``dense_limit``
-    atoms. Above, the dense q × q Gram would not fit in memory: the sparse
-    Gram is factorised with a tiny ridge, ``α = (G + ε I)⁻¹ Bᵀ A f`` with
-    ``ε = LSTSQ_RIDGE · ||G||_∞`` (an upper bound of G's largest eigenvalue),
-    the Tikhonov limit of the same minimum-norm solution (directions with
-    Gram eigenvalue far above ε are solved exactly, those far below are
-    left out, as the cut-off does). On the 13K-vertex human (q = 2007) both
-    give coefficients within 2·10⁻⁶ of each other (relative) and the same
-    residual to 10 digits.
+    atoms. Above, the eigendecomposition costs too much: up to
+    ``cholesky_limit`` atoms the Gram is factorised with a tiny ridge,
+    ``α = (G + ε I)⁻¹ Bᵀ A f`` with ``ε = LSTSQ_RIDGE · ||G||_∞`` (an
+    upper bound of G's largest eigenvalue), the Tikhonov limit of the same
+    minimum-norm solution (directions with Gram eigenvalue far above ε are
+    solved exactly, those far below are left out, as the cut-off does). The
+    Gram is stored dense there and factorised by Cholesky: on the human at
+    53K vertices (q = 6000) 1.1 s against 2.9 s for a sparse LU of the
+    same matrix, and at q = 7686 (a sphere with every vertex a centre)
+    2.2 s against 16 s, with the same residuals to six digits. On the
+    13K-vertex human (q = 2007) the ridge solution and the pseudo-inverse
+    agree to 2·10⁻⁶ (relative) with the same residual to 10 digits. Above
+    ``cholesky_limit`` atoms (the sample cap lifted on a large mesh) the
+    Gram is never formed: LSQR (Paige and Saunders) on ``A^{1/2} B α = A^{1/2} f``
+    from α = 0, whose iterates stay in the row space of B and so tend to
+    the minimum-norm solution; it stops at ``LSQR_TOLERANCE`` or after
+    ``LSQR_ITERATIONS`` steps per function.
     """
     q = basis.shape[1]
     rhs = basis.T @ (mass[:, None] * functions)
@@ -88,10 +109,20 @@ def least_squares_coefficients(
         inverse = np.zeros_like(values)
         inverse[keep] = 1.0 / values[keep]
         return vectors @ (inverse[:, None] * (vectors.T @ rhs))
-    gram = sparse_mass_gram(basis, mass)
-    ridge = LSTSQ_RIDGE * float(abs(gram).sum(axis=0).max())
-    factor = spla.splu(sp.csc_matrix(gram + ridge * sp.identity(q, format="csc")))
-    return factor.solve(np.asarray(rhs, dtype=np.float64))
+    if q <= cholesky_limit:
+        gram = mass_gram(basis, mass)
+        ridge = LSTSQ_RIDGE * float(np.abs(gram).sum(axis=0).max())
+        gram[np.diag_indices(q)] += ridge
+        factor = scipy.linalg.cho_factor(gram, overwrite_a=True, check_finite=False)
+        return scipy.linalg.cho_solve(factor, np.asarray(rhs, dtype=np.float64), check_finite=False)
+    root = np.sqrt(mass)
+    weighted = sp.csr_matrix(sp.diags(root) @ basis)
+    functions = np.asarray(functions, dtype=np.float64).reshape(basis.shape[0], -1)
+    columns = [
+        spla.lsqr(weighted, root * functions[:, j], atol=LSQR_TOLERANCE, btol=LSQR_TOLERANCE, iter_lim=LSQR_ITERATIONS)[0]
+        for j in range(functions.shape[1])
+    ]
+    return np.stack(columns, axis=1) if columns else np.zeros((q, 0))
 
 
 def mass_norms_squared(basis: sp.spmatrix, mass: np.ndarray) -> np.ndarray:

@@ -121,19 +121,22 @@ class IntrinsicOptions:
 # --------------------------------------------------------------------------
 
 
-def active_p2p(source: Shape, target: Shape, p2p_input: np.ndarray) -> np.ndarray:
+def active_p2p(source: Shape, target: Shape, p2p_input: np.ndarray, name: str = "the point map") -> np.ndarray:
     """A point map over input vertices restricted to active vertices of both shapes.
 
     Target vertices that are loose are dropped by the restriction; a target
-    vertex mapped to a loose source vertex is an error.
+    vertex mapped to a loose source vertex is an error. ``name`` names the
+    map in messages.
     """
     p2p_input = validate_p2p(p2p_input, target.input_vertex_count, source.input_vertex_count)
     chosen = target.from_input(p2p_input)
     if np.any(chosen < 0):
-        raise InputError("the point map leaves some target vertices unmapped (-1)")
+        raise InputError(f"{name} leaves some target vertices that lie on faces unmapped (-1)")
     mapped = source.mesh.active_of_input[chosen]
     if np.any(mapped < 0):
-        raise InputError("the point map sends some target vertices to loose source vertices")
+        count = int(np.count_nonzero(mapped < 0))
+        hint = " (the meshes' loose vertices differ: use map mode spatial or intrinsic)" if name == "the identity map" else ""
+        raise InputError(f"{name} sends {count} target vertices on faces to loose source vertices{hint}")
     return mapped
 
 
@@ -152,7 +155,7 @@ def input_p2p(source: Shape, target: Shape, active: np.ndarray) -> np.ndarray:
 
 def map_from_p2p(source: Shape, target: Shape, p2p_input: np.ndarray, k_source: int, k_target: int, mode: str = "p2p") -> MapEstimate:
     """C from a known point map: ``C = Φ_Nᵀ A_N Π Φ_M``."""
-    mapped = active_p2p(source, target, p2p_input)
+    mapped = active_p2p(source, target, p2p_input, f"the {mode} map" if mode == "identity" else "the point map")
     phi_m = source.spectrum(k_source).eigenvectors
     phi_n = target.spectrum(k_target).eigenvectors
     functional_map = functional_map_from_p2p(phi_n, target.mass, phi_m, mapped)
@@ -171,6 +174,38 @@ def same_topology(source: Shape, target: Shape) -> bool:
 def coverage(p2p: np.ndarray, source_mass: np.ndarray) -> float:
     """Share of the source's area hit by the point map (1 for a bijection)."""
     return float(source_mass[np.unique(p2p)].sum() / source_mass.sum())
+
+
+#: A point map reaching less than this share of the source area it could
+#: reach (:func:`collapse_warning`) is reported as collapsed.
+COLLAPSED_COVERAGE = 0.1
+
+
+def collapse_warning(estimate: MapEstimate, source: Shape, target: Shape) -> str | None:
+    """A warning when the estimate's point map collapses onto a small part of the source, else None.
+
+    Its coverage (:func:`coverage`, over all active vertices) is compared
+    with what a map could reach with the target's vertex count,
+    ``min(1, n_N / n_M)`` (a decimated target reaches fewer source
+    vertices); below ``COLLAPSED_COVERAGE`` of that, every target vertex
+    sees much the same few atoms, and the groups come out nearly constant.
+    """
+    if estimate.p2p is None or estimate.mode == "identity":
+        return None
+    p2p = np.asarray(estimate.p2p, dtype=np.int64)
+    active = p2p[target.mesh.active_of_input >= 0]
+    active = source.mesh.active_of_input[active[active >= 0]]
+    active = active[active >= 0]
+    if active.size == 0:
+        return None
+    reached = coverage(active, source.mass)
+    possible = min(1.0, target.vertex_count / source.vertex_count)
+    if reached >= COLLAPSED_COVERAGE * possible:
+        return None
+    return (
+        f"the {estimate.mode} map reaches only {100 * reached:.1f} % of the source surface: "
+        "the transferred groups are likely wrong (try another map mode, or landmarks)"
+    )
 
 
 def map_quality(source: Shape, target: Shape, p2p: np.ndarray, oriented: tuple[np.ndarray, np.ndarray] | None = None) -> dict:

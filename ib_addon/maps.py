@@ -330,10 +330,12 @@ def validate_p2p(p2p, target_count: int, source_count: int) -> np.ndarray:
         raise InputError(
             f"the point map needs one source vertex per target vertex ({target_count}), got shape {p2p.shape}"
         )
+    if p2p.dtype == bool or not (np.issubdtype(p2p.dtype, np.integer) or np.issubdtype(p2p.dtype, np.floating)):
+        raise InputError(f"the point map must hold integer vertex indices, got {p2p.dtype}")
     if p2p.size and not np.issubdtype(p2p.dtype, np.integer):
         if not np.all(np.isfinite(p2p)) or np.any(p2p != np.round(p2p)):
             raise InputError("the point map must hold integer vertex indices")
     p2p = p2p.astype(np.int64)
     if p2p.size and (p2p.min() < -1 or p2p.max() >= source_count):
-        raise InputError(f"point map indices must lie in [0, {source_count - 1}] (or -1 for none)")
+        raise InputError(f"point map indices must lie in [0, {source_count - 1}] (or -1 for a loose target vertex)")
     return p2p

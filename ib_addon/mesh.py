@@ -156,7 +156,11 @@ def prepare_mesh(vertices, faces, *, weld: bool = True) -> PreparedMesh:
     # positions of representatives: any member works, they coincide
     rep_pos = np.zeros((representative.max() + 1, 3))
     rep_pos[representative] = vertices
-    areas = triangle_areas(rep_pos, tri) if len(tri) else np.zeros(0)
+    # areas from coordinates scaled by a power of two near 1 / max|x| (exact), so that
+    # neither huge nor tiny units overflow or underflow the squared lengths
+    magnitude = float(np.abs(rep_pos).max())
+    prescale = 2.0 ** -round(np.log2(magnitude)) if magnitude > 0 else 1.0
+    areas = triangle_areas(rep_pos * prescale, tri) if len(tri) else np.zeros(0)
     if len(areas) == 0 or areas.max() <= 0:
         raise InputError("the mesh has no face with non-zero area")
     tri = tri[areas > DEGENERATE_AREA * areas.max()]
@@ -165,8 +169,9 @@ def prepare_mesh(vertices, faces, *, weld: bool = True) -> PreparedMesh:
     used_reps = np.unique(tri)
     active_of_rep = np.full(rep_pos.shape[0], -1, dtype=np.int64)
     active_of_rep[used_reps] = np.arange(used_reps.size)
-    total_area = float(areas.sum())
-    scale = 1.0 / np.sqrt(total_area)
+    scaled_area = float(areas.sum())
+    total_area = scaled_area / prescale**2
+    scale = prescale / np.sqrt(scaled_area)  # = 1 / sqrt(total_area), without forming it
     return PreparedMesh(
         input_vertex_count=n,
         vertices=rep_pos[used_reps] * scale,

@@ -70,6 +70,8 @@ class Settings:
             )
         if not (self.rho >= 0 and self.rho < float("inf")):
             raise InputError(f"rho must be a finite number >= 0, got {self.rho}")
+        if int(self.seed) != self.seed or self.seed < 0:
+            raise InputError(f"seed must be an integer >= 0, got {self.seed}")
 
     @property
     def target_k(self) -> int:

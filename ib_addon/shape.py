@@ -7,6 +7,7 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 
+from .errors import InputError
 from .laplacian import cotangent_stiffness, lumped_mass
 from .maps import SurfacePatches
 from .mesh import PreparedMesh, prepare_mesh
@@ -36,7 +37,10 @@ class Shape:
         from .io import load_mesh
 
         vertices, faces = load_mesh(path)
-        return cls(vertices, faces, weld=weld, name=str(path))
+        try:
+            return cls(vertices, faces, weld=weld, name=str(path))
+        except InputError as error:  # say which file
+            raise InputError(f"{path}: {error}") from None
 
     @property
     def input_vertex_count(self) -> int:

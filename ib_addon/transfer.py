@@ -9,7 +9,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from .correspondence import MapEstimate, estimate_map
+from .correspondence import MapEstimate, collapse_warning, estimate_map
 from .errors import InputError
 from .indicator_basis import IndicatorBasis
 from .metrics import relative_error
@@ -175,5 +175,6 @@ def transfer_groups(
             name: {"approximation_error": float(source_errors[j]), "atoms": int(np.count_nonzero(alpha[:, j]))}
             for j, name in enumerate(names)
         },
+        "warnings": [w for w in [collapse_warning(map_estimate, source, target)] if w],
     }
     return GroupResult(names, np.clip(raw, 0.0, 1.0), report)

@@ -135,7 +135,7 @@ class JobOperator:
         except InputError as error:
             return self.fail(context, str(error))
         for line in lines:
-            self.report({'INFO'}, line)
+            self.report({'WARNING'} if line.startswith("Warning") else {'INFO'}, line)
         self.record(context, "FINISHED", lines, details)
         return {'FINISHED'}
 

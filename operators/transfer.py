@@ -66,6 +66,7 @@ class TransferPlan(Plan):
                 f"Transferred {len(self.names)} group(s) from {self.source.object_name!r} to {obj.name!r} "
                 f"({report['map']['mode']} map{landmarks}, basis of {report['basis_size']} functions, {seconds:.2f} s)"
             )
+            lines += [f"Warning ({obj.name}): {warning}" for warning in report.get("warnings", [])]
             reports[obj.name] = {**report, "landmarks": target.landmarks}
         details = {"source": self.source.object_name, "outputs": dict(zip(self.names, self.outputs)), "targets": reports}
         return lines, details

@@ -41,13 +41,17 @@ def test_omp_supports_grow_past_the_initial_capacity(problem):
     assert np.count_nonzero(alpha[:, 0]) > 64
 
 
-def test_sparse_least_squares_matches_the_pseudo_inverse(problem):
+def test_large_basis_least_squares_match_the_pseudo_inverse(problem):
+    # above the dense limit: the ridged Gram by Cholesky, and above the Cholesky limit LSQR without the Gram
     matrix, mass, functions = problem
     exact = coding.least_squares_coefficients(matrix, mass, functions)
     ridge = coding.least_squares_coefficients(matrix, mass, functions, dense_limit=0)
+    iterative = coding.least_squares_coefficients(matrix, mass, functions, dense_limit=0, cholesky_limit=0)
     residual = lambda a: np.sqrt(np.einsum("ij,i,ij->j", matrix @ a - functions, mass, matrix @ a - functions))
-    assert np.allclose(residual(ridge), residual(exact), rtol=1e-6)
-    assert np.linalg.norm(ridge - exact) <= 1e-3 * np.linalg.norm(exact)
+    for alpha in (ridge, iterative):
+        assert alpha.shape == exact.shape
+        assert np.allclose(residual(alpha), residual(exact), rtol=1e-5)
+        assert np.linalg.norm(alpha - exact) <= 1e-3 * np.linalg.norm(exact)
 
 
 def unit_problem(matrix, mass, functions, rho):

@@ -108,3 +108,60 @@ def test_failed_run_leaves_an_existing_output_untouched(tmp_path):
     assert result.returncode == 2
     assert out.read_bytes() == b"previous result"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["g.npz", "out.npz", "s.obj"]
+
+
+def one_clear_line(result):
+    lines = result.stderr.strip().splitlines()
+    return result.returncode == 2 and len(lines) == 1 and lines[0].startswith("error:") and "Traceback" not in result.stderr
+
+
+def test_outputs_and_options_that_cannot_work_fail_before_any_work(tmp_path):
+    v, f = sphere()
+    mesh = write_obj(tmp_path / "s.obj", v, f)
+    np.savez(tmp_path / "g.npz", g=(v[:, 2] > 0).astype(float))
+    (tmp_path / "folder").mkdir()
+    (tmp_path / "a_file").write_text("not a folder")
+    common = ("approximate", mesh, "--groups", tmp_path / "g.npz", "--k", 8)
+    failures = {
+        "out is a folder": run(*common, "--out", tmp_path / "folder"),
+        "report is a folder": run(*common, "--out", tmp_path / "o.npz", "--report", tmp_path / "folder"),
+        "out is a device": run(*common, "--out", "/dev/null"),
+        "out and report the same": run(*common, "--out", tmp_path / "o.npz", "--report", tmp_path / "o.npz"),
+        "cache folder is a file": run(*common, "--out", tmp_path / "o.npz", "--cache-dir", tmp_path / "a_file"),
+        "negative seed": run(*common, "--out", tmp_path / "o.npz", "--seed", -1),
+        "groups saved with numpy.save": run("approximate", mesh, "--groups", tmp_path / "one.npy", "--out", tmp_path / "o.npz")
+        if np.save(tmp_path / "one.npy", np.zeros(len(v))) is None else None,
+    }
+    np.save(tmp_path / "bool.npy", np.ones(len(v), dtype=bool))
+    failures["boolean point map"] = run(
+        "transfer", mesh, mesh, "--groups", tmp_path / "g.npz", "--out", tmp_path / "o.npz", "--k", 8, "--map", "p2p", "--p2p", tmp_path / "bool.npy"
+    )
+    for name, result in failures.items():
+        assert one_clear_line(result), (name, result.returncode, result.stderr)
+    assert not (tmp_path / "o.npz").exists()
+    assert (tmp_path / "a_file").read_text() == "not a folder" and (tmp_path / "folder").is_dir()
+
+
+def test_extreme_units_give_the_same_groups(tmp_path):
+    # squared lengths of 1e150-sized coordinates overflow; the mesh is rescaled exactly before its areas are taken
+    v, f = sphere()
+    v = v * (1 + 0.1 * np.random.default_rng(0).random((len(v), 1)))  # no symmetric ties
+    np.savez(tmp_path / "g.npz", g=(v[:, 2] > 0.2).astype(float))
+    outputs = []
+    for scale in (1.0, 1e150, 1e-150):
+        mesh = write_obj(tmp_path / f"s{scale:g}.obj", v * scale, f)
+        result = run("approximate", mesh, "--groups", tmp_path / "g.npz", "--out", tmp_path / f"o{scale:g}.npz", "--k", 8)
+        assert result.returncode == 0 and result.stderr == "", result.stderr
+        outputs.append(np.load(tmp_path / f"o{scale:g}.npz")["g"])
+    assert np.allclose(outputs[1], outputs[0], atol=1e-5) and np.allclose(outputs[2], outputs[0], atol=1e-5)
+
+
+def test_a_collapsed_map_warns_on_stderr(tmp_path):
+    v, f = sphere()
+    mesh = write_obj(tmp_path / "s.obj", v, f)
+    np.savez(tmp_path / "g.npz", g=(v[:, 2] > 0).astype(float))
+    np.save(tmp_path / "constant.npy", np.zeros(len(v), dtype=np.int64))
+    result = run("transfer", mesh, mesh, "--groups", tmp_path / "g.npz", "--out", tmp_path / "o.npz", "--k", 8,
+                 "--map", "p2p", "--p2p", tmp_path / "constant.npy")
+    assert result.returncode == 0 and (tmp_path / "o.npz").exists()
+    assert result.stderr.startswith("warning: the p2p map reaches only"), result.stderr

@@ -122,3 +122,14 @@ def test_loose_vertices_get_zero_weight(fine_sphere, groups):
 def test_same_input_gives_bit_identical_output(fine_sphere, groups):
     runs = [transfer_groups(Shape(*fine_sphere), Shape(*fine_sphere), groups, SETTINGS).weights for _ in range(2)]
     assert np.array_equal(runs[0], runs[1])
+
+
+def test_a_collapsed_point_map_is_reported(shape, groups):
+    n = shape.input_vertex_count
+    rng = np.random.default_rng(0)
+    good = transfer_groups(shape, shape, groups, SETTINGS, map_mode="p2p", p2p=rng.permutation(n))
+    assert good.report["warnings"] == []
+    near_one_point = np.argsort(np.linalg.norm(shape.mesh.vertices - shape.mesh.vertices[0], axis=1))[:5]
+    collapsed = transfer_groups(shape, shape, groups, SETTINGS, map_mode="p2p", p2p=rng.choice(near_one_point, n))
+    assert len(collapsed.report["warnings"]) == 1 and "reaches only" in collapsed.report["warnings"][0]
+    assert transfer_groups(shape, shape, groups, SETTINGS, map_mode="identity").report["warnings"] == []
