@@ -186,6 +186,8 @@ def run_approximate(args) -> None:
         prepare_spectra([(shape, settings.k)], args, progress)
     result = approximate_groups(shape, groups, settings, progress=later_stages(progress))
     result.report.update({"mesh": args.mesh})
+    for warning in result.report["warnings"]:
+        print(f"warning: {warning}", file=sys.stderr)
     io.save_groups(args.out, result.as_dict())
     if args.report:
         io.save_json(args.report, result.report)

@@ -53,6 +53,18 @@ class StageClock:
             self.progress("done", 1.0)
 
 
+def empty_groups_warning(names: list[str], values: np.ndarray, weights: np.ndarray, where: str) -> str | None:
+    """A warning naming the groups with weight somewhere in ``values`` and none in ``weights`` (clipped output), else None."""
+    empty = [name for j, name in enumerate(names) if np.any(values[:, j] > 0) and not np.any(weights[:, j] > 0)]
+    if not empty:
+        return None
+    shown = ", ".join(map(repr, empty[:5])) + (f" and {len(empty) - 5} more" if len(empty) > 5 else "")
+    return (
+        f"{len(empty)} group(s) came out empty {where}: {shown} "
+        "(too small for the basis: raise the sample ratio or max samples, or lower rho)"
+    )
+
+
 def group_matrix(groups: Mapping[str, np.ndarray], vertex_count: int) -> tuple[list[str], np.ndarray]:
     """Validate named groups (one weight per vertex, finite) and stack them as columns."""
     if not groups:
@@ -110,8 +122,11 @@ def approximate_groups(
             name: {"approximation_error": float(errors[j]), "atoms": int(np.count_nonzero(alpha[:, j]))}
             for j, name in enumerate(names)
         },
+        "warnings": [],
     }
-    return GroupResult(names, np.clip(raw, 0.0, 1.0), report)
+    weights = np.clip(raw, 0.0, 1.0)
+    report["warnings"] = [w for w in [empty_groups_warning(names, values, weights, "in the approximation")] if w]
+    return GroupResult(names, weights, report)
 
 
 def check_k(shape: Shape, k: int, label: str) -> None:
@@ -175,6 +190,9 @@ def transfer_groups(
             name: {"approximation_error": float(source_errors[j]), "atoms": int(np.count_nonzero(alpha[:, j]))}
             for j, name in enumerate(names)
         },
-        "warnings": [w for w in [collapse_warning(map_estimate, source, target)] if w],
     }
-    return GroupResult(names, np.clip(raw, 0.0, 1.0), report)
+    weights = np.clip(raw, 0.0, 1.0)
+    report["warnings"] = [
+        w for w in [collapse_warning(map_estimate, source, target), empty_groups_warning(names, values, weights, "on the target")] if w
+    ]
+    return GroupResult(names, weights, report)

@@ -40,6 +40,7 @@ class ApproximatePlan(Plan):
         for name, output in zip(self.names, self.outputs):
             row = report["groups"][name]
             lines.append(f"{output}: error {row['approximation_error']:.4f} ({row['atoms']} functions)")
+        lines += [f"Warning: {warning}" for warning in report.get("warnings", [])]
         details = {"object": obj.name, "outputs": dict(zip(self.names, self.outputs)), "report": report}
         return lines, details
 

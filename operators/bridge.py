@@ -154,6 +154,8 @@ def write_color_attribute(obj, name: str, colors: np.ndarray) -> None:
         obj.data.attributes.remove(existing)
     attributes = obj.data.color_attributes
     attribute = attributes.new(name=name, type='FLOAT_COLOR', domain='POINT')
+    if attribute is None:  # a name Blender refuses (checked before any write: options.check_outputs)
+        raise InputError(f"Blender refused the color attribute name {name!r}")
     attribute.data.foreach_set("color", np.ascontiguousarray(colors, dtype=np.float32).reshape(-1))
     attributes.active_color = attribute
     attributes.render_color_index = attributes.active_color_index

@@ -126,6 +126,12 @@ def group_names(obj, options: Options) -> list[str]:
         missing = [name for name in options.chosen_groups if name not in names]
         if missing:
             raise InputError(f"{obj.name!r} has no vertex group named {', '.join(map(repr, missing))}")
+        landmarks = [name for name in options.chosen_groups if is_landmark(name, options)]
+        if landmarks:
+            raise InputError(
+                f"{landmarks[0]!r} is a landmark group (its name starts with {options.landmark_prefix!r}): "
+                "landmarks pair points between the meshes and are not transferred; untick it"
+            )
         chosen = set(options.chosen_groups)
         return [name for name in names if name in chosen]
     earlier = earlier_results(obj)
@@ -165,6 +171,13 @@ def check_outputs(obj, names: list[str], options: Options) -> None:
             )
     name = options.color_attribute
     if name is not None:
+        if len(name.encode()) > MAX_NAME_BYTES:
+            raise InputError(f"the color attribute name {name!r} is longer than Blender allows; shorten it")
+        if name in names or obj.vertex_groups.get(name) is not None:
+            raise InputError(
+                f"the color attribute name {name!r} is also the name of a vertex group of {obj.name!r}; "
+                "Blender keeps one namespace for both: rename the color attribute"
+            )
         existing = obj.data.attributes.get(name)
         if existing is not None:
             if not options.replace:

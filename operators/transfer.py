@@ -40,15 +40,18 @@ class TransferPlan(Plan):
             def target_progress(stage, fraction, i=i, name=name):
                 progress(f"{name}: {stage}", (i + fraction) / count)
 
-            result = transfer_groups(
-                source_shape,
-                cache.shape_for(target.mesh),
-                self.groups,
-                self.options.settings,
-                map_mode=self.options.map_mode,
-                progress=target_progress,
-                **target.map_options,
-            )
+            try:
+                result = transfer_groups(
+                    source_shape,
+                    cache.shape_for(target.mesh),
+                    self.groups,
+                    self.options.settings,
+                    map_mode=self.options.map_mode,
+                    progress=target_progress,
+                    **target.map_options,
+                )
+            except InputError as error:  # say which target, when there are several
+                raise InputError(f"{name!r}: {error}" if count > 1 else str(error)) from None
             weights, colors = shaped_output(result.weights, self.options)
             results.append((result.report, weights, colors))
         return results

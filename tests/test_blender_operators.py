@@ -194,6 +194,11 @@ FAILURES = {
     "identity_count_mismatch": "same vertex count",
     "attribute_not_color": "not a color attribute",
     "shared_mesh": "shares its mesh data",
+    "color_name_is_an_output": "also the name of a vertex group",
+    "color_name_is_a_group": "also the name of a vertex group",
+    "color_name_too_long": "longer than Blender allows",
+    "color_name_too_long_approximate": "longer than Blender allows",
+    "landmark_in_list": "is a landmark group",
 }
 
 

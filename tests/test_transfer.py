@@ -133,3 +133,16 @@ def test_a_collapsed_point_map_is_reported(shape, groups):
     collapsed = transfer_groups(shape, shape, groups, SETTINGS, map_mode="p2p", p2p=rng.choice(near_one_point, n))
     assert len(collapsed.report["warnings"]) == 1 and "reaches only" in collapsed.report["warnings"][0]
     assert transfer_groups(shape, shape, groups, SETTINGS, map_mode="identity").report["warnings"] == []
+
+
+def test_groups_that_come_out_empty_are_reported(shape, groups):
+    speck = np.zeros(shape.input_vertex_count)
+    speck[0] = 1.0  # one vertex: too small for any atom at this price
+    some = {**groups, "speck": speck}
+    costly = Settings(k=30, rho=1e9)
+    approximated = approximate_groups(shape, some, costly)
+    assert not approximated.weights[:, -1].any()
+    assert len(approximated.report["warnings"]) == 1 and "'speck'" in approximated.report["warnings"][0]
+    moved = transfer_groups(shape, shape, some, costly, map_mode="identity")
+    assert any("empty on the target" in w for w in moved.report["warnings"])
+    assert approximate_groups(shape, groups, SETTINGS).report["warnings"] == []

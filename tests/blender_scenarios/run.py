@@ -484,6 +484,24 @@ def scenario_failures(library_path: str) -> dict:
     out["attribute_not_color"] = checked_call(bpy.ops.object.ib_transfer_groups)
     s.replace_existing = False
 
+    # Color attribute names Blender refuses: a vertex group's name (an output or an existing one), too long.
+    s.replace_existing = False
+    scenes.select(source, target)
+    target.vertex_groups.new(name="painted")
+    for key, name in (("color_name_is_an_output", "top_ib"), ("color_name_is_a_group", "painted"), ("color_name_too_long", "C" * 70)):
+        s.color_attribute_name = name
+        out[key] = checked_call(bpy.ops.object.ib_transfer_groups)
+        out[key + "_approximate"] = checked_call(bpy.ops.object.ib_approximate_groups) if key == "color_name_too_long" else None
+    s.color_attribute_name = "IB Segments"
+
+    # A landmark ticked in the chosen list.
+    s.group_selection = 'LIST'
+    s.group_list.clear()
+    s.group_list.add().name = "landmark_north"
+    out["landmark_in_list"] = checked_call(bpy.ops.object.ib_transfer_groups)
+    s.group_list.clear()
+    s.group_selection = 'ALL'
+
     # A shared mesh: the target is a linked duplicate of the source.
     duplicate = bpy.data.objects.new("Duplicate", source.data)
     bpy.context.scene.collection.objects.link(duplicate)
