@@ -30,7 +30,7 @@ class ApproximatePlan(Plan):
 
     def apply(self, context, outcome):
         report, weights, colors = outcome
-        obj = object_again(self.mesh.object_name, self.mesh.vertex_count)
+        obj = object_again(self.mesh.object_name, self.mesh.vertex_count, self.mesh.pointer)
         check_outputs(obj, self.outputs, self.options)
         write_result(obj, self.names, self.outputs, weights, colors, self.options)
         lines = [

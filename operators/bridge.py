@@ -22,6 +22,7 @@ class MeshData:
     vertices: np.ndarray  # (n, 3) world-space positions
     triangles: np.ndarray  # (m, 3) vertex indices
     fingerprint: str
+    pointer: int = 0  # ``obj.as_pointer()``: the same object, not another one given its name
 
     @property
     def vertex_count(self) -> int:
@@ -111,7 +112,7 @@ def read_mesh(obj, depsgraph, use_evaluated: bool) -> MeshData:
     if triangles.shape[0] == 0:
         raise InputError(f"{obj.name!r} has no faces")
     vertices = to_world(positions, matrix)
-    return MeshData(obj.name, vertices, triangles, fingerprint(vertices, triangles))
+    return MeshData(obj.name, vertices, triangles, fingerprint(vertices, triangles), obj.as_pointer())
 
 
 def read_groups(obj, names: list[str]) -> dict[str, np.ndarray]:

@@ -20,10 +20,14 @@ def shaped_output(weights: np.ndarray, options: Options) -> tuple[np.ndarray, np
     return final, colors
 
 
-def object_again(name: str, vertex_count: int):
-    """The object read before the computation, still a local mesh with the same vertex count."""
+def object_again(name: str, vertex_count: int, pointer: int = 0):
+    """The object read before the computation, still a local mesh with the same vertex count.
+
+    ``pointer`` (``obj.as_pointer()`` when it was read) tells it from another
+    object given its name meanwhile.
+    """
     obj = bpy.data.objects.get(name)
-    if obj is None:
+    if obj is None or (pointer and obj.as_pointer() != pointer):
         raise InputError(f"{name!r} was removed or renamed during the computation; nothing was changed")
     check_mesh_object(obj, writable=True)
     if len(obj.data.vertices) != vertex_count:

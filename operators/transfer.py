@@ -57,7 +57,7 @@ class TransferPlan(Plan):
         return results
 
     def apply(self, context, outcome):
-        objects = [object_again(t.mesh.object_name, t.mesh.vertex_count) for t in self.targets]
+        objects = [object_again(t.mesh.object_name, t.mesh.vertex_count, t.mesh.pointer) for t in self.targets]
         for obj in objects:
             check_outputs(obj, self.outputs, self.options)
         lines, reports = [], {}

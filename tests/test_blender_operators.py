@@ -215,6 +215,10 @@ def test_the_linked_target_really_is_linked(failures):
     assert failures["linked_is_linked"]
 
 
+def test_results_are_not_written_to_another_object_given_the_targets_name(failures):
+    assert "renamed during the computation" in failures["impostor"]
+
+
 def test_undo_restores_the_scene_and_redo_reapplies(installed):
     out = run_scenario(installed.resources, "undo")
     for flags in out["undo_flags"].values():

@@ -502,6 +502,23 @@ def scenario_failures(library_path: str) -> dict:
     s.group_list.clear()
     s.group_selection = 'ALL'
 
+    # The target renamed during a run and another object of the same vertex count given its name.
+    bridge = importlib.import_module(f"{MODULE}.operators.bridge")
+    common = importlib.import_module(f"{MODULE}.operators.common")
+    read = bridge.read_mesh(target, bpy.context.evaluated_depsgraph_get(), False)
+    impostor = bpy.data.objects.new("Impostor", target.data.copy())
+    bpy.context.scene.collection.objects.link(impostor)
+    original_name = target.name
+    target.name = "Renamed"
+    impostor.name = original_name
+    try:
+        common.object_again(read.object_name, read.vertex_count, read.pointer)
+        out["impostor"] = "accepted"
+    except Exception as error:
+        out["impostor"] = str(error)
+    bpy.data.objects.remove(impostor)
+    target.name = original_name
+
     # A shared mesh: the target is a linked duplicate of the source.
     duplicate = bpy.data.objects.new("Duplicate", source.data)
     bpy.context.scene.collection.objects.link(duplicate)
