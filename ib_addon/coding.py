@@ -111,8 +111,8 @@ def least_squares_coefficients(
         return vectors @ (inverse[:, None] * (vectors.T @ rhs))
     if q <= cholesky_limit:
         gram = mass_gram(basis, mass)
-        ridge = LSTSQ_RIDGE * float(np.abs(gram).sum(axis=0).max())
-        gram[np.diag_indices(q)] += ridge
+        column_sums = max(float(np.abs(gram[:, i : i + 1024]).sum(axis=0).max()) for i in range(0, q, 1024))
+        gram[np.diag_indices(q)] += LSTSQ_RIDGE * column_sums  # no second q × q array
         factor = scipy.linalg.cho_factor(gram, overwrite_a=True, check_finite=False)
         return scipy.linalg.cho_solve(factor, np.asarray(rhs, dtype=np.float64), check_finite=False)
     root = np.sqrt(mass)
