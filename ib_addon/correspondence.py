@@ -177,19 +177,37 @@ def coverage(p2p: np.ndarray, source_mass: np.ndarray) -> float:
 
 
 #: A point map reaching less than this share of the source area it could
-#: reach (:func:`collapse_warning`) is reported as collapsed.
+#: reach (:func:`map_warning`) is reported as collapsed …
 COLLAPSED_COVERAGE = 0.1
 
+#: … and a spatial map whose target lies farther than this from the source
+#: surface, on average and relative to √area, as a map between surfaces apart.
+SPATIAL_GAP_WARNING = 0.1
 
-def collapse_warning(estimate: MapEstimate, source: Shape, target: Shape) -> str | None:
-    """A warning when the estimate's point map collapses onto a small part of the source, else None.
 
-    Its coverage (:func:`coverage`, over all active vertices) is compared
-    with what a map could reach with the target's vertex count,
-    ``min(1, n_N / n_M)`` (a decimated target reaches fewer source
-    vertices); below ``COLLAPSED_COVERAGE`` of that, every target vertex
-    sees much the same few atoms, and the groups come out nearly constant.
+def map_warning(estimate: MapEstimate, source: Shape, target: Shape) -> str | None:
+    """A warning when the estimate's map is likely wrong, else None.
+
+    A spatial map is judged by how far the target lies from the source
+    surface (``mean_gap`` in its quality figures): beyond
+    ``SPATIAL_GAP_WARNING`` the surfaces do not overlap, and closest points
+    mean little. Its coverage is no guide: a target whose vertices crowd on
+    one part of the surface reaches little of the source and is still right.
+    Any other point map is judged by its coverage (:func:`coverage`, over
+    all active vertices) against what a map could reach with the target's
+    vertex count, ``min(1, n_N / n_M)`` (a decimated target reaches fewer
+    source vertices): below ``COLLAPSED_COVERAGE`` of that, every target
+    vertex sees much the same few atoms, and the groups come out nearly
+    constant.
     """
+    if estimate.mode == "spatial":
+        gap = estimate.quality.get("mean_gap")
+        if gap is None or gap <= SPATIAL_GAP_WARNING:
+            return None
+        return (
+            f"the target lies {gap:.2f} √area from the source surface on average: "
+            "the spatial map is likely wrong (try the intrinsic map, or an alignment)"
+        )
     if estimate.p2p is None or estimate.mode == "identity":
         return None
     p2p = np.asarray(estimate.p2p, dtype=np.int64)

@@ -9,7 +9,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from .correspondence import MapEstimate, collapse_warning, estimate_map
+from .correspondence import MapEstimate, map_warning, estimate_map
 from .errors import InputError
 from .indicator_basis import IndicatorBasis
 from .metrics import relative_error
@@ -54,7 +54,11 @@ class StageClock:
 
 
 def empty_groups_warning(names: list[str], values: np.ndarray, weights: np.ndarray, where: str) -> str | None:
-    """A warning naming the groups with weight somewhere in ``values`` and none in ``weights`` (clipped output), else None."""
+    """A warning naming the groups with weight somewhere in ``values`` and none in ``weights`` (clipped output), else None.
+
+    ``values`` should hold the surface's (active) vertices only: weight on a
+    loose vertex is never kept (it has no area), so losing it is no news.
+    """
     empty = [name for j, name in enumerate(names) if np.any(values[:, j] > 0) and not np.any(weights[:, j] > 0)]
     if not empty:
         return None
@@ -125,7 +129,7 @@ def approximate_groups(
         "warnings": [],
     }
     weights = np.clip(raw, 0.0, 1.0)
-    report["warnings"] = [w for w in [empty_groups_warning(names, values, weights, "in the approximation")] if w]
+    report["warnings"] = [w for w in [empty_groups_warning(names, shape.from_input(values), weights, "in the approximation")] if w]
     return GroupResult(names, weights, report)
 
 
@@ -193,6 +197,6 @@ def transfer_groups(
     }
     weights = np.clip(raw, 0.0, 1.0)
     report["warnings"] = [
-        w for w in [collapse_warning(map_estimate, source, target), empty_groups_warning(names, values, weights, "on the target")] if w
+        w for w in [map_warning(map_estimate, source, target), empty_groups_warning(names, source.from_input(values), weights, "on the target")] if w
     ]
     return GroupResult(names, weights, report)

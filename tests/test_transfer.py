@@ -146,3 +146,22 @@ def test_groups_that_come_out_empty_are_reported(shape, groups):
     moved = transfer_groups(shape, shape, some, costly, map_mode="identity")
     assert any("empty on the target" in w for w in moved.report["warnings"])
     assert approximate_groups(shape, groups, SETTINGS).report["warnings"] == []
+
+
+def test_a_spatial_map_between_surfaces_apart_is_reported(fine_sphere):
+    vertices, faces = fine_sphere
+    source = Shape(vertices, faces)
+    apart = Shape(vertices + np.array([5.0, 0.0, 0.0]), faces[:, ::-1].copy())  # other topology, far away
+    groups = {"cap": (vertices[:, 2] > 0.3).astype(float)}
+    warned = transfer_groups(source, apart, groups, SETTINGS, map_mode="spatial")
+    assert any("spatial map is likely wrong" in w for w in warned.report["warnings"])
+    near = Shape(vertices * 1.001, faces[:, ::-1].copy())
+    assert transfer_groups(source, near, groups, SETTINGS, map_mode="spatial").report["warnings"] == []
+
+
+def test_weight_on_loose_vertices_only_is_no_news(fine_sphere):
+    vertices, faces = fine_sphere
+    shape = Shape(np.vstack([vertices, [[3.0, 0.0, 0.0]]]), faces)  # one loose vertex
+    loose_only = np.zeros(shape.input_vertex_count)
+    loose_only[-1] = 1.0
+    assert approximate_groups(shape, {"loose": loose_only}, SETTINGS).report["warnings"] == []
