@@ -205,7 +205,7 @@ def map_warning(estimate: MapEstimate, source: Shape, target: Shape) -> str | No
         if gap is None or gap <= SPATIAL_GAP_WARNING:
             return None
         return (
-            f"the target lies {gap:.2f} √area from the source surface on average: "
+            f"the target lies on average {gap:.3g} × √(source area) from the source surface: "
             "the spatial map is likely wrong (try the intrinsic map, or an alignment)"
         )
     if estimate.p2p is None or estimate.mode == "identity":
