@@ -41,7 +41,7 @@ def add_settings_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--max-samples", type=int, default=DEFAULT_MAX_SAMPLES, help=f"at most this many centres; 0: no limit (default {DEFAULT_MAX_SAMPLES})")
     group.add_argument("--coefficients", choices=COEFFICIENT_METHODS, default="sparse", help="sparse: Batch-OMP (eq. 9); lstsq: eq. 8")
     group.add_argument("--rho", type=float, default=DEFAULT_RHO, help="price of one atom in eq. 9")
-    group.add_argument("--seed", type=int, default=0, help="seed of the first farthest-point sample")
+    group.add_argument("--seed", type=int, default=0, help="seed of the first farthest-point sample (an integer >= 0)")
     run = parser.add_argument_group("running")
     run.add_argument("--cache-dir", default=None, help="keep spectra in this folder and reuse them (default: $IB_ADDON_CACHE_DIR, else no cache)")
     run.add_argument("--progress", action="store_true", help="show a progress bar on stderr even when it is not a terminal")
