@@ -152,9 +152,7 @@ def progress_callback(args):
 
 def prepare_spectra(shapes_and_k, args, progress) -> None:
     """Compute (or load from the cache) each shape's spectrum, reporting the eigensolves' progress."""
-    from .cache import cached_spectrum
-
-    from .cache import check_cache_folder
+    from .cache import cached_spectrum, check_cache_folder
 
     check_cache_folder(args.cache_dir)
     count = len(shapes_and_k)

@@ -155,7 +155,7 @@ def input_p2p(source: Shape, target: Shape, active: np.ndarray) -> np.ndarray:
 
 def map_from_p2p(source: Shape, target: Shape, p2p_input: np.ndarray, k_source: int, k_target: int, mode: str = "p2p") -> MapEstimate:
     """C from a known point map: ``C = Φ_Nᵀ A_N Π Φ_M``."""
-    mapped = active_p2p(source, target, p2p_input, f"the {mode} map" if mode == "identity" else "the point map")
+    mapped = active_p2p(source, target, p2p_input, "the identity map" if mode == "identity" else "the point map")
     phi_m = source.spectrum(k_source).eigenvectors
     phi_n = target.spectrum(k_target).eigenvectors
     functional_map = functional_map_from_p2p(phi_n, target.mass, phi_m, mapped)

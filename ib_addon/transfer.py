@@ -9,7 +9,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from .correspondence import MapEstimate, map_warning, estimate_map
+from .correspondence import MapEstimate, estimate_map, map_warning
 from .errors import InputError
 from .indicator_basis import IndicatorBasis
 from .metrics import relative_error
@@ -126,7 +126,6 @@ def approximate_groups(
             name: {"approximation_error": float(errors[j]), "atoms": int(np.count_nonzero(alpha[:, j]))}
             for j, name in enumerate(names)
         },
-        "warnings": [],
     }
     weights = np.clip(raw, 0.0, 1.0)
     report["warnings"] = [w for w in [empty_groups_warning(names, shape.from_input(values), weights, "in the approximation")] if w]

@@ -135,7 +135,9 @@ class JobOperator:
         except InputError as error:
             return self.fail(context, str(error))
         except Exception as error:  # never a traceback in the user's face
-            return self.fail(context, f"writing the results failed ({type(error).__name__}: {error})")
+            return self.fail(
+                context, f"writing the results failed ({type(error).__name__}: {error}); Edit > Undo removes any part written"
+            )
         for line in lines:
             self.report({'WARNING'} if line.startswith("Warning") else {'INFO'}, line)
         self.record(context, "FINISHED", lines, details)
