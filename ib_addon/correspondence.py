@@ -121,12 +121,14 @@ class IntrinsicOptions:
 # --------------------------------------------------------------------------
 
 
-def active_p2p(source: Shape, target: Shape, p2p_input: np.ndarray, name: str = "the point map") -> np.ndarray:
+def active_p2p(
+    source: Shape, target: Shape, p2p_input: np.ndarray, name: str = "the point map", hint: str = ""
+) -> np.ndarray:
     """A point map over input vertices restricted to active vertices of both shapes.
 
     Target vertices that are loose are dropped by the restriction; a target
     vertex mapped to a loose source vertex is an error. ``name`` names the
-    map in messages.
+    map in messages, ``hint`` ends the one about loose source vertices.
     """
     p2p_input = validate_p2p(p2p_input, target.input_vertex_count, source.input_vertex_count)
     chosen = target.from_input(p2p_input)
@@ -135,7 +137,6 @@ def active_p2p(source: Shape, target: Shape, p2p_input: np.ndarray, name: str = 
     mapped = source.mesh.active_of_input[chosen]
     if np.any(mapped < 0):
         count = int(np.count_nonzero(mapped < 0))
-        hint = " (the meshes' loose vertices differ: use map mode spatial or intrinsic)" if name == "the identity map" else ""
         raise InputError(f"{name} sends {count} target vertices on faces to loose source vertices{hint}")
     return mapped
 
@@ -155,7 +156,12 @@ def input_p2p(source: Shape, target: Shape, active: np.ndarray) -> np.ndarray:
 
 def map_from_p2p(source: Shape, target: Shape, p2p_input: np.ndarray, k_source: int, k_target: int, mode: str = "p2p") -> MapEstimate:
     """C from a known point map: ``C = Φ_Nᵀ A_N Π Φ_M``."""
-    mapped = active_p2p(source, target, p2p_input, "the identity map" if mode == "identity" else "the point map")
+    if mode == "identity":
+        mapped = active_p2p(
+            source, target, p2p_input, "the identity map", " (the meshes' loose vertices differ: use map mode spatial or intrinsic)"
+        )
+    else:
+        mapped = active_p2p(source, target, p2p_input)
     phi_m = source.spectrum(k_source).eigenvectors
     phi_n = target.spectrum(k_target).eigenvectors
     functional_map = functional_map_from_p2p(phi_n, target.mass, phi_m, mapped)

@@ -89,8 +89,6 @@ def read_obj(path) -> tuple[np.ndarray, np.ndarray]:
         corners = np.array(face_text.replace("f", " ").split(), dtype=np.int64)
     except ValueError as exc:
         raise InputError(f"could not read mesh {path}: {exc}") from None
-    if vertices.shape != (len(vertex_lines), 3):
-        raise InputError(f"could not read mesh {path}: a vertex needs three coordinates")
     if np.any(lengths < 3):
         raise InputError(f"could not read mesh {path}: a face needs at least three corners")
     # 1-based indices; negative ones count back from the vertices read before the face
@@ -113,15 +111,15 @@ def read_obj(path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _vertex_coordinates(lines: list[str]) -> np.ndarray:
-    """The first three numbers after ``v`` on each line (n × 3; a line with fewer gives fewer columns)."""
+    """The first three numbers after ``v`` on each line (n × 3); ValueError for a line with fewer."""
     if not lines:
         return np.zeros((0, 3))
     fields = np.fromiter(map(len, map(str.split, lines)), dtype=np.int64, count=len(lines))
+    if fields.min() < 4:
+        raise ValueError("a vertex needs three coordinates")
     if np.all(fields == 4):  # the common case: one parse of all the numbers
         return np.array(" ".join(line[2:] for line in lines).split(), dtype=np.float64).reshape(-1, 3)
-    if fields.min() < 4:
-        return np.zeros((len(lines), int(fields.min()) - 1))
-    return np.array([line.split()[1:4] for line in lines], dtype=np.float64).reshape(len(lines), -1)
+    return np.array([line.split()[1:4] for line in lines], dtype=np.float64)
 
 
 def load_groups(path) -> dict[str, np.ndarray]:

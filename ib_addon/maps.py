@@ -225,9 +225,9 @@ class SurfacePatches:
                 lowest[has] = np.minimum.reduceat(scores, (ends - counts)[has])
                 # the first candidate reaching each row's lowest score (every row with neighbours has one)
                 hit = np.flatnonzero(scores == lowest[owner])
-                hit_rows, first = np.unique(owner[hit], return_index=True)
+                hit_rows, first_of_row = np.unique(owner[hit], return_index=True)
                 first_hit = np.zeros(rows.size, dtype=np.int64)
-                first_hit[hit_rows] = hit[first]
+                first_hit[hit_rows] = hit[first_of_row]
                 better = lowest < best[rows]
                 chosen = rows[better]
                 current[chosen] = candidates[first_hit[better]]
