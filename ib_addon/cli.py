@@ -306,6 +306,13 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+    except ModuleNotFoundError as exc:  # run outside the environment the project was installed in
+        print(
+            f"error: the Python module {exc.name!r} is missing from {sys.executable}; "
+            "install the project into it (`pip install -e .`, or `make setup` and `.venv/bin/python`)",
+            file=sys.stderr,
+        )
+        return 2
     except Exception as exc:  # a bug: still one line, and a distinct status
         print(f"internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1

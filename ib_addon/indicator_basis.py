@@ -8,6 +8,7 @@ import scipy.sparse as sp
 from .basis import gaussian_coefficients, indicators_from_coefficients, transfer_coefficients
 from .coding import least_squares_coefficients, sparse_coefficients
 from .errors import InputError
+from .metrics import power_of_two_scales
 from .settings import DEFAULT_GAMMA, DEFAULT_MAX_SAMPLES, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO, DEFAULT_TAUS
 from .shape import Shape
 
@@ -66,19 +67,26 @@ class IndicatorBasis:
         """Coefficients α of functions given per input vertex (n_input or n_input × G).
 
         ``method="sparse"`` solves eq. 9 by Batch-OMP, ``"lstsq"`` eq. 8.
+        Both rules are linear in f (eq. 9's price is relative to ``||f||²_A``),
+        so each function is coded divided by a power of two near its largest
+        magnitude and the coefficients multiplied back: exact in floating
+        point, and weights of any magnitude (1e±300) neither overflow nor
+        underflow in the squares.
         """
         values = np.asarray(functions, dtype=np.float64)
         single = values.ndim == 1
         values = values.reshape(values.shape[0], -1)
         if not np.all(np.isfinite(values)):
             raise InputError("the functions to encode have non-finite values")
-        active = self.shape.from_input(values)
+        scales = power_of_two_scales(values)
+        active = self.shape.from_input(values / scales)
         if method == "sparse":
             alpha = sparse_coefficients(self.matrix, self.shape.mass, active, rho)
         elif method == "lstsq":
             alpha = least_squares_coefficients(self.matrix, self.shape.mass, active)
         else:
             raise InputError(f"unknown coefficient method {method!r} (sparse or lstsq)")
+        alpha = alpha * scales
         return alpha[:, 0] if single else alpha
 
     def decode(self, coefficients: np.ndarray) -> np.ndarray:

@@ -68,8 +68,9 @@ def landmarks_from_groups(
     """Pairs from vertex groups named ``prefix…`` on both meshes, matched by name.
 
     Each group marks one landmark: its vertex of largest weight. Groups on
-    only one side are ignored; a matched group with no positive weight is an
-    error. Pairs come in name order.
+    only one side are ignored; a matched group with no positive weight, or
+    two groups marking the same vertex on one side, is an error. Pairs come
+    in name order.
     """
     names = sorted(n for n in source_groups if n.startswith(prefix) and n in target_groups)
     pairs = []
@@ -81,11 +82,21 @@ def landmarks_from_groups(
                 raise InputError(f"landmark group {name!r} on the {side} has no vertex with weight > 0")
             ends.append(int(np.argmax(weights)))
         pairs.append(ends)
-    return np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    result = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    for column, side in ((1, "target"), (0, "source")):
+        vertices, first, counts = np.unique(result[:, column], return_index=True, return_counts=True)
+        if np.any(counts > 1):
+            vertex = vertices[counts > 1][0]
+            clash = [names[i] for i in np.flatnonzero(result[:, column] == vertex)]
+            raise InputError(
+                f"landmark groups {clash[0]!r} and {clash[1]!r} mark the same {side} vertex {int(vertex)}; "
+                "give each landmark its own vertex"
+            )
+    return result
 
 
 def validate_landmarks(landmarks, source_count: int, target_count: int) -> np.ndarray:
-    """Check pairs given as an array: shape (L, 2), integers, in range."""
+    """Check pairs given as an array: shape (L, 2), integers, in range, each target vertex once."""
     pairs = np.asarray(landmarks)
     if pairs.size == 0:
         return np.zeros((0, 2), dtype=np.int64)
@@ -99,4 +110,7 @@ def validate_landmarks(landmarks, source_count: int, target_count: int) -> np.nd
         raise InputError(f"landmark source indices must lie in [0, {source_count - 1}]")
     if pairs[:, 1].min() < 0 or pairs[:, 1].max() >= target_count:
         raise InputError(f"landmark target indices must lie in [0, {target_count - 1}]")
+    targets, counts = np.unique(pairs[:, 1], return_counts=True)
+    if np.any(counts > 1):
+        raise InputError(f"target vertex {int(targets[counts > 1][0])} has more than one landmark")
     return pairs

@@ -162,13 +162,20 @@ def check_outputs(obj, names: list[str], options: Options) -> None:
     too_long = [name for name in names if len(name.encode()) > MAX_NAME_BYTES]
     if too_long:
         raise InputError(f"the group name {too_long[0]!r} is longer than Blender allows; shorten the suffix")
+    existing = [obj.vertex_groups.get(name) for name in names]
     if not options.replace:
-        taken = [name for name in names if obj.vertex_groups.get(name) is not None]
+        taken = [group.name for group in existing if group is not None]
         if taken:
             raise InputError(
                 f"{obj.name!r} already has the vertex group(s) {', '.join(map(repr, taken))}; "
                 "change the suffix or enable Replace Existing"
             )
+    locked = [group.name for group in existing if group is not None and group.lock_weight]
+    if locked:
+        raise InputError(
+            f"the vertex group(s) {', '.join(map(repr, locked))} of {obj.name!r} are locked; "
+            "unlock them or change the suffix"
+        )
     name = options.color_attribute
     if name is not None:
         if len(name.encode()) > MAX_NAME_BYTES:

@@ -199,6 +199,8 @@ FAILURES = {
     "color_name_too_long": "longer than Blender allows",
     "color_name_too_long_approximate": "longer than Blender allows",
     "landmark_in_list": "is a landmark group",
+    "locked_output": "'top_ib' of 'Target' are locked",
+    "landmarks_on_one_vertex": "mark the same target vertex 0",
 }
 
 

@@ -124,3 +124,22 @@ def test_identity_between_different_vertex_counts_exits_2(files, tmp_path):
     result = run("transfer", files / "sphere.ply", tmp_path / "small.ply", "--groups", files / "groups.npz",
                  "--out", tmp_path / "out.npz", "--map", "identity", "--k", 20)
     assert result.returncode == 2 and "same vertex count" in result.stderr
+
+
+def test_a_missing_dependency_is_named_not_a_traceback(files, tmp_path):
+    """Run where trimesh cannot be imported (as from a Python the project was not installed in)."""
+    import subprocess
+    import sys
+
+    from cli_runner import ROOT
+
+    out = tmp_path / "out.npz"
+    code = (
+        "import sys; sys.modules['trimesh'] = None; from ib_addon.cli import main; "
+        f"sys.exit(main(['approximate', {str(files / 'sphere.ply')!r}, '--groups', {str(files / 'groups.npz')!r}, "
+        f"'--out', {str(out)!r}, '--k', '20']))"
+    )
+    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 2, result.stderr
+    assert "the Python module 'trimesh' is missing" in result.stderr and "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and not out.exists()

@@ -302,6 +302,25 @@ def test_landmarks_from_vertex_groups_match_by_name():
     assert landmarks_from_groups(source, target).tolist() == [[0, 1], [2, 0]]
 
 
+@pytest.mark.parametrize("side", ["source", "target"])
+def test_two_landmark_groups_on_one_vertex_are_refused(side):
+    one, other = {"landmark_a": np.array([0, 1.0, 0]), "landmark_b": np.array([0, 0.9, 0.1])}, {
+        "landmark_a": np.array([1.0, 0, 0]),
+        "landmark_b": np.array([0, 0, 1.0]),
+    }
+    source, target = (one, other) if side == "source" else (other, one)
+    with pytest.raises(InputError, match=f"'landmark_a' and 'landmark_b' mark the same {side} vertex 1"):
+        landmarks_from_groups(source, target)
+
+
+def test_landmark_array_with_a_target_vertex_twice_is_refused():
+    from ib_addon.landmarks import validate_landmarks
+
+    assert validate_landmarks([[0, 1], [0, 2]], 3, 3).tolist() == [[0, 1], [0, 2]]
+    with pytest.raises(InputError, match="target vertex 2 has more than one landmark"):
+        validate_landmarks([[0, 2], [1, 2]], 3, 3)
+
+
 # ---------------------------------------------------------------- orientation
 
 

@@ -109,6 +109,25 @@ def test_scale_invariance(bumpy):
     assert np.allclose(runs[0], runs[1], atol=1e-6)
 
 
+@pytest.mark.parametrize("method", ["sparse", "lstsq"])
+def test_weights_of_any_magnitude_are_coded_alike(shape, groups, method):
+    """Coding is linear: f · 2^e gives the coefficients · 2^e exactly, and 1e±300 neither overflows nor underflows."""
+    settings = Settings(k=30, coefficients=method)
+    basis = IndicatorBasis.build(shape, 30, sample_ratio=0.05)
+    values = np.stack(list(groups.values()), axis=1)
+    plain = basis.encode(values, method=method)
+    assert np.array_equal(basis.encode(values * 2.0**600, method=method), plain * 2.0**600)
+    reference = approximate_groups(shape, groups, settings).report["groups"]
+    for scale in (1e300, 1e-300):
+        with np.errstate(all="raise"):
+            result = approximate_groups(shape, {name: g * scale for name, g in groups.items()}, settings)
+        assert not result.report["warnings"]
+        for name in groups:
+            error = result.report["groups"][name]["approximation_error"]
+            assert error == pytest.approx(reference[name]["approximation_error"], rel=1e-9)
+    assert relative_error(values * 1e300, values * 1e300 * 0.5, shape.input_mass) == pytest.approx(0.25)
+
+
 def test_loose_vertices_get_zero_weight(fine_sphere, groups):
     vertices, faces = fine_sphere
     padded = np.vstack([vertices, [[9.0, 9.0, 9.0]]])
@@ -127,12 +146,38 @@ def test_same_input_gives_bit_identical_output(fine_sphere, groups):
 def test_a_collapsed_point_map_is_reported(shape, groups):
     n = shape.input_vertex_count
     rng = np.random.default_rng(0)
-    good = transfer_groups(shape, shape, groups, SETTINGS, map_mode="p2p", p2p=rng.permutation(n))
+    good = transfer_groups(shape, shape, groups, SETTINGS, map_mode="p2p", p2p=np.arange(n))
     assert good.report["warnings"] == []
     near_one_point = np.argsort(np.linalg.norm(shape.mesh.vertices - shape.mesh.vertices[0], axis=1))[:5]
     collapsed = transfer_groups(shape, shape, groups, SETTINGS, map_mode="p2p", p2p=rng.choice(near_one_point, n))
     assert len(collapsed.report["warnings"]) == 1 and "reaches only" in collapsed.report["warnings"][0]
     assert transfer_groups(shape, shape, groups, SETTINGS, map_mode="identity").report["warnings"] == []
+
+
+def test_a_scattered_point_map_is_reported(shape, groups):
+    n = shape.input_vertex_count
+    rng = np.random.default_rng(1)
+    scattered = transfer_groups(shape, shape, groups, SETTINGS, map_mode="p2p", p2p=rng.permutation(n))
+    assert len(scattered.report["warnings"]) == 1 and "far apart" in scattered.report["warnings"][0]
+    # a tenth of the vertices sent anywhere: still a map whose groups hold, no warning
+    noisy = np.arange(n)
+    moved = rng.random(n) < 0.1
+    noisy[moved] = rng.integers(n, size=int(moved.sum()))
+    assert transfer_groups(shape, shape, groups, SETTINGS, map_mode="p2p", p2p=noisy).report["warnings"] == []
+
+
+def test_a_finer_or_coarser_target_tears_nothing(fine_sphere):
+    import trimesh
+
+    from ib_addon.correspondence import TORN_WARNING, torn_share
+
+    vertices, faces = fine_sphere
+    coarse = trimesh.creation.icosphere(subdivisions=2)
+    source, target = Shape(vertices, faces), Shape(coarse.vertices, coarse.faces)
+    for a, b in ((source, target), (target, source)):
+        nearest = np.argmin(np.linalg.norm(b.mesh.vertices[:, None] - a.mesh.vertices[None], axis=2), axis=1)
+        assert torn_share(a, b, nearest) == 0.0
+        assert torn_share(a, b, np.random.default_rng(0).integers(a.vertex_count, size=b.vertex_count)) > TORN_WARNING
 
 
 def test_groups_that_come_out_empty_are_reported(shape, groups):

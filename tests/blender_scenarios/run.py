@@ -502,6 +502,27 @@ def scenario_failures(library_path: str) -> dict:
     s.group_list.clear()
     s.group_selection = 'ALL'
 
+    # An output group that exists and is locked, with Replace Existing on.
+    locked = target.vertex_groups.new(name="top_ib")
+    locked.lock_weight = True
+    s.replace_existing = True
+    scenes.select(source, target)
+    out["locked_output"] = checked_call(bpy.ops.object.ib_transfer_groups)
+    s.replace_existing = False
+    target.vertex_groups.remove(locked)
+
+    # Two landmark groups of the target marking one vertex.
+    s.map_mode, s.use_landmarks, s.use_color_attribute = 'AUTO', True, False
+    south = int(np.argmin(scenes.positions(source)[:, 2]))
+    scenes.add_group(source, "landmark_twin", np.eye(len(source.data.vertices))[south])
+    for name in ("landmark_north", "landmark_twin"):
+        scenes.add_group(target, name, np.eye(len(target.data.vertices))[0])
+    out["landmarks_on_one_vertex"] = checked_call(bpy.ops.object.ib_transfer_groups)
+    for obj, names in ((source, ["landmark_twin"]), (target, ["landmark_north", "landmark_twin"])):
+        for name in names:
+            obj.vertex_groups.remove(obj.vertex_groups[name])
+    s.map_mode, s.use_color_attribute = 'IDENTITY', True
+
     # The target renamed during a run and another object of the same vertex count given its name.
     bridge = importlib.import_module(f"{MODULE}.operators.bridge")
     common = importlib.import_module(f"{MODULE}.operators.common")
