@@ -12,6 +12,7 @@ from pathlib import Path
 
 from . import io
 from .errors import InputError
+from .output_rules import OUTPUT_RULES
 from .settings import (
     COEFFICIENT_METHODS,
     DEFAULT_GAMMA,
@@ -58,6 +59,7 @@ def settings_from(args) -> Settings:
         coefficients=args.coefficients,
         rho=args.rho,
         seed=args.seed,
+        output_rule=getattr(args, "output_rule", "hybrid"),
     )
 
 
@@ -80,6 +82,11 @@ def build_parser() -> argparse.ArgumentParser:
     transfer.add_argument("--report", help="JSON report")
     add_map_arguments(transfer, with_p2p=True)
     transfer.add_argument("--p2p-out", help="write the point map used (.npy: source vertex of each target vertex)")
+    transfer.add_argument(
+        "--output-rule", choices=OUTPUT_RULES, default="hybrid",
+        help="hybrid (default): the point map's pull-back where the map is continuous, the indicator basis where it "
+             "tears; ib: the paper's eq. 13 alone; pointmap: the pull-back alone",
+    )
     add_settings_arguments(transfer)
 
     match = commands.add_parser("match", help="estimate the point map from TARGET to SOURCE")

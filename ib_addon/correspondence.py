@@ -62,12 +62,15 @@ class MapEstimate:
 
     ``p2p`` is the point map over *input* vertices when one is known,
     ``mode`` the method that ran and ``quality`` figures describing it.
+    ``pull_back``, when the map is finer than vertex to vertex (a spatial
+    map's barycentric Π), is that Π over active vertices (n_N × n_M).
     """
 
     functional_map: np.ndarray
     mode: str
     p2p: np.ndarray | None = None
     quality: dict = field(default_factory=dict)
+    pull_back: sp.csr_matrix | None = None
 
 
 @dataclass(frozen=True)
@@ -377,7 +380,10 @@ def spatial_map(
         quality["zoomout_rounds"] = rounds
     if alignment is not None:
         quality["alignment"] = {"type": align, "scale": round(alignment.scale, 6), "residual": round(alignment.residual / size, 6)}
-    return MapEstimate(functional_map, "spatial", p2p=input_p2p(source, target, p2p), quality=quality)
+    return MapEstimate(
+        functional_map, "spatial", p2p=input_p2p(source, target, p2p), quality=quality,
+        pull_back=None if refine else pull_back,
+    )
 
 
 # --------------------------------------------------------------------------

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 
 from .errors import InputError
+from .output_rules import OUTPUT_RULES
 
 #: The paper's defaults (Section 4.1–4.2).
 DEFAULT_TAUS = (0.001, 0.005, 0.01)
@@ -36,6 +37,11 @@ class Settings:
         coefficients: ``"sparse"`` (Batch-OMP, eq. 9) or ``"lstsq"`` (eq. 8).
         rho: ρ ≥ 0, the price of one atom in eq. 9 (see ``coding.sparse_coefficients``).
         seed: seeds the first farthest-point sample.
+        output_rule: how a transfer makes the target's weights
+            (``ib_addon.output_rules``): ``"hybrid"`` (default: the point
+            map's pull-back where the map is continuous, the indicator basis
+            where it tears), ``"ib"`` (the paper's eq. 13 alone) or
+            ``"pointmap"`` (the pull-back alone).
     """
 
     k: int = DEFAULT_K
@@ -47,6 +53,7 @@ class Settings:
     coefficients: str = "sparse"
     rho: float = DEFAULT_RHO
     seed: int = 0
+    output_rule: str = "hybrid"
 
     def __post_init__(self):
         object.__setattr__(self, "taus", tuple(float(t) for t in self.taus))
@@ -72,6 +79,8 @@ class Settings:
             raise InputError(f"rho must be a finite number >= 0, got {self.rho}")
         if int(self.seed) != self.seed or self.seed < 0:
             raise InputError(f"seed must be an integer >= 0, got {self.seed}")
+        if self.output_rule not in OUTPUT_RULES:
+            raise InputError(f"output rule must be one of {', '.join(OUTPUT_RULES)}, got {self.output_rule!r}")
 
     @property
     def target_k(self) -> int:

@@ -9,10 +9,12 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from .correspondence import MapEstimate, estimate_map, map_warning
+from .correspondence import MapEstimate, active_p2p, estimate_map, map_warning
 from .errors import InputError
 from .indicator_basis import IndicatorBasis
+from .maps import p2p_from_functional_map
 from .metrics import relative_error
+from .output_rules import combine, map_trust, pull_back_matrix
 from .settings import Settings
 from .shape import Shape
 
@@ -138,6 +140,34 @@ def check_k(shape: Shape, k: int, label: str) -> None:
         raise InputError(f"k ({k}) must be smaller than the {label}'s vertex count ({shape.vertex_count})")
 
 
+def pull_back_and_trust(source: Shape, target: Shape, values: np.ndarray, estimate: MapEstimate, k_source: int, k_target: int):
+    """``Π f`` per active target vertex and the trust ``w`` in Π (:func:`output_rules.map_trust`).
+
+    Π is the estimate's own pull-back (a spatial map's barycentric one), else
+    the one-hot matrix of its point map, else of the point map read from C
+    (:func:`maps.p2p_from_functional_map`). The identity map is trusted
+    everywhere: it is right by construction.
+    """
+    pull_back = estimate.pull_back
+    if pull_back is None:
+        if estimate.p2p is not None:
+            mapped = active_p2p(source, target, estimate.p2p)
+        else:
+            mapped = p2p_from_functional_map(
+                estimate.functional_map, source.spectrum(k_source).eigenvectors, target.spectrum(k_target).eigenvectors
+            )
+        pull_back = pull_back_matrix(mapped, source.vertex_count)
+    pulled = pull_back @ source.from_input(values)
+    if estimate.mode == "identity":
+        return pulled, np.ones(target.vertex_count)
+    source_edges = source.edges
+    source_length = float(np.median(np.linalg.norm(
+        source.mesh.vertices[source_edges[:, 0]] - source.mesh.vertices[source_edges[:, 1]], axis=1
+    ))) if source_edges.size else 0.0
+    trust = map_trust(source.mesh.vertices, target.mesh.vertices, target.edges, source_length, pull_back)
+    return pulled, trust
+
+
 def transfer_groups(
     source: Shape,
     target: Shape,
@@ -154,7 +184,9 @@ def transfer_groups(
     Steps: spectra of both shapes (k_M, k_N); the functional map C by
     ``map_mode`` (or a given ``map_estimate``); the basis on the source
     (Alg. 1) and its coefficients (eq. 8/9); the basis on the target through
-    C (eq. 11–12); the target groups ``g = I^N α`` (eq. 13), clipped to [0, 1].
+    C (eq. 11–12); the target groups ``g = I^N α`` (eq. 13), combined with
+    the point map's pull-back by ``settings.output_rule``
+    (:mod:`output_rules`; ``"ib"`` is eq. 13 alone), clipped to [0, 1].
     """
     names, values = group_matrix(groups, source.input_vertex_count)
     k_source, k_target = settings.k, settings.target_k
@@ -178,7 +210,14 @@ def transfer_groups(
     with clock.stage("transfer"):
         used = np.flatnonzero(np.any(alpha != 0, axis=1))  # only these Gaussians are needed on the target
         target_basis = basis.transfer(target, map_estimate.functional_map, columns=used)
-        raw = target_basis.decode(alpha)
+        basis_values = target_basis.matrix @ alpha  # eq. 13, per active target vertex
+        trust = None
+        if settings.output_rule == "ib":
+            combined = basis_values
+        else:
+            pulled, trust = pull_back_and_trust(source, target, values, map_estimate, k_source, k_target)
+            combined = combine(settings.output_rule, basis_values, pulled, trust)
+        raw = target.to_input(combined)
     clock.done()
     report = {
         "command": "transfer",
@@ -188,12 +227,15 @@ def transfer_groups(
         "basis_size": basis.size,
         "samples": int(basis.samples.size),
         "map": {"mode": map_estimate.mode, **map_estimate.quality},
+        "output_rule": settings.output_rule,
         "seconds": clock.seconds,
         "groups": {
             name: {"approximation_error": float(source_errors[j]), "atoms": int(np.count_nonzero(alpha[:, j]))}
             for j, name in enumerate(names)
         },
     }
+    if trust is not None:
+        report["trusted_share"] = round(float(target.mass @ trust / target.mass.sum()), 4)
     weights = np.clip(raw, 0.0, 1.0)
     report["warnings"] = [
         w for w in [map_warning(map_estimate, source, target), empty_groups_warning(names, source.from_input(values), weights, "on the target")] if w

@@ -56,6 +56,7 @@ def read_options(props) -> Options:
         coefficients=props.coefficients.lower(),
         rho=typed(props.rho),
         seed=props.seed,
+        output_rule=props.output_rule.lower(),
     )
     if props.use_color_attribute and not props.color_attribute_name.strip():
         raise InputError("the color attribute needs a name")

@@ -155,6 +155,16 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         description="Overwrite vertex groups and the color attribute that already exist with the output names",
         default=False,
     )
+    output_rule: EnumProperty(
+        name="Output Rule",
+        description="How a transfer makes the target's weights from the transferred basis and the point map",
+        items=[
+            ("HYBRID", "Hybrid", "The point map's pull-back where the map is continuous, the indicator basis where it tears"),
+            ("IB", "Indicator Basis", "The paper's rule alone: the source coefficients on the transferred basis (eq. 13)"),
+            ("POINTMAP", "Point Map", "The source weights pulled back through the point map alone"),
+        ],
+        default="HYBRID",
+    )
     weight_mode: EnumProperty(
         name="Weights",
         items=[

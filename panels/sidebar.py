@@ -120,6 +120,7 @@ class VIEW3D_PT_ib_groups(IBPanel, bpy.types.Panel):
         layout.separator()
         layout.prop(props, "output_suffix")
         layout.prop(props, "replace_existing")
+        layout.prop(props, "output_rule")
         layout.prop(props, "weight_mode")
         layout.prop(props, "use_color_attribute")
         sub = layout.column()

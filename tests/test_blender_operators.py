@@ -38,6 +38,14 @@ def test_defaults_follow_the_paper(run):
     assert (d["suffix"], d["replace"], d["weight_mode"], d["color"]) == ("_ib", False, "SOFT", True)
     assert (d["mesh_source"], d["coefficients"], d["group_selection"]) == ("BASE", "SPARSE", "ALL")
     assert d["map_mode"] in ("AUTO", "IDENTITY")
+    assert d["output_rule"] == "HYBRID"
+
+
+def test_output_rules_copy_through_the_identity_or_follow_the_paper(run):
+    rules = run["rules"]
+    assert rules["hybrid_difference"] < 1e-6  # same topology: the groups themselves (float32 in Blender)
+    assert rules["ib_result"] == ["FINISHED"]
+    assert rules["ib_difference"] > 0.05 and rules["ib_correlation"] > 0.8  # eq. 13: an approximation
 
 
 def test_compute_basis_reports_sizes_and_caches(run):

@@ -68,6 +68,28 @@ def test_transfer_through_a_point_map_follows_the_vertex_order(files, tmp_path):
     assert json.loads((tmp_path / "r.json").read_text())["map"]["mode"] == "p2p"
 
 
+def test_output_rules_on_the_command_line(files, tmp_path):
+    """The default hybrid pulls the groups back through a right map; --output-rule ib is the paper's eq. 13."""
+    order = np.load(files / "p2p.npy")
+    outputs = {}
+    for rule in ("default", "ib", "pointmap"):
+        out, report = tmp_path / f"{rule}.npz", tmp_path / f"{rule}.json"
+        extra = [] if rule == "default" else ["--output-rule", rule]
+        result = run("transfer", files / "sphere.ply", files / "shuffled.obj", "--groups", files / "groups.npz",
+                     "--out", out, "--k", 30, "--map", "p2p", "--p2p", files / "p2p.npy", "--report", report, *extra)
+        assert result.returncode == 0, result.stderr
+        assert json.loads(report.read_text())["output_rule"] == ("hybrid" if rule == "default" else rule)
+        with np.load(out) as data:
+            outputs[rule] = data["top"]
+    with np.load(files / "groups.npz") as groups:
+        top = groups["top"][order]
+    assert np.array_equal(outputs["default"], top) and np.array_equal(outputs["pointmap"], top)
+    assert 0.01 < np.abs(outputs["ib"] - top).max()
+    bad = run("transfer", files / "sphere.ply", files / "sphere.ply", "--groups", files / "groups.npz",
+              "--out", tmp_path / "x.npz", "--output-rule", "nearest")
+    assert bad.returncode == 2 and "invalid choice" in bad.stderr and not (tmp_path / "x.npz").exists()
+
+
 @pytest.mark.parametrize(
     "extra, message",
     [

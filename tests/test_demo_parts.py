@@ -18,9 +18,10 @@ def test_data_transfer_copies_weights_between_coincident_meshes():
 
 def test_report_lists_every_target():
     rows = [
-        {"target": "posed", "vertices": 10, "ours": 0.97, "data_transfer": 0.8, "map": "intrinsic", "seconds": 3.0},
-        {"target": "remeshed", "vertices": 8, "ours": 0.9, "data_transfer": 0.6, "map": "intrinsic", "seconds": 4.0},
+        {"target": "posed", "vertices": 10, "ours": 0.97, "ours_ib": 0.95, "data_transfer": 0.8, "map": "intrinsic", "seconds": 3.0},
+        {"target": "remeshed", "vertices": 8, "ours": 0.9, "ours_ib": 0.85, "data_transfer": 0.6, "map": "intrinsic", "seconds": 4.0},
     ]
     text = report_markdown(rows, Settings(), "intrinsic", True)
-    assert "| posed | 10 | 0.970 | 0.800 |" in text and "| remeshed | 8 | 0.900 | 0.600 |" in text
+    assert "| posed | 10 | 0.970 | 0.950 | 0.800 |" in text and "| remeshed | 8 | 0.900 | 0.850 | 0.600 |" in text
+    assert "output rule `hybrid`" in text
     assert "5 landmark pairs" in text

@@ -1,11 +1,13 @@
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from ib_addon import IndicatorBasis, InputError, Settings, Shape, approximate_groups, relative_error, transfer_groups
 from ib_addon.maps import functional_map_from_p2p, p2p_from_functional_map
 from conftest import geodesic_balls
 
 SETTINGS = Settings(k=30)
+PAPER = Settings(k=30, output_rule="ib")  # eq. 13 alone
 
 
 @pytest.fixture(scope="module")
@@ -21,7 +23,7 @@ def groups(shape):
 
 def test_identity_transfer_reproduces_the_approximation(shape, groups):
     approx = approximate_groups(shape, groups, SETTINGS)
-    moved = transfer_groups(shape, shape, groups, SETTINGS, map_mode="identity")
+    moved = transfer_groups(shape, shape, groups, PAPER, map_mode="identity")
     assert moved.names == list(groups)
     assert np.allclose(moved.weights, approx.weights)
     assert moved.report["map"]["mode"] == "identity"
@@ -150,7 +152,7 @@ def test_a_collapsed_point_map_is_reported(shape, groups):
     assert good.report["warnings"] == []
     near_one_point = np.argsort(np.linalg.norm(shape.mesh.vertices - shape.mesh.vertices[0], axis=1))[:5]
     collapsed = transfer_groups(shape, shape, groups, SETTINGS, map_mode="p2p", p2p=rng.choice(near_one_point, n))
-    assert len(collapsed.report["warnings"]) == 1 and "reaches only" in collapsed.report["warnings"][0]
+    assert "reaches only" in collapsed.report["warnings"][0]
     assert transfer_groups(shape, shape, groups, SETTINGS, map_mode="identity").report["warnings"] == []
 
 
@@ -184,7 +186,7 @@ def test_groups_that_come_out_empty_are_reported(shape, groups):
     speck = np.zeros(shape.input_vertex_count)
     speck[0] = 1.0  # one vertex: too small for any atom at this price
     some = {**groups, "speck": speck}
-    costly = Settings(k=30, rho=1e9)
+    costly = Settings(k=30, rho=1e9, output_rule="ib")
     approximated = approximate_groups(shape, some, costly)
     assert not approximated.weights[:, -1].any()
     assert len(approximated.report["warnings"]) == 1 and "'speck'" in approximated.report["warnings"][0]
@@ -210,3 +212,81 @@ def test_weight_on_loose_vertices_only_is_no_news(fine_sphere):
     loose_only = np.zeros(shape.input_vertex_count)
     loose_only[-1] = 1.0
     assert approximate_groups(shape, {"loose": loose_only}, SETTINGS).report["warnings"] == []
+
+
+# ---------------------------------------------------------------- output rules
+
+
+def test_identity_pull_back_copies_the_groups(shape, groups):
+    truth = np.stack(list(groups.values()), axis=1)
+    for rule in ("pointmap", "hybrid"):
+        moved = transfer_groups(shape, shape, groups, Settings(k=30, output_rule=rule), map_mode="identity")
+        assert np.array_equal(moved.weights, np.clip(truth, 0, 1)) and moved.report["output_rule"] == rule
+        assert moved.report["trusted_share"] == 1.0
+    assert "trusted_share" not in transfer_groups(shape, shape, groups, PAPER, map_mode="identity").report
+
+
+def test_the_hybrid_keeps_the_basis_where_the_map_tears(shape, groups):
+    """A tenth of the target vertices sent to random places: the pull-back speckles, the hybrid does not."""
+    n = shape.input_vertex_count
+    rng = np.random.default_rng(3)
+    noisy = np.arange(n)
+    moved = rng.random(n) < 0.1
+    noisy[moved] = rng.integers(n, size=int(moved.sum()))
+    truth = np.stack(list(groups.values()), axis=1)
+    errors = {
+        rule: relative_error(truth, transfer_groups(
+            shape, shape, groups, Settings(k=30, output_rule=rule), map_mode="p2p", p2p=noisy
+        ).weights, shape.input_mass).mean()
+        for rule in ("ib", "pointmap", "hybrid")
+    }
+    assert errors["hybrid"] < 0.5 * min(errors["ib"], errors["pointmap"]), errors
+
+
+def test_map_trust_of_continuous_and_torn_maps(fine_sphere):
+    import trimesh
+
+    from ib_addon.output_rules import map_trust, pull_back_matrix
+
+    vertices, faces = fine_sphere
+    source = Shape(vertices, faces)
+    length = float(np.median(np.linalg.norm(np.subtract(*source.mesh.vertices[source.edges.T]), axis=1)))
+    n = source.vertex_count
+
+    def trust(target, p2p):
+        return map_trust(source.mesh.vertices, target.mesh.vertices, target.edges, length, pull_back_matrix(p2p, n))
+
+    identity = trust(source, np.arange(n))
+    assert np.all(identity == 1.0)
+    torn = np.arange(n)
+    far = int(np.argmin(source.mesh.vertices[:, 2]))
+    torn[0] = far  # vertex 0 sent to the opposite side
+    w = trust(source, torn)
+    ring = np.unique(source.edges[np.any(source.edges == 0, axis=1)])
+    assert w[0] == 0.0 and np.all(w[ring[ring != 0]] > 0.5) and np.all(np.delete(w, ring) == 1.0)
+    # a target finer than the source, each vertex to its nearest source vertex: trusted
+    fine = trimesh.creation.icosphere(subdivisions=5)
+    target = Shape(fine.vertices, fine.faces)
+    nearest = cKDTree(source.mesh.vertices).query(target.mesh.vertices)[1]
+    assert np.mean(trust(target, nearest) == 1.0) > 0.99
+
+
+def test_a_spatial_pull_back_interpolates_within_faces(fine_sphere):
+    """Onto a finer copy in place, the spatial map's barycentric pull-back reproduces a linear function closely."""
+    import trimesh
+
+    vertices, faces = fine_sphere
+    source = Shape(vertices, faces)
+    fine = trimesh.creation.icosphere(subdivisions=5)
+    target = Shape(fine.vertices, fine.faces)
+    ramp = {"ramp": 0.5 + 0.5 * vertices[:, 2]}
+    moved = transfer_groups(source, target, ramp, Settings(k=30, output_rule="pointmap"), map_mode="spatial")
+    expected = 0.5 + 0.5 * fine.vertices[:, 2]
+    nearest = cKDTree(vertices).query(fine.vertices)[1]
+    nearest_error = np.abs(ramp["ramp"][nearest] - expected).max()
+    assert np.abs(moved.weights[:, 0] - expected).max() < 0.25 * nearest_error
+
+
+def test_an_unknown_output_rule_is_refused():
+    with pytest.raises(InputError, match="output rule must be one of hybrid, ib, pointmap"):
+        Settings(output_rule="nearest")

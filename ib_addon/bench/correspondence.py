@@ -6,7 +6,13 @@ Body-part segments (the 163 skin-weight bones grouped into parts, each
 vertex to its dominant part) go from the rest body to each target through
 the Indicator Basis with the *estimated* map; the **label accuracy** is the
 share of target vertices whose strongest transferred group is the right
-part (a vertex with no weight at all counts as wrong). Cases:
+part (a vertex with no weight at all counts as wrong). Soft groups go
+along in the same run: each part's summed skin weight, whose **weight
+error** is eq. 15 against the true weights on the target, averaged over
+the parts. Both are given for each output rule (``ib``: the paper's
+eq. 13; ``pointmap``: the pull-back through the estimated point map;
+``hybrid``, the default: the pull-back where the map is continuous, the
+basis where it tears; ``ib_addon.output_rules``). Cases:
 
 - rest → posed (same topology, but run intrinsic, not identity), with the
   5 landmark pairs head top, both hand tips, both heels, and with none;
@@ -17,6 +23,10 @@ part (a vertex with no weight at all counts as wrong). Cases:
 - rest → ``notoes.obj`` (other connectivity, same pose): spatial;
 - rest → posed and remeshed (Blender's voxel remesh, and decimate, of the
   posed copy), with 5 landmark pairs and with none: intrinsic;
+- rest → posed (the first pose) through two *given* faulty maps
+  (:func:`noisy_maps`): a tenth of the vertices sent to random places,
+  and every vertex moved by a small random offset; these show where each
+  output rule holds up (a given map: no landmarks, no Data Transfer);
 - each pair also through Blender's own Data Transfer (vertex groups,
   nearest face interpolated) when ``bpy`` is importable.
 
@@ -38,6 +48,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from dataclasses import replace
 
 import numpy as np
 import trimesh
@@ -46,7 +57,8 @@ from scipy.spatial import cKDTree
 
 from ..alignment import SurfaceIndex
 from ..correspondence import estimate_map
-from ..metrics import label_accuracy
+from ..metrics import label_accuracy, relative_error
+from ..output_rules import OUTPUT_RULES
 from ..settings import Settings
 from ..shape import Shape
 from ..transfer import transfer_groups
@@ -93,6 +105,31 @@ def geodesic_error(source: Shape, p2p: np.ndarray, truth: np.ndarray, seed: int 
     return float(distances[np.arange(rows.size), found].mean())
 
 
+#: Share of target vertices a faulty given map sends to random vertices (:func:`noisy_maps`) …
+OUTLIER_SHARE = 0.1
+
+#: … and the spread, at unit area, of the random offset of every vertex of the other faulty map.
+JITTER = 0.01
+
+
+def noisy_maps(vertices: np.ndarray, seed: int = 0) -> dict[str, np.ndarray]:
+    """Two faulty versions of the identity map on vertices at unit area (seeded).
+
+    ``outliers``: ``OUTLIER_SHARE`` of the vertices go to random vertices
+    (a map torn in places, as where a match fails); ``jitter``: every vertex
+    goes to the vertex nearest its position moved by a normal offset of
+    spread ``JITTER`` (a few edge lengths at 13K vertices: continuous
+    but blurred, as a map of poor precision).
+    """
+    rng = np.random.default_rng(seed)
+    n = vertices.shape[0]
+    outliers = np.arange(n)
+    moved = rng.random(n) < OUTLIER_SHARE
+    outliers[moved] = rng.integers(n, size=int(moved.sum()))
+    jitter = cKDTree(vertices).query(vertices + JITTER * rng.normal(size=vertices.shape), k=1)[1]
+    return {f"{int(100 * OUTLIER_SHARE)}% outliers": outliers, f"jitter {JITTER}": jitter}
+
+
 def data_transfer_weights(source_vertices, source_faces, groups: np.ndarray, target_vertices, target_faces) -> np.ndarray:
     """Blender's Data Transfer of vertex groups, nearest face interpolated: weights (n_target × G)."""
     named = {f"g{column:03d}": groups[:, column] for column in range(groups.shape[1])}
@@ -119,6 +156,9 @@ class Bench:
         nearest = cKDTree(self.source_vertices[: labels.size]).query(self.source_vertices, k=1)[1]
         self.labels, self.segments = labels[nearest], segments[nearest]
         self.groups = {name: self.segments[:, j] for j, name in enumerate(self.part_names)}
+        # soft groups: each part's summed skin weight (the body's own; new vertices of a subdivision take the nearest)
+        self.part_weights = makehuman.body_part_weights(self.body)[1][nearest]
+        self.soft_groups = {f"{name} (weight)": self.part_weights[:, j] for j, name in enumerate(self.part_names)}
         self.landmarks = makehuman.landmarks(self.body)
         self.settings = settings
         self.use_blender = use_blender
@@ -141,8 +181,9 @@ class Bench:
         targets = cKDTree(target_vertices).query(posed[sources], k=1)[1]
         return np.stack([sources, targets], axis=1)
 
-    def run(self, case: str, vertices, faces, truth: np.ndarray, mode: str, landmark_counts=(0,), posed=None):
-        """Measure one target for each landmark count, and Data Transfer once."""
+    def run(self, case: str, vertices, faces, truth: np.ndarray, mode: str, landmark_counts=(0,), posed=None, p2p=None,
+            data_transfer: bool = True):
+        """Measure one target for each landmark count, and Data Transfer once (``p2p``: the given map of mode p2p)."""
         start = time.perf_counter()
         target = Shape(vertices, faces)
         target.spectrum(self.settings.target_k)
@@ -151,43 +192,76 @@ class Bench:
         for count in landmark_counts:
             pairs = self.landmark_pairs(vertices, posed)[:count] if count else None
             start = time.perf_counter()
-            estimate = estimate_map(self.source, target, self.settings.k, self.settings.target_k, mode, landmarks=pairs)
+            estimate = estimate_map(self.source, target, self.settings.k, self.settings.target_k, mode, p2p=p2p, landmarks=pairs)
             seconds = time.perf_counter() - start
-            result = transfer_groups(self.source, target, self.groups, self.settings, map_estimate=estimate)
+            by_rule = {}
+            for rule in OUTPUT_RULES:
+                result = transfer_groups(
+                    self.source, target, {**self.groups, **self.soft_groups}, replace(self.settings, output_rule=rule),
+                    map_estimate=estimate,
+                )
+                segments, soft = np.split(result.weights, 2, axis=1)
+                by_rule[rule] = {
+                    "label_accuracy": label_accuracy(segments, labels),
+                    "weight_error": self.weight_error(soft, truth, target),
+                }
             self.rows.append({
                 "case": case, "method": f"ours ({estimate.mode})", "landmarks": count,
                 "target_vertices": int(len(vertices)),
-                "label_accuracy": label_accuracy(result.weights, labels),
+                "label_accuracy": by_rule[self.settings.output_rule]["label_accuracy"],
+                "weight_error": by_rule[self.settings.output_rule]["weight_error"],
+                "by_rule": by_rule,
                 "geodesic_error": geodesic_error(self.source, estimate.p2p, truth),
                 "map_seconds": seconds, "spectrum_seconds": spectrum_seconds,
                 "quality": {k: v for k, v in estimate.quality.items() if k in ("coverage", "orientation", "stretch", "mean_gap")},
             })
             self.print_row(self.rows[-1])
-        if self.use_blender:
+        if self.use_blender and data_transfer:
             start = time.perf_counter()
-            weights = data_transfer_weights(self.source_vertices, self.faces, self.segments, vertices, faces)
+            both = data_transfer_weights(
+                self.source_vertices, self.faces, np.hstack([self.segments, self.part_weights]), vertices, faces
+            )
             seconds = time.perf_counter() - start
+            weights, soft = np.split(both, 2, axis=1)
             hit = SurfaceIndex(self.source_vertices, self.faces).closest(np.asarray(vertices, dtype=np.float64))
             nearest = hit.nearest_corner(self.faces)
             self.rows.append({
                 "case": case, "method": "Blender Data Transfer", "landmarks": 0, "target_vertices": int(len(vertices)),
                 "label_accuracy": label_accuracy(weights, labels),
+                "weight_error": self.weight_error(soft, truth, target),
                 "geodesic_error": geodesic_error(self.source, nearest, truth),
                 "map_seconds": seconds, "spectrum_seconds": 0.0, "quality": {},
             })
             self.print_row(self.rows[-1])
 
+    def weight_error(self, weights: np.ndarray, truth: np.ndarray, target: Shape) -> float:
+        """Mean over parts of eq. 15 for the soft part weights: ``∫ (w - w_true)² / ∫ w_true²`` on the target."""
+        return float(relative_error(self.part_weights[truth], weights, target.input_mass).mean())
+
     @staticmethod
     def print_row(row: dict) -> None:
+        by_rule = row.get("by_rule")
+        if by_rule:
+            accuracies = " ".join(f"{by_rule[rule]['label_accuracy']:>7.4f}" for rule in OUTPUT_RULES)
+            errors = " ".join(f"{by_rule[rule]['weight_error']:>7.4f}" for rule in OUTPUT_RULES)
+        else:
+            accuracies = f"{row['label_accuracy']:>7.4f}" + " " * 16
+            errors = f"{row['weight_error']:>7.4f}" + " " * 16
         print(
             f"{row['case']:<28} {row['method']:<22} {row['landmarks']:>3} {row['target_vertices']:>7}"
-            f" {row['label_accuracy']:>8.4f} {row['geodesic_error']:>8.4f} {row['map_seconds']:>7.1f}"
+            f" {accuracies} {errors} {row['geodesic_error']:>8.4f} {row['map_seconds']:>7.1f}"
             f" {row['spectrum_seconds']:>7.1f}",
             flush=True,
         )
 
 
-HEADER = f"{'case':<28} {'method':<22} {'lm':>3} {'verts':>7} {'accuracy':>8} {'geodesic':>8} {'map s':>7} {'spec s':>7}"
+HEADER = (
+    f"{'':<28} {'':<22} {'':>3} {'':>7} {'label accuracy':<23} {'weight error (eq. 15)':<23}\n"
+    f"{'case':<28} {'method':<22} {'lm':>3} {'verts':>7} "
+    + " ".join(f"{rule:>7}" for rule in OUTPUT_RULES) + " "
+    + " ".join(f"{rule:>7}" for rule in OUTPUT_RULES)
+    + f" {'geodesic':>8} {'map s':>7} {'spec s':>7}"
+)
 
 #: The quality bar of the correspondence, as (case prefix, method prefix, landmarks, least label accuracy).
 BAR = (
@@ -245,6 +319,13 @@ def main(argv=None) -> int:
         posed_copies[pose] = posed
         fine, _ = bench.subdivided(posed)
         bench.run(f"posed {pose}", fine, bench.faces, identity, "intrinsic", (5, 0), fine)
+    if not args.quick:
+        # given maps with faults of two kinds, on the first pose: where each output rule holds up
+        posed = posed_copies[poses[0]]
+        fine, _ = bench.subdivided(posed)
+        for name, faulty in noisy_maps(bench.source.mesh.vertices, seed=0).items():
+            bench.run(f"faulty map: {name}", fine, bench.faces, identity, "p2p", (0,), fine, p2p=faulty,
+                      data_transfer=False)
     for seed in [] if args.quick else args.variants:
         other, _ = bench.subdivided(subject_variant(bench.body, seed=seed, pose="walking"))
         bench.run(f"variant {seed} walking", other, bench.faces, identity, "intrinsic", (5, 0), other)

@@ -22,13 +22,14 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from .. import Settings, Shape, label_accuracy, transfer_groups
+from ..correspondence import estimate_map
 from . import makehuman
 from .blender_baseline import data_transfer, write_vertex_groups
 from .remesh import remeshed_copy
@@ -68,10 +69,18 @@ def make_targets(body, labels, landmark_vertices: list[int]) -> list[Target]:
 
 
 def transfer_with_ib(source: Shape, target: Target, groups, settings: Settings, map_mode: str, use_landmarks: bool):
-    """Our transfer; returns (weights, report)."""
+    """Our transfer with the settings' output rule, and with the paper's rule (``ib``) through the same map.
+
+    Returns (weights, report, seconds of our transfer, weights by the paper's rule).
+    """
+    start = time.perf_counter()
     options = {"landmarks": target.landmarks} if use_landmarks else {}
-    result = transfer_groups(source, Shape(target.vertices, target.faces), groups, settings, map_mode=map_mode, **options)
-    return result.weights, result.report
+    shape = Shape(target.vertices, target.faces)
+    estimate = estimate_map(source, shape, settings.k, settings.target_k, map_mode, **options)
+    result = transfer_groups(source, shape, groups, settings, map_estimate=estimate)
+    seconds = time.perf_counter() - start
+    paper = transfer_groups(source, shape, groups, replace(settings, output_rule="ib"), map_estimate=estimate)
+    return result.weights, result.report, seconds, paper.weights
 
 
 def write_blend(path: Path, body, indicator, targets: list[Target], names: list[str]) -> None:
@@ -101,15 +110,17 @@ def report_markdown(rows: list[dict], settings: Settings, map_mode: str, use_lan
         "",
         f"Indicator basis with the paper's defaults (k = {settings.k}, τ = {list(settings.taus)}, "
         f"γ = {settings.gamma}, {settings.sample_ratio:.0%} samples, {settings.coefficients} coefficients), "
-        f"map `{map_mode}`{' with 5 landmark pairs' if use_landmarks else ''}. "
+        f"map `{map_mode}`{' with 5 landmark pairs' if use_landmarks else ''}, output rule `{settings.output_rule}` "
+        "(the paper's rule `ib` through the same map beside it). "
         "Label accuracy: area share of target vertices whose strongest group is the right body part.",
         "",
-        "| target | vertices | ours: label accuracy | Data Transfer: label accuracy | map used | ours: seconds |",
-        "|---|---|---|---|---|---|",
+        f"| target | vertices | ours ({settings.output_rule}): label accuracy | ours (ib): label accuracy "
+        "| Data Transfer: label accuracy | map used | ours: seconds |",
+        "|---|---|---|---|---|---|---|",
     ]
     for row in rows:
         lines.append(
-            f"| {row['target']} | {row['vertices']} | {row['ours']:.3f} | {row['data_transfer']:.3f} "
+            f"| {row['target']} | {row['vertices']} | {row['ours']:.3f} | {row['ours_ib']:.3f} | {row['data_transfer']:.3f} "
             f"| {row['map']} | {row['seconds']:.1f} |"
         )
     return "\n".join(lines) + "\n"
@@ -126,9 +137,7 @@ def run(out: Path, settings: Settings, map_mode: str, use_landmarks: bool, rende
     rows = []
     for target in targets:
         print(f"transferring to {target.name} ({len(target.vertices)} vertices) ...", flush=True)
-        start = time.perf_counter()
-        ours, report = transfer_with_ib(source, target, groups, settings, map_mode, use_landmarks)
-        seconds = time.perf_counter() - start
+        ours, report, seconds, paper = transfer_with_ib(source, target, groups, settings, map_mode, use_landmarks)
         baseline = data_transfer(body.vertices, body.faces, groups, target.vertices, target.faces)
         target.results = {"indicator basis": ours, "Data Transfer": baseline}
         target_mass = Shape(target.vertices, target.faces).input_mass
@@ -137,6 +146,7 @@ def run(out: Path, settings: Settings, map_mode: str, use_landmarks: bool, rende
                 "target": target.name,
                 "vertices": int(len(target.vertices)),
                 "ours": label_accuracy(ours, target.labels, target_mass),
+                "ours_ib": label_accuracy(paper, target.labels, target_mass),
                 "data_transfer": label_accuracy(baseline, target.labels, target_mass),
                 "map": report["map"]["mode"],
                 "map_quality": {k: v for k, v in report["map"].items() if k != "mode"},
@@ -144,7 +154,11 @@ def run(out: Path, settings: Settings, map_mode: str, use_landmarks: bool, rende
                 "stage_seconds": report["seconds"],
             }
         )
-        print(f"  label accuracy: ours {rows[-1]['ours']:.3f}, Data Transfer {rows[-1]['data_transfer']:.3f}", flush=True)
+        print(
+            f"  label accuracy: ours {rows[-1]['ours']:.3f} ({settings.output_rule}), {rows[-1]['ours_ib']:.3f} (ib), "
+            f"Data Transfer {rows[-1]['data_transfer']:.3f}",
+            flush=True,
+        )
     if render:
         palette = group_palette(len(names))
         pictures = [(y_up_to_z_up(body.vertices), body.faces, segment_colors(indicator, palette))]

@@ -400,17 +400,23 @@ def part_of_bone(bone: str) -> str:
     raise KeyError(f"bone {bone!r} belongs to no body part")
 
 
-def body_part_segments(body: Body | None = None) -> tuple[list[str], np.ndarray, np.ndarray]:
-    """Segment the body into parts by dominant summed skin weight.
-
-    Returns ``(part_names, labels (n,) int, indicator (n, n_parts) 0/1 float)``.
-    """
+def body_part_weights(body: Body | None = None) -> tuple[list[str], np.ndarray]:
+    """Soft groups: each part's summed skin weight per vertex, clipped to [0, 1] (n × n_parts)."""
     body = body or load_body()
     names = part_names()
     bone_to_part = np.zeros((len(body.bone_names), len(names)))
     for bone, name in enumerate(body.bone_names):
         bone_to_part[bone, names.index(part_of_bone(name))] = 1.0
-    labels = np.argmax(body.bone_weights @ bone_to_part, axis=1)
+    return names, np.clip(body.bone_weights @ bone_to_part, 0.0, 1.0)
+
+
+def body_part_segments(body: Body | None = None) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """Segment the body into parts by dominant summed skin weight.
+
+    Returns ``(part_names, labels (n,) int, indicator (n, n_parts) 0/1 float)``.
+    """
+    names, weights = body_part_weights(body)
+    labels = np.argmax(weights, axis=1)
     return names, labels, np.eye(len(names))[labels]
 
 

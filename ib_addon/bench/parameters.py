@@ -40,7 +40,7 @@ def run_sweep(poses: list[str], sweep: dict = SWEEP) -> list[dict]:
     rows = []
     for parameter, values in sweep.items():
         for value in values:
-            settings = replace(Settings(), **{parameter: value})
+            settings = replace(Settings(output_rule="ib"), **{parameter: value})  # the basis alone: the identity would copy
             accuracy, error, seconds = [], [], []
             for pose, target in targets.items():
                 start = time.perf_counter()

@@ -12,7 +12,10 @@ identity map; ``--map intrinsic`` estimates the map instead, as for meshes
 that do not share vertices). Printed: seconds per stage, peak memory, the spectrum's
 speed-up over the baseline, its eigenvalue errors and principal angles to
 the baseline's eigenspace, and (issue 2) the time of the IB stages over the
-time of the two eigensolves, medians over ``--repeats``.
+time of the two eigensolves, medians over ``--repeats``. The target's
+weights are made by the paper's rule (eq. 13) unless ``--output-rule``
+says otherwise (the product's default, ``hybrid``, adds the pull-back
+through the point map to the transfer stage).
 """
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from ..output_rules import OUTPUT_RULES
 
 import numpy as np
 
@@ -118,7 +123,8 @@ def peak_megabytes() -> float:
 
 
 def worker_pipeline(
-    size: int, folder: Path, k: int, repeats: int, out: Path, map_mode: str = "identity", exhaustive: bool = False
+    size: int, folder: Path, k: int, repeats: int, out: Path, map_mode: str = "identity", exhaustive: bool = False,
+    output_rule: str = "ib",
 ) -> None:
     from .. import maps
     from ..laplacian import cotangent_stiffness
@@ -147,7 +153,7 @@ def worker_pipeline(
             times[name] = time.perf_counter() - start
             shape.set_spectrum(spectrum)
             spectra.append(spectrum)
-        result = transfer_groups(source, target, groups, Settings(k=k), map_mode=map_mode)
+        result = transfer_groups(source, target, groups, Settings(k=k, output_rule=output_rule), map_mode=map_mode)
         for stage, seconds in result.report["seconds"].items():
             if stage != "spectrum":
                 times[stage] = seconds
@@ -215,10 +221,12 @@ def compare(size: int, folder: Path, k: int, ours: Path, base: Path) -> dict:
     }
 
 
-def run_worker(kind: str, size: int, folder: Path, k: int, repeats: int, map_mode: str = "identity", exhaustive: bool = False) -> dict:
+def run_worker(kind: str, size: int, folder: Path, k: int, repeats: int, map_mode: str = "identity", exhaustive: bool = False,
+               output_rule: str = "ib") -> dict:
     out = folder / f"{kind}-{size}.json"
     command = [sys.executable, "-m", "ib_addon", "bench", "speed", "--worker", kind, "--sizes", str(size),
-               "--k", str(k), "--repeats", str(repeats), "--folder", str(folder), "--map", map_mode] + (["--exhaustive"] if exhaustive else [])
+               "--k", str(k), "--repeats", str(repeats), "--folder", str(folder), "--map", map_mode,
+               "--output-rule", output_rule] + (["--exhaustive"] if exhaustive else [])
     subprocess.run(command, check=True, cwd=Path(__file__).resolve().parents[2])
     return json.loads(out.read_text())
 
@@ -234,6 +242,9 @@ def main(argv=None) -> int:
                         help="map of the pair: the known identity (default) or the intrinsic estimate")
     parser.add_argument("--exhaustive", action="store_true",
                         help="intrinsic map: nearest neighbours over every vertex instead of nearby patches")
+    parser.add_argument("--output-rule", choices=OUTPUT_RULES, default="ib",
+                        help="how the target's weights are made: ib (default here: the indicator basis alone, "
+                             "whose stages issue 2 times) or the product's default, hybrid")
     parser.add_argument("--worker", choices=["pipeline", "baseline"], help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     warnings.filterwarnings("ignore", category=RuntimeWarning, module="trimesh")
@@ -243,15 +254,16 @@ def main(argv=None) -> int:
         size = args.sizes[0]
         out = folder / f"{args.worker}-{size}.json"
         if args.worker == "pipeline":
-            worker_pipeline(size, folder, args.k, args.repeats, out, args.map, args.exhaustive)
+            worker_pipeline(size, folder, args.k, args.repeats, out, args.map, args.exhaustive, args.output_rule)
         else:
             worker_baseline(size, folder, args.k, out)
         return 0
-    print(f"bench speed: k = {args.k}, 24 groups, {args.map} map, {os.cpu_count()} cores; medians over repeats below 20K vertices")
+    print(f"bench speed: k = {args.k}, 24 groups, {args.map} map, output rule {args.output_rule}, {os.cpu_count()} cores; "
+          "medians over repeats below 20K vertices")
     for size in args.sizes:
         test_mesh(size, folder)
         repeats = args.repeats if size < 20_000 else 1
-        ours = run_worker("pipeline", size, folder, args.k, repeats, args.map, args.exhaustive)
+        ours = run_worker("pipeline", size, folder, args.k, repeats, args.map, args.exhaustive, args.output_rule)
         s = ours["seconds"]
         solves = s["spectrum_source"] + s["spectrum_target"]
         ib = s["basis"] + s["coefficients"] + s["transfer"]

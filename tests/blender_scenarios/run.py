@@ -143,6 +143,7 @@ def scenario_operators() -> dict:
         "taus": len(s.taus), "gamma": s.gamma, "map_mode": s.map_mode, "suffix": s.output_suffix,
         "replace": s.replace_existing, "weight_mode": s.weight_mode, "color": s.use_color_attribute,
         "mesh_source": s.mesh_source, "coefficients": s.coefficients, "group_selection": s.group_selection,
+        "output_rule": s.output_rule,
     }
 
     scenes.select(source, target)
@@ -197,6 +198,21 @@ def scenario_operators() -> dict:
             "covered": float((w.sum(axis=1) > 0).mean()),
         }
     s.weight_mode = 'SOFT'
+
+    # Output rules: the default hybrid copies the groups through the identity; the paper's rule approximates them.
+    out["rules"] = {"hybrid_difference": max(
+        float(np.abs(scenes.group_weights(source, g) - scenes.group_weights(target, g + "_ib")).max()) for g in GROUPS
+    )}
+    s.output_rule, s.output_suffix = 'IB', "_paper"
+    scenes.select(source, target)
+    out["rules"]["ib_result"] = call(bpy.ops.object.ib_transfer_groups)["result"]
+    out["rules"]["ib_difference"] = max(
+        float(np.abs(scenes.group_weights(source, g) - scenes.group_weights(target, g + "_paper")).max()) for g in GROUPS
+    )
+    out["rules"]["ib_correlation"] = min(
+        correlation(scenes.group_weights(source, g), scenes.group_weights(target, g + "_paper")) for g in GROUPS
+    )
+    s.output_rule, s.output_suffix = 'HYBRID', "_ib"
 
     # Group selection.
     s.group_selection, s.group_filter, s.output_suffix = 'FILTER', "b*", "_f"
