@@ -239,8 +239,8 @@ def map_warning(estimate: MapEstimate, source: Shape, target: Shape) -> str | No
     source vertices): below ``COLLAPSED_COVERAGE`` of that, every target
     vertex sees much the same few atoms, and the groups come out nearly
     constant. It is also judged by the share of target edges it tears
-    (:func:`torn_share`): above ``TORN_WARNING`` the map is scattered, and
-    the groups come out in speckles.
+    (:func:`torn_share`): above ``TORN_WARNING`` the map is torn or
+    scattered, and the groups are likely wrong where it tears.
     """
     if estimate.mode == "spatial":
         gap = estimate.quality.get("mean_gap")
@@ -272,7 +272,7 @@ def map_warning(estimate: MapEstimate, source: Shape, target: Shape) -> str | No
         if torn > TORN_WARNING:
             return (
                 f"the {estimate.mode} map sends neighbouring vertices far apart on {100 * torn:.0f} % of the target's edges: "
-                "the transferred groups are likely speckled (check the point map, or try another map mode)"
+                "it is torn, and the groups are likely wrong where it tears (check the point map, or add landmarks)"
             )
     return None
 
