@@ -67,7 +67,8 @@ class TransferPlan(Plan):
             landmarks = f", {len(target.landmarks)} landmark(s)" if target.landmarks else ""
             lines.append(
                 f"Transferred {len(self.names)} group(s) from {self.source.object_name!r} to {obj.name!r} "
-                f"({report['map']['mode']} map{landmarks}, basis of {report['basis_size']} functions, {seconds:.2f} s)"
+                f"({report['map']['mode']} map{landmarks}, {report.get('output_rule', 'ib')} output, "
+                f"basis of {report['basis_size']} functions, {seconds:.2f} s)"
             )
             lines += [f"Warning ({obj.name}): {warning}" for warning in report.get("warnings", [])]
             reports[obj.name] = {**report, "landmarks": target.landmarks}

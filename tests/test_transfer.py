@@ -290,3 +290,15 @@ def test_a_spatial_pull_back_interpolates_within_faces(fine_sphere):
 def test_an_unknown_output_rule_is_refused():
     with pytest.raises(InputError, match="output rule must be one of hybrid, ib, pointmap"):
         Settings(output_rule="nearest")
+
+
+def test_a_map_given_as_c_alone_is_pulled_back_through_its_point_map(shape, groups):
+    """A MapEstimate without a point map (C only): the pull-back reads one from C."""
+    from ib_addon.correspondence import MapEstimate
+
+    phi = shape.spectrum(30).eigenvectors
+    c = functional_map_from_p2p(phi, shape.mass, phi, np.arange(shape.vertex_count))
+    given = MapEstimate(c, "given")
+    truth = np.stack(list(groups.values()), axis=1)
+    moved = transfer_groups(shape, shape, groups, Settings(k=30, output_rule="pointmap"), map_estimate=given)
+    assert np.mean(np.all(moved.weights == np.clip(truth, 0, 1), axis=1)) > 0.99
