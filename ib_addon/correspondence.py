@@ -36,7 +36,7 @@ from .descriptor_map import multiplication_operators, orientation_operators, sol
 from .descriptors import biharmonic_distances, landmark_wave_kernels, log_energies, normalise_columns, wave_kernel_signature
 from .errors import InputError
 from .landmarks import validate_landmarks
-from .mesh import triangle_areas
+from .mesh import median_edge_length, triangle_areas
 from . import maps
 from .maps import (
     barycentric_matrix,
@@ -217,11 +217,8 @@ def torn_share(source: Shape, target: Shape, p2p: np.ndarray) -> float:
         return 0.0
     xs, xt = source.mesh.vertices, target.mesh.vertices
     mapped = np.linalg.norm(xs[p2p[edges[:, 0]]] - xs[p2p[edges[:, 1]]], axis=1)
-    source_edges = source.edges
-    median_lengths = [np.median(np.linalg.norm(xt[edges[:, 0]] - xt[edges[:, 1]], axis=1))]
-    if source_edges.size:
-        median_lengths.append(np.median(np.linalg.norm(xs[source_edges[:, 0]] - xs[source_edges[:, 1]], axis=1)))
-    distance = max(TORN_DISTANCE, 5.0 * max(median_lengths))
+    longest = max(median_edge_length(xt, edges), median_edge_length(xs, source.edges))
+    distance = max(TORN_DISTANCE, 5.0 * longest)
     return float(np.mean(mapped > distance))
 
 

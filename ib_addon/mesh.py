@@ -114,6 +114,13 @@ def triangle_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return 0.5 * np.linalg.norm(np.cross(v1 - v0, v2 - v0), axis=1)
 
 
+def median_edge_length(vertices: np.ndarray, edges: np.ndarray) -> float:
+    """Median of ``|x_a - x_b|`` over the edges (a, b); 0 without edges."""
+    if edges.size == 0:
+        return 0.0
+    return float(np.median(np.linalg.norm(vertices[edges[:, 0]] - vertices[edges[:, 1]], axis=1)))
+
+
 def weld_index(vertices: np.ndarray) -> np.ndarray:
     """Index of a representative for each vertex; vertices at exactly the same position share one.
 

@@ -13,6 +13,7 @@ from .correspondence import MapEstimate, active_p2p, estimate_map, map_warning
 from .errors import InputError
 from .indicator_basis import IndicatorBasis
 from .maps import p2p_from_functional_map
+from .mesh import median_edge_length
 from .metrics import relative_error
 from .output_rules import combine, map_trust, pull_back_matrix
 from .settings import Settings
@@ -160,10 +161,7 @@ def pull_back_and_trust(source: Shape, target: Shape, values: np.ndarray, estima
     pulled = pull_back @ source.from_input(values)
     if estimate.mode == "identity":
         return pulled, np.ones(target.vertex_count)
-    source_edges = source.edges
-    source_length = float(np.median(np.linalg.norm(
-        source.mesh.vertices[source_edges[:, 0]] - source.mesh.vertices[source_edges[:, 1]], axis=1
-    ))) if source_edges.size else 0.0
+    source_length = median_edge_length(source.mesh.vertices, source.edges)
     trust = map_trust(source.mesh.vertices, target.mesh.vertices, target.edges, source_length, pull_back)
     return pulled, trust
 
