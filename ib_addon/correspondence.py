@@ -47,6 +47,7 @@ from .maps import (
 )
 from .orientation import orientation_field, orientation_score, outward_faces, vertex_normals
 from .shape import Shape
+from .spectral_projection import refine_to_triangles
 from .zoomout import refine_at_size, zoomout
 
 MAP_MODES = ("auto", "identity", "spatial", "intrinsic", "p2p")
@@ -100,6 +101,11 @@ class IntrinsicOptions:
             before it is repaired.
         reflection_passes: most repair passes (:func:`repair_reflections`).
         seed: seeds the choice of those vertices.
+        pull_back_in_triangles: give the estimate a pull-back that moves each
+            target vertex from its matched source vertex to the nearest point,
+            in the spectral embedding, of the triangles around it
+            (:mod:`spectral_projection`), for the output rules; the point
+            map itself stays vertex to vertex.
     """
 
     initial_size: int = 40
@@ -117,6 +123,7 @@ class IntrinsicOptions:
     reflection_min_area: float = 0.005
     reflection_passes: int = 2
     seed: int = 0
+    pull_back_in_triangles: bool = True
 
 
 # --------------------------------------------------------------------------
@@ -801,11 +808,13 @@ def intrinsic_map(
         rest = np.setdiff1d(np.arange(target.vertex_count), target_keep)
         nearest = cKDTree(target.mesh.vertices[target_keep]).query(target.mesh.vertices[rest], k=1)[1]
         p2p[rest] = p2p[target_keep[nearest]]
-    functional_map = functional_map_from_p2p(
-        target.spectrum(k_target).eigenvectors, target.mass, source.spectrum(k_source).eigenvectors, p2p
-    )
+    phi_m, phi_n = source.spectrum(k_source).eigenvectors, target.spectrum(k_target).eigenvectors
+    functional_map = functional_map_from_p2p(phi_n, target.mass, phi_m, p2p)
     quality = {**quality, "landmarks": int(pairs.shape[0]), "zoomout_size": int(size)}
-    return MapEstimate(functional_map, "intrinsic", p2p=input_p2p(source, target, p2p), quality=quality)
+    pull_back = None
+    if options.pull_back_in_triangles:
+        pull_back = refine_to_triangles(phi_m @ functional_map.T, phi_n, source.mesh.faces, p2p)
+    return MapEstimate(functional_map, "intrinsic", p2p=input_p2p(source, target, p2p), quality=quality, pull_back=pull_back)
 
 
 def local_landmarks(source: Shape, target: Shape, pairs: np.ndarray, source_keep: np.ndarray, target_keep: np.ndarray) -> np.ndarray:

@@ -401,6 +401,16 @@ def test_intrinsic_recovers_a_bent_reindexed_shape():
     assert estimate.mode == "intrinsic"
     assert geodesic_error(source, estimate.p2p, order) < 0.08  # a random map: about 0.5
     assert estimate.quality["orientation"] > 0.8
+    # the pull-back of the output rules: barycentric points in the triangles around each matched vertex
+    pull_back = estimate.pull_back.tocsr()
+    assert pull_back.shape == (target.vertex_count, source.vertex_count)
+    assert np.allclose(pull_back.sum(axis=1), 1.0) and pull_back.data.min() >= 0
+    ring = source.edges
+    near = set(map(tuple, ring)) | {(b, a) for a, b in ring}
+    matched = estimate.p2p  # no loose vertices here: input and active indices agree
+    for y in range(0, target.vertex_count, 37):
+        corners = pull_back.indices[pull_back.indptr[y] : pull_back.indptr[y + 1]]
+        assert all(c == matched[y] or (c, matched[y]) in near for c in corners)
 
 
 def test_intrinsic_with_the_patch_search_matches_the_exhaustive_one(monkeypatch):
