@@ -127,7 +127,6 @@ def worker_pipeline(
     output_rule: str = "ib",
 ) -> None:
     from .. import maps
-    from ..laplacian import cotangent_stiffness
     from ..settings import Settings
     from ..shape import Shape
     from ..spectrum import laplacian_spectrum, select_method
