@@ -28,12 +28,8 @@ def relative_error(reference: np.ndarray, estimate: np.ndarray, mass: np.ndarray
     """
     reference = np.asarray(reference, dtype=np.float64)
     estimate = np.asarray(estimate, dtype=np.float64)
-    if reference.ndim == 2:
-        scales = power_of_two_scales(reference)
-        reference, estimate = reference / scales, estimate / scales
-    elif reference.ndim == 1 and np.any(reference):
-        scale = float(power_of_two_scales(reference[:, None])[0, 0])
-        reference, estimate = reference / scale, estimate / scale
+    scales = power_of_two_scales(reference.reshape(reference.shape[0], -1)).reshape(reference.shape[1:])
+    reference, estimate = reference / scales, estimate / scales
     weights = mass.reshape(-1, *([1] * (reference.ndim - 1)))
     num = np.sum(weights * (reference - estimate) ** 2, axis=0)
     den = np.sum(weights * reference**2, axis=0)

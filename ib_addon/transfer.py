@@ -209,13 +209,10 @@ def transfer_groups(
         used = np.flatnonzero(np.any(alpha != 0, axis=1))  # only these Gaussians are needed on the target
         target_basis = basis.transfer(target, map_estimate.functional_map, columns=used)
         basis_values = target_basis.matrix @ alpha  # eq. 13, per active target vertex
-        trust = None
-        if settings.output_rule == "ib":
-            combined = basis_values
-        else:
+        pulled = trust = None
+        if settings.output_rule != "ib":
             pulled, trust = pull_back_and_trust(source, target, values, map_estimate, k_source, k_target)
-            combined = combine(settings.output_rule, basis_values, pulled, trust)
-        raw = target.to_input(combined)
+        raw = target.to_input(combine(settings.output_rule, basis_values, pulled, trust))
     clock.done()
     report = {
         "command": "transfer",
