@@ -222,7 +222,7 @@ def estimate_for(args, source, target, k_source: int, k_target: int):
 
 def run_transfer(args) -> None:
     from .shape import Shape
-    from .transfer import check_k, transfer_groups
+    from .transfer import check_k, pulls_back_through_known_map, transfer_groups
 
     settings = settings_from(args)
     check_output_paths(args.out, args.report, args.p2p_out)
@@ -232,7 +232,10 @@ def run_transfer(args) -> None:
     check_k(source, settings.k, "source")
     check_k(target, settings.target_k, "target")
     progress = progress_callback(args)
-    prepare_spectra([(source, settings.k), (target, settings.target_k)], args, progress)
+    spectra = [(source, settings.k)]
+    if not pulls_back_through_known_map(source, target, settings, args.map):
+        spectra.append((target, settings.target_k))
+    prepare_spectra(spectra, args, progress)
     estimate = estimate_for(args, source, target, settings.k, settings.target_k)
     result = transfer_groups(
         source, target, groups, settings, map_estimate=estimate, progress=later_stages(progress)

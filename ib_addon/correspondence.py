@@ -65,13 +65,26 @@ class MapEstimate:
     ``mode`` the method that ran and ``quality`` figures describing it.
     ``pull_back``, when the map is finer than vertex to vertex (a spatial
     map's barycentric Π), is that Π over active vertices (n_N × n_M).
+
+    C is given as the array or as a function that builds it
+    (``map_or_builder``) and is read as :attr:`functional_map`: a map known
+    as a point map (identity, a given p2p) builds C, and so the target's
+    spectrum, only when something reads it. A transfer that only pulls the
+    groups back through the point map never does.
     """
 
-    functional_map: np.ndarray
+    map_or_builder: np.ndarray | Callable[[], np.ndarray]
     mode: str
     p2p: np.ndarray | None = None
     quality: dict = field(default_factory=dict)
     pull_back: sp.csr_matrix | None = None
+
+    @property
+    def functional_map(self) -> np.ndarray:
+        """C (k_N × k_M), built on first use when it was given as a function."""
+        if callable(self.map_or_builder):
+            self.map_or_builder = np.asarray(self.map_or_builder())
+        return self.map_or_builder
 
 
 @dataclass(frozen=True)
@@ -165,17 +178,23 @@ def input_p2p(source: Shape, target: Shape, active: np.ndarray) -> np.ndarray:
 
 
 def map_from_p2p(source: Shape, target: Shape, p2p_input: np.ndarray, k_source: int, k_target: int, mode: str = "p2p") -> MapEstimate:
-    """C from a known point map: ``C = Φ_Nᵀ A_N Π Φ_M``."""
+    """C from a known point map: ``C = Φ_Nᵀ A_N Π Φ_M``, built when first read (:class:`MapEstimate`).
+
+    The point map is checked at once.
+    """
     if mode == "identity":
         mapped = active_p2p(
             source, target, p2p_input, "the identity map", " (the meshes' loose vertices differ: use map mode spatial or intrinsic)"
         )
     else:
         mapped = active_p2p(source, target, p2p_input)
-    phi_m = source.spectrum(k_source).eigenvectors
-    phi_n = target.spectrum(k_target).eigenvectors
-    functional_map = functional_map_from_p2p(phi_n, target.mass, phi_m, mapped)
-    return MapEstimate(functional_map, mode, p2p=np.asarray(p2p_input, dtype=np.int64))
+
+    def build() -> np.ndarray:
+        phi_m = source.spectrum(k_source).eigenvectors
+        phi_n = target.spectrum(k_target).eigenvectors
+        return functional_map_from_p2p(phi_n, target.mass, phi_m, mapped)
+
+    return MapEstimate(build, mode, p2p=np.asarray(p2p_input, dtype=np.int64))
 
 
 def same_topology(source: Shape, target: Shape) -> bool:

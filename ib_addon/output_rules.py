@@ -71,13 +71,21 @@ def map_trust(source_vertices: np.ndarray, target_vertices: np.ndarray, target_e
     return np.where(degree > 0, total / np.maximum(degree, 1), 0.0)
 
 
-def combine(rule: str, basis_values: np.ndarray, pulled: np.ndarray | None, trust: np.ndarray | None) -> np.ndarray:
-    """The output by ``rule`` from ``I^N α`` (basis_values), ``Π f`` (pulled) and ``w`` (trust), per active target vertex."""
+def combine(rule: str, basis_values: np.ndarray | None, pulled: np.ndarray | None, trust: np.ndarray | None) -> np.ndarray:
+    """The output by ``rule`` from ``I^N α`` (basis_values), ``Π f`` (pulled) and ``w`` (trust), per active target vertex.
+
+    ``basis_values`` may be None where the rule does not read it:
+    ``pointmap``, and ``hybrid`` with ``w = 1`` everywhere.
+    """
     if rule == "ib":
         return basis_values
     if rule == "pointmap":
         return pulled
     if rule == "hybrid":
+        if basis_values is None:
+            if not np.all(trust == 1.0):
+                raise ValueError("the hybrid rule needs the basis values where the map is not trusted")
+            return pulled
         w = trust[:, None]
         return w * pulled + (1.0 - w) * basis_values
     raise InputError(f"unknown output rule {rule!r}; choose one of {', '.join(OUTPUT_RULES)}")

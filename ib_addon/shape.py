@@ -92,6 +92,11 @@ class Shape:
             self._spectrum = laplacian_spectrum(self.stiffness, self.mass, k)
         return self._spectrum.truncated(k)
 
+    @property
+    def spectrum_k(self) -> int:
+        """How many eigenpairs are computed so far (0: none)."""
+        return 0 if self._spectrum is None else self._spectrum.k
+
     def set_spectrum(self, spectrum: Spectrum) -> None:
         """Use a spectrum computed elsewhere (for instance loaded from a cache)."""
         if spectrum.eigenvectors.shape[0] != self.vertex_count:

@@ -9,7 +9,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from .correspondence import MapEstimate, active_p2p, estimate_map, map_warning
+from .correspondence import MapEstimate, active_p2p, estimate_map, map_warning, same_topology
 from .errors import InputError
 from .indicator_basis import IndicatorBasis
 from .maps import p2p_from_functional_map
@@ -166,6 +166,22 @@ def pull_back_and_trust(source: Shape, target: Shape, values: np.ndarray, estima
     return pulled, trust
 
 
+def pulls_back_through_known_map(source: Shape, target: Shape, settings: Settings, map_mode: str) -> bool:
+    """Whether a transfer never needs the target's spectrum: its groups are pulled back through a known point map.
+
+    True for the identity (``identity``, or ``auto`` on the same topology)
+    with the ``pointmap`` or ``hybrid`` rule (the identity is trusted
+    everywhere, so the hybrid output is its pull-back alone), and for a
+    given point map (``p2p``) with the ``pointmap`` rule. Then neither the
+    target's spectrum, nor C, nor the transferred basis is built.
+    """
+    if settings.output_rule == "ib":
+        return False
+    if map_mode == "identity" or (map_mode == "auto" and same_topology(source, target)):
+        return True
+    return map_mode == "p2p" and settings.output_rule == "pointmap"
+
+
 def transfer_groups(
     source: Shape,
     target: Shape,
@@ -185,6 +201,12 @@ def transfer_groups(
     C (eq. 11–12); the target groups ``g = I^N α`` (eq. 13), combined with
     the point map's pull-back by ``settings.output_rule``
     (:mod:`output_rules`; ``"ib"`` is eq. 13 alone), clipped to [0, 1].
+    Where the rule takes the pull-back alone (``pointmap``, or ``hybrid``
+    where every vertex trusts the map, as through the identity) the
+    target's basis is not built, and with a map known as a point map
+    neither its spectrum nor C (:func:`pulls_back_through_known_map`).
+    The report's approximation errors (eq. 14) still come from the source's
+    basis.
     """
     names, values = group_matrix(groups, source.input_vertex_count)
     k_source, k_target = settings.k, settings.target_k
@@ -193,7 +215,9 @@ def transfer_groups(
     clock = StageClock(["spectrum", "map", "basis", "coefficients", "transfer"], progress)
     with clock.stage("spectrum"):
         source.spectrum(k_source)
-        target.spectrum(k_target)
+        # a given estimate's C reads the target's spectrum itself, when it is needed at all
+        if map_estimate is None and not pulls_back_through_known_map(source, target, settings, map_mode):
+            target.spectrum(k_target)
     with clock.stage("map"):
         if map_estimate is None:
             map_estimate = estimate_map(source, target, k_source, k_target, map_mode, p2p=p2p, **map_options)
@@ -206,12 +230,14 @@ def transfer_groups(
         alpha = encode(basis, values, settings)
         source_errors = relative_error(values, basis.decode(alpha), source.input_mass)
     with clock.stage("transfer"):
-        used = np.flatnonzero(np.any(alpha != 0, axis=1))  # only these Gaussians are needed on the target
-        target_basis = basis.transfer(target, map_estimate.functional_map, columns=used)
-        basis_values = target_basis.matrix @ alpha  # eq. 13, per active target vertex
         pulled = trust = None
         if settings.output_rule != "ib":
             pulled, trust = pull_back_and_trust(source, target, values, map_estimate, k_source, k_target)
+        basis_values = None  # not needed where the rule takes the pull-back alone
+        if settings.output_rule == "ib" or (settings.output_rule == "hybrid" and np.any(trust < 1.0)):
+            used = np.flatnonzero(np.any(alpha != 0, axis=1))  # only these Gaussians are needed on the target
+            target_basis = basis.transfer(target, map_estimate.functional_map, columns=used)
+            basis_values = target_basis.matrix @ alpha  # eq. 13, per active target vertex
         raw = target.to_input(combine(settings.output_rule, basis_values, pulled, trust))
     clock.done()
     report = {

@@ -90,6 +90,23 @@ def test_output_rules_on_the_command_line(files, tmp_path):
     assert bad.returncode == 2 and "invalid choice" in bad.stderr and not (tmp_path / "x.npz").exists()
 
 
+def test_a_pull_back_through_the_identity_solves_the_source_alone(files, tmp_path):
+    """Same topology: the default rule copies the groups and only the source's spectrum is solved (one cache
+    file); the paper's rule solves the target's as well."""
+    moved = tmp_path / "moved.ply"
+    mesh = trimesh.load(files / "sphere.ply", process=False)
+    trimesh.Trimesh(mesh.vertices * [1.0, 1.0, 1.6], mesh.faces, process=False).export(moved)
+    for extra, files_expected in (([], 1), (["--output-rule", "ib"], 2)):
+        cache = tmp_path / f"cache{len(extra)}"
+        out = tmp_path / f"out{len(extra)}.npz"
+        result = run("transfer", files / "sphere.ply", moved, "--groups", files / "groups.npz", "--out", out,
+                     "--k", 30, "--cache-dir", cache, *extra)
+        assert result.returncode == 0, result.stderr
+        assert len(list(cache.glob("spectrum-*.npz"))) == files_expected, extra
+    with np.load(files / "groups.npz") as groups, np.load(tmp_path / "out0.npz") as copied:
+        assert np.array_equal(copied["top"], np.clip(groups["top"], 0, 1))
+
+
 @pytest.mark.parametrize(
     "extra, message",
     [

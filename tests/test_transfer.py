@@ -226,6 +226,66 @@ def test_identity_pull_back_copies_the_groups(shape, groups):
     assert "trusted_share" not in transfer_groups(shape, shape, groups, PAPER, map_mode="identity").report
 
 
+def test_a_pull_back_through_a_known_map_needs_no_target_spectrum(fine_sphere, groups):
+    """Identity or a continuous given point map with the hybrid or pointmap rule: the target's spectrum, C and
+    basis are never built, and the groups come out as with them built (the map trusted everywhere)."""
+    vertices, faces = fine_sphere
+    source = Shape(vertices, faces)
+    truth = np.clip(np.stack(list(groups.values()), axis=1), 0, 1)
+    for mode, rule in (("auto", "hybrid"), ("identity", "hybrid"), ("identity", "pointmap"), ("p2p", "pointmap")):
+        target = Shape(vertices * 2.0, faces)
+        p2p = np.arange(len(vertices)) if mode == "p2p" else None
+        moved = transfer_groups(source, target, groups, Settings(k=30, output_rule=rule), map_mode=mode, p2p=p2p)
+        assert target.spectrum_k == 0, (mode, rule)
+        assert np.array_equal(moved.weights, truth), (mode, rule)
+        assert moved.report["groups"]["ball0"]["approximation_error"] < 0.3  # still from the source's basis
+    target = Shape(vertices * 2.0, faces)
+    transfer_groups(source, target, groups, PAPER, map_mode="identity")
+    assert target.spectrum_k == 30  # eq. 13 needs the target's basis
+
+
+def test_a_torn_given_map_builds_the_target_basis_late(shape, groups):
+    """A given estimate of a point map that tears: the hybrid reads its C, and so the target's spectrum, in the
+    transfer stage, with the same result as a p2p transfer that computes the spectrum up front."""
+    from ib_addon.correspondence import map_from_p2p
+
+    n = shape.input_vertex_count
+    rng = np.random.default_rng(4)
+    noisy = np.arange(n)
+    moved = rng.random(n) < 0.05
+    noisy[moved] = rng.integers(n, size=int(moved.sum()))
+    vertices, faces = shape.mesh.vertices, shape.mesh.faces
+    late = Shape(vertices, faces)
+    estimate = map_from_p2p(shape, late, noisy, 30, 30)
+    assert late.spectrum_k == 0
+    result = transfer_groups(shape, late, groups, SETTINGS, map_estimate=estimate)
+    assert late.spectrum_k == 30 and result.report["trusted_share"] < 1.0
+    early = Shape(vertices, faces)
+    assert np.array_equal(result.weights, transfer_groups(shape, early, groups, SETTINGS, map_mode="p2p", p2p=noisy).weights)
+    assert early.spectrum_k == 30
+
+
+def test_the_hybrid_refuses_to_combine_without_basis_values_where_it_distrusts_the_map():
+    from ib_addon.output_rules import combine
+
+    pulled = np.ones((3, 1))
+    assert np.array_equal(combine("hybrid", None, pulled, np.ones(3)), pulled)
+    with pytest.raises(ValueError, match="basis values"):
+        combine("hybrid", None, pulled, np.array([1.0, 0.5, 1.0]))
+
+
+def test_a_map_from_a_point_map_builds_c_once_when_read(shape):
+    from ib_addon.correspondence import map_from_p2p
+
+    other = Shape(shape.mesh.vertices * 3.0, shape.mesh.faces)
+    estimate = map_from_p2p(shape, other, np.arange(shape.input_vertex_count), 30, 30, "identity")
+    assert other.spectrum_k == 0
+    c = estimate.functional_map
+    assert c.shape == (30, 30) and other.spectrum_k == 30 and estimate.functional_map is c
+    identity = np.arange(shape.vertex_count)
+    assert np.array_equal(c, functional_map_from_p2p(other.spectrum(30).eigenvectors, other.mass, shape.spectrum(30).eigenvectors, identity))
+
+
 def test_the_hybrid_keeps_the_basis_where_the_map_tears(shape, groups):
     """A tenth of the target vertices sent to random places: the pull-back speckles, the hybrid does not."""
     n = shape.input_vertex_count
