@@ -1,16 +1,16 @@
-"""The add-on's operators: compute basis, approximate, transfer, clear cache, list editing."""
+"""The add-on's operators: compute basis, approximate, transfer, clear cache, list editing, mark landmarks."""
 
 if "bpy" in locals():
     import importlib
 
-    for _module in (bridge, options, cache, jobs, common, basis, approximate, transfer, lists):  # noqa: F821
+    for _module in (bridge, options, cache, jobs, common, basis, approximate, transfer, lists, landmarks):  # noqa: F821
         importlib.reload(_module)
 
 import bpy  # noqa: E402
 
-from . import approximate, basis, bridge, cache, common, jobs, lists, options, transfer  # noqa: E402
+from . import approximate, basis, bridge, cache, common, jobs, landmarks, lists, options, transfer  # noqa: E402
 
-_modules = (cache, basis, approximate, transfer, lists)
+_modules = (cache, basis, approximate, transfer, lists, landmarks)
 
 
 def register():

@@ -129,6 +129,11 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         description="Vertex groups whose name starts with this mark one landmark each (its strongest vertex)",
         default="landmark",
     )
+    landmark_name: StringProperty(
+        name="Landmark Name",
+        description="Name for Mark Landmark: the selected vertex becomes the group prefix_name",
+        default="head",
+    )
 
     # Groups.
     group_selection: EnumProperty(

@@ -102,6 +102,15 @@ class VIEW3D_PT_ib_map(IBPanel, bpy.types.Panel):
         sub = layout.column()
         sub.active = props.use_landmarks
         sub.prop(props, "landmark_prefix")
+        row = sub.row(align=True)
+        row.prop(props, "landmark_name", text="Mark")
+        row.operator("object.ib_mark_landmark", text="", icon='ADD').landmark_name = props.landmark_name
+        obj = context.active_object
+        if obj is not None and obj.type == 'MESH' and props.landmark_prefix:
+            names = [g.name for g in obj.vertex_groups if g.name.startswith(props.landmark_prefix)]
+            sub.label(text=f"{obj.name}: {len(names)} landmark(s)" + (f": {', '.join(names[:4])}" if names else ""))
+            if len(names) > 4:
+                sub.label(text=f"… and {len(names) - 4} more")
 
 
 class VIEW3D_PT_ib_groups(IBPanel, bpy.types.Panel):

@@ -95,7 +95,8 @@ def test_sidebar_draws_only_known_properties_and_operators(installed):
     assert out["unknown"] == []
     for name in ("object.ib_transfer_groups", "object.ib_approximate_groups", "object.ib_compute_basis",
                  "object.ib_clear_cache", "taus", "gamma", "k_source", "k_target", "map_mode", "weight_mode",
-                 "group_filter", "group_list", "output_suffix", "replace_existing", "use_color_attribute", "mesh_source"):
+                 "group_filter", "group_list", "output_suffix", "replace_existing", "use_color_attribute", "mesh_source",
+                 "object.ib_mark_landmark", "object.ib_mark_landmark.landmark_name", "landmark_name"):
         assert name in out["drawn"], name
     lists = out["lists"]
     assert lists["add_to_empty"] == [0.001, 0.005, 0.01]

@@ -249,3 +249,50 @@ def test_human_body_parts_reach_a_posed_copy(installed):
     colors = out["colors"]
     assert colors["count"] == 13380 and colors["distinct_group_colors"] == len(out["parts"]) >= 16
     assert colors["max_difference"] < 1e-5
+
+
+@pytest.fixture(scope="module")
+def landmarks(installed):
+    return run_scenario(installed.resources, "landmarks")
+
+
+def test_mark_landmark_writes_a_one_vertex_group_in_object_and_edit_mode(landmarks):
+    assert "UNDO" in landmarks["flags"]
+    first = landmarks["object_mode"]
+    assert first["result"] == ["FINISHED"] and "mark the same name on the other mesh" in first["report"]["messages"][0]
+    vertex = first["report"]["details"]["vertex"]
+    assert landmarks["object_mode_group"] == [[vertex, 1.0]]
+    edit = landmarks["edit_mode"]
+    assert edit["result"] == ["FINISHED"] and edit["report"]["details"]["group"] == "landmark_tip"
+    assert edit["report"]["details"]["also_on"] == ["Source"]
+    assert landmarks["edit_mode_after"] == "EDIT"  # the mode is given back
+    assert landmarks["edit_mode_group"] == [[vertex, 1.0]]  # the Edit Mode selection, not the stale one
+    assert landmarks["again"]["result"] == ["FINISHED"] and landmarks["again_group"] == [[vertex + 2, 1.0]]
+    assert landmarks["undo_mark"]["result"] == ["FINISHED"] and landmarks["undone"]
+
+
+LANDMARK_FAILURES = {
+    "none_selected": "select exactly one vertex of 'Target' for the landmark (0 are selected)",
+    "two_selected": "(2 are selected)",
+    "vertex_taken": "is already landmark 'landmark_north'",
+    "empty_name": "give the landmark a name",
+    "name_too_long": "longer than Blender allows",
+    "locked": "is locked",
+    "not_a_mesh": "Make a mesh active",
+}
+
+
+@pytest.mark.parametrize("case", sorted(LANDMARK_FAILURES))
+def test_mark_landmark_refusals_change_nothing(landmarks, case):
+    out = landmarks[case]
+    assert out["result"] == ["CANCELLED"]
+    assert LANDMARK_FAILURES[case] in out["error"], out["error"]
+    assert out["unchanged"]
+
+
+def test_marked_landmarks_pair_the_meshes_in_a_transfer(landmarks):
+    out = landmarks["transfer"]
+    assert out["result"] == ["FINISHED"], out["error"]
+    report = out["report"]["details"]["targets"]["Target"]
+    assert report["map"]["mode"] == "intrinsic" and report["map"]["landmarks"] == 3
+    assert sorted(report["landmarks"]) == ["landmark_north", "landmark_south", "landmark_tip"]

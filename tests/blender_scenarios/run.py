@@ -39,12 +39,12 @@ def settings():
     return bpy.context.scene.ib_settings
 
 
-def call(operator, *args) -> dict:
+def call(operator, *args, **properties) -> dict:
     """Run an operator; an ERROR report surfaces as RuntimeError in scripts."""
     bpy.context.window_manager.ib_last_report = ""
     start = time.perf_counter()
     try:
-        result, error = sorted(operator(*args)), None
+        result, error = sorted(operator(*args, **properties)), None
     except RuntimeError as exc:
         result, error = ["CANCELLED"], str(exc)
     raw = bpy.context.window_manager.ib_last_report
@@ -56,10 +56,10 @@ def call(operator, *args) -> dict:
     }
 
 
-def checked_call(operator, *args) -> dict:
+def checked_call(operator, *args, **properties) -> dict:
     """A call whose scene must stay unchanged (for failures): records both snapshots."""
     before = scenes.snapshot()
-    out = call(operator, *args)
+    out = call(operator, *args, **properties)
     out["unchanged"] = scenes.snapshot() == before
     return out
 
@@ -117,7 +117,7 @@ def scenario_install(zip_path: str) -> dict:
         "enabled": MODULE in bpy.context.preferences.addons,
         "files": sorted(str(p.relative_to(package)) for p in package.rglob("*") if p.is_file() and "__pycache__" not in p.parts),
         "site_packages": sorted(p.name for p in site.iterdir()) if site.is_dir() else [],
-        "operators": [hasattr(bpy.types, c) for c in ("OBJECT_OT_ib_compute_basis", "OBJECT_OT_ib_approximate_groups", "OBJECT_OT_ib_transfer_groups", "OBJECT_OT_ib_clear_cache")],
+        "operators": [hasattr(bpy.types, c) for c in ("OBJECT_OT_ib_compute_basis", "OBJECT_OT_ib_approximate_groups", "OBJECT_OT_ib_transfer_groups", "OBJECT_OT_ib_clear_cache", "OBJECT_OT_ib_mark_landmark")],
     }
 
 
@@ -683,11 +683,25 @@ class RecordingLayout:
 
     def operator(self, idname, **kwargs):
         category, name = idname.split(".")
-        self.log.append(("operator", idname, hasattr(bpy.types, f"{category.upper()}_OT_{name}")))
+        known = hasattr(bpy.types, f"{category.upper()}_OT_{name}")
+        self.log.append(("operator", idname, known))
+        properties = getattr(getattr(bpy.ops, category), name).get_rna_type().properties if known else {}
+        return OperatorSettings(self.log, idname, properties)
 
     def template_list(self, list_type, list_id, data, prop, active_data, active_prop, **kwargs):
         ok = hasattr(bpy.types, list_type) and prop in data.bl_rna.properties and active_prop in active_data.bl_rna.properties
         self.log.append(("template_list", prop, ok))
+
+
+class OperatorSettings:
+    """Stands in for the properties ``layout.operator`` returns: checks that each one set exists."""
+
+    def __init__(self, log: list, idname: str, properties):
+        object.__setattr__(self, "_seen", (log, idname, properties))
+
+    def __setattr__(self, name, value):
+        log, idname, properties = self._seen
+        log.append(("operator property", f"{idname}.{name}", name in properties))
 
 
 def scenario_panels() -> dict:
@@ -725,7 +739,98 @@ def scenario_panels() -> dict:
     }
 
 
+def select_only_vertex(obj, vertex: int | None) -> None:
+    """In Object Mode: exactly ``vertex`` selected (none for None)."""
+    flags = np.zeros(len(obj.data.vertices), dtype=bool)
+    if vertex is not None:
+        flags[vertex] = True
+    obj.data.vertices.foreach_set("select", flags)
+    obj.data.update()
+
+
+def group_members(obj, name: str) -> list | None:
+    if obj.vertex_groups.get(name) is None:
+        return None
+    weights = scenes.group_weights(obj, name)
+    return [[int(v), round(float(weights[v]), 6)] for v in np.flatnonzero(weights > 0)]
+
+
+def scenario_landmarks() -> dict:
+    """Mark Landmark in Object and Edit Mode, its refusals, and a transfer that pairs what it marked."""
+    enable()
+    source, target, _ = scenes.sphere_scene(subdivisions=3)
+    sphere_settings()
+    s = settings()
+    out = {"flags": sorted(bpy.types.OBJECT_OT_ib_mark_landmark.bl_options)}
+    tip = int(np.argmax(scenes.positions(source)[:, 0]))  # +X: far from both poles
+
+    scenes.select(source, target)
+    select_only_vertex(source, tip)
+    s.landmark_name = "tip"
+    out["object_mode"] = call(bpy.ops.object.ib_mark_landmark)
+    out["object_mode_group"] = group_members(source, "landmark_tip")
+
+    # the target in Edit Mode: the selection made there counts, and the mode stays
+    scenes.select(target, source)
+    select_only_vertex(target, tip + 1)
+    bpy.ops.object.mode_set(mode='EDIT')
+    bpy.ops.mesh.select_all(action='DESELECT')
+    bpy.ops.object.mode_set(mode='OBJECT')
+    select_only_vertex(target, tip)
+    bpy.ops.object.mode_set(mode='EDIT')
+    out["edit_mode"] = call(bpy.ops.object.ib_mark_landmark, 'EXEC_DEFAULT', landmark_name="landmark_tip")
+    out["edit_mode_after"] = target.mode
+    bpy.ops.object.mode_set(mode='OBJECT')
+    out["edit_mode_group"] = group_members(target, "landmark_tip")
+
+    # marked again elsewhere: the group now holds the new vertex alone
+    select_only_vertex(target, tip + 2)
+    out["again"] = call(bpy.ops.object.ib_mark_landmark, 'EXEC_DEFAULT', landmark_name="tip")
+    out["again_group"] = group_members(target, "landmark_tip")
+    select_only_vertex(target, tip)
+    call(bpy.ops.object.ib_mark_landmark, 'EXEC_DEFAULT', landmark_name="tip")
+
+    # refusals, each leaving the scene as it was
+    select_only_vertex(target, None)
+    out["none_selected"] = checked_call(bpy.ops.object.ib_mark_landmark)
+    flags = np.zeros(len(target.data.vertices), dtype=bool)
+    flags[[tip, tip + 1]] = True
+    target.data.vertices.foreach_set("select", flags)
+    out["two_selected"] = checked_call(bpy.ops.object.ib_mark_landmark)
+    north = int(np.argmax(scenes.group_weights(target, "landmark_north")))
+    select_only_vertex(target, north)
+    out["vertex_taken"] = checked_call(bpy.ops.object.ib_mark_landmark, 'EXEC_DEFAULT', landmark_name="pole")
+    select_only_vertex(target, tip + 3)
+    out["empty_name"] = checked_call(bpy.ops.object.ib_mark_landmark, 'EXEC_DEFAULT', landmark_name="  ")
+    out["name_too_long"] = checked_call(bpy.ops.object.ib_mark_landmark, 'EXEC_DEFAULT', landmark_name="x" * 70)
+    target.vertex_groups["landmark_tip"].lock_weight = True
+    out["locked"] = checked_call(bpy.ops.object.ib_mark_landmark, 'EXEC_DEFAULT', landmark_name="tip")
+    target.vertex_groups["landmark_tip"].lock_weight = False
+    bpy.ops.object.empty_add()
+    empty = bpy.context.active_object
+    out["not_a_mesh"] = checked_call(bpy.ops.object.ib_mark_landmark)
+    bpy.data.objects.remove(empty)
+
+    # the transfer pairs the marked vertices with the others
+    scenes.select(source, target)
+    s.map_mode, s.use_landmarks, s.use_color_attribute = 'INTRINSIC', True, False
+    out["transfer"] = call(bpy.ops.object.ib_transfer_groups)
+
+    # undo removes a new landmark group
+    scenes.select(source)
+    select_only_vertex(source, tip + 3)
+    before = sorted(g.name for g in source.vertex_groups)
+    bpy.ops.ed.undo_push(message="before")
+    out["undo_mark"] = call(bpy.ops.object.ib_mark_landmark, 'EXEC_DEFAULT', True, landmark_name="spare")
+    bpy.ops.ed.undo()
+    out["undone"] = sorted(g.name for g in bpy.data.objects["Source"].vertex_groups) == before
+    # (undo replaces the scene's data: no reference from before it is used again)
+
+    return out
+
+
 SCENARIOS = {
+    "landmarks": scenario_landmarks,
     "panels": scenario_panels,
     "install": scenario_install,
     "operators": scenario_operators,
