@@ -115,6 +115,9 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
     group.add_argument("--landmarks", help="text file of 'source_index target_index' lines (corresponding vertices)")
     group.add_argument("--align", default="none", choices=ALIGNMENTS, help="ICP before the spatial map")
     group.add_argument("--refine", action="store_true", help="refine a spatial map by ZoomOut iterations at full size")
+    group.add_argument("--auto-landmarks", action="store_true",
+                       help="intrinsic map without --landmarks: pair the meshes' extremities (head, hands, feet) "
+                            "through a first estimate and estimate again with them as landmarks (about twice the time)")
 
 
 def check_output_paths(*paths) -> None:
@@ -211,13 +214,17 @@ def load_landmarks_for(args, source, target):
 
 def estimate_for(args, source, target, k_source: int, k_target: int):
     """The map estimate the command line asked for."""
-    from .correspondence import estimate_map
+    from .correspondence import IntrinsicOptions, estimate_map
 
     landmarks = load_landmarks_for(args, source, target)
     p2p = io.load_p2p(args.p2p) if getattr(args, "p2p", None) else None
     if p2p is not None and args.map != "p2p":
         raise InputError("--p2p needs --map p2p")
-    return estimate_map(source, target, k_source, k_target, args.map, p2p=p2p, landmarks=landmarks, align=args.align, refine=args.refine)
+    options = IntrinsicOptions(automatic_landmarks=args.auto_landmarks)
+    return estimate_map(
+        source, target, k_source, k_target, args.map, p2p=p2p, landmarks=landmarks, align=args.align, refine=args.refine,
+        options=options,
+    )
 
 
 def run_transfer(args) -> None:

@@ -35,6 +35,7 @@ from .alignment import SurfaceIndex, icp_align
 from .descriptor_map import multiplication_operators, orientation_operators, solve_descriptor_maps
 from .descriptors import biharmonic_distances, landmark_wave_kernels, log_energies, normalise_columns, wave_kernel_signature
 from .errors import InputError
+from .extremities import extremities, paired_extremities
 from .landmarks import validate_landmarks
 from .mesh import median_edge_length, triangle_areas
 from . import maps
@@ -119,6 +120,13 @@ class IntrinsicOptions:
             in the spectral embedding, of the triangles around it
             (:mod:`spectral_projection`), for the output rules; the point
             map itself stays vertex to vertex.
+        automatic_landmarks: without given landmarks, pair the two shapes'
+            extremities through a first estimate and estimate again with
+            those pairs as landmarks (:func:`automatic_landmarks`; about
+            twice the time). Off by default: measured in ``bench
+            correspondence`` it rescues some maps between bodies of very
+            different proportions and costs a little elsewhere
+            (docs/correspondence.md).
     """
 
     initial_size: int = 40
@@ -137,6 +145,11 @@ class IntrinsicOptions:
     reflection_passes: int = 2
     seed: int = 0
     pull_back_in_triangles: bool = True
+    automatic_landmarks: bool = False
+
+
+#: Fewer paired extremities than this do not make a second estimate.
+MIN_AUTOMATIC_LANDMARKS = 3
 
 
 # --------------------------------------------------------------------------
@@ -809,8 +822,11 @@ def intrinsic_map(
     """The intrinsic estimate (module docstring), on each shape's largest connected piece.
 
     ``landmarks`` are (source, target) pairs of *input* vertex indices.
-    Target vertices outside the largest piece take the map of the nearest
-    vertex of it in space. ZoomOut ends at ``min(k_source, k_target)``; the
+    Without them, ``options.automatic_landmarks`` estimates twice: the
+    first map pairs the pieces' extremities (:func:`automatic_landmarks`),
+    and with at least ``MIN_AUTOMATIC_LANDMARKS`` pairs the second estimate
+    uses them as landmarks. Target vertices outside the largest piece take
+    the map of the nearest vertex of it in space. ZoomOut ends at ``min(k_source, k_target)``; the
     returned C (k_target × k_source) is the map of the final point map.
     """
     pairs = np.zeros((0, 2), dtype=np.int64) if landmarks is None else validate_landmarks(
@@ -820,7 +836,16 @@ def intrinsic_map(
     main_target, target_keep = main_component(target)
     local = local_landmarks(source, target, pairs, source_keep, target_keep)
     size = min(k_source, k_target, main_source.vertex_count - 1, main_target.vertex_count - 1)
-    p2p_main, quality = intrinsic_active_map(main_source, main_target, size, local, options, progress)
+    twice = bool(options.automatic_landmarks) and not local.size
+    first = progress if progress is None or not twice else (lambda stage, f: progress(stage, 0.5 * f))
+    p2p_main, quality = intrinsic_active_map(main_source, main_target, size, local, options, first)
+    automatic = automatic_landmarks(main_source, main_target, p2p_main) if twice else np.zeros((0, 2), dtype=np.int64)
+    if automatic.shape[0] >= MIN_AUTOMATIC_LANDMARKS:
+        second = None if progress is None else (lambda stage, f: progress(f"{stage} (landmarks)", 0.5 + 0.5 * f))
+        p2p_main, quality = intrinsic_active_map(main_source, main_target, size, automatic, options, second)
+    else:
+        automatic = automatic[:0]
+    quality["automatic_landmarks"] = int(automatic.shape[0])
     p2p = np.empty(target.vertex_count, dtype=np.int64)
     p2p[target_keep] = source_keep[p2p_main]
     if target_keep.size < target.vertex_count:
@@ -834,6 +859,22 @@ def intrinsic_map(
     if options.pull_back_in_triangles:
         pull_back = refine_to_triangles(phi_m @ functional_map.T, phi_n, source.mesh.faces, p2p)
     return MapEstimate(functional_map, "intrinsic", p2p=input_p2p(source, target, p2p), quality=quality, pull_back=pull_back)
+
+
+def automatic_landmarks(source: Shape, target: Shape, p2p: np.ndarray) -> np.ndarray:
+    """Landmark pairs (source, target) of two connected shapes: their extremities that ``p2p`` puts together.
+
+    Each shape's extremities (:func:`extremities.extremities`: the local
+    maxima of the average geodesic distance, a body's head top, hands and
+    feet) are found from its own geometry; a first point map pairs them
+    (:func:`extremities.paired_extremities`), and only pairs it agrees
+    with are kept. With them as landmarks a second estimate pins the
+    tips, which a map between bodies of different proportions lets slide.
+    Measured in ``bench correspondence`` (docs/correspondence.md).
+    """
+    source_tips, radius = source.derive(("extremities",), lambda: extremities(source.graph))
+    target_tips, _ = target.derive(("extremities",), lambda: extremities(target.graph))
+    return paired_extremities(source.graph, source_tips, target_tips, p2p, radius)
 
 
 def local_landmarks(source: Shape, target: Shape, pairs: np.ndarray, source_keep: np.ndarray, target_keep: np.ndarray) -> np.ndarray:

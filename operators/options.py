@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 
 from ..ib_addon import InputError, Settings, estimate_map
+from ..ib_addon.correspondence import IntrinsicOptions
 from ..ib_addon.landmarks import landmarks_from_groups
 from ..ib_addon.settings import DEFAULT_TAUS
 
@@ -22,6 +23,7 @@ class Options:
     alignment: str
     use_landmarks: bool
     landmark_prefix: str
+    automatic_landmarks: bool
     group_selection: str
     chosen_groups: tuple[str, ...]
     group_filter: str
@@ -66,6 +68,7 @@ def read_options(props) -> Options:
         alignment=props.alignment.lower(),
         use_landmarks=props.use_landmarks,
         landmark_prefix=props.landmark_prefix,
+        automatic_landmarks=props.automatic_landmarks,
         group_selection=props.group_selection,
         chosen_groups=tuple(item.name for item in props.group_list if item.use),
         group_filter=props.group_filter,
@@ -217,6 +220,7 @@ def map_options(pairs: list[tuple[int, int]], options: Options) -> dict:
     """Keyword arguments of ``transfer_groups`` for the map.
 
     Landmarks go with every mode but identity, the alignment with spatial
+    and automatic maps, the choice of automatic landmarks with intrinsic
     and automatic maps. An option this core's map estimation does not take
     is left out (its map modes are then the ones that do not use it).
     """
@@ -225,4 +229,6 @@ def map_options(pairs: list[tuple[int, int]], options: Options) -> dict:
         extra["landmarks"] = pairs
     if options.alignment != "none" and options.map_mode in ("spatial", "auto"):
         extra["align"] = options.alignment
+    if options.map_mode in ("intrinsic", "auto"):
+        extra["options"] = IntrinsicOptions(automatic_landmarks=options.automatic_landmarks)
     return {key: value for key, value in extra.items() if core_accepts(key)}

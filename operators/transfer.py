@@ -64,7 +64,10 @@ class TransferPlan(Plan):
         for obj, target, (report, weights, colors) in zip(objects, self.targets, outcome):
             write_result(obj, self.names, self.outputs, weights, colors, self.options)
             seconds = sum(report["seconds"].values())
-            landmarks = f", {len(target.landmarks)} landmark(s)" if target.landmarks else ""
+            automatic = report["map"].get("automatic_landmarks", 0)
+            landmarks = f", {len(target.landmarks)} landmark(s)" if target.landmarks else (
+                f", {automatic} automatic landmark(s)" if automatic else ""
+            )
             lines.append(
                 f"Transferred {len(self.names)} group(s) from {self.source.object_name!r} to {obj.name!r} "
                 f"({report['map']['mode']} map{landmarks}, {report.get('output_rule', 'ib')} output, "

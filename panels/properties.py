@@ -129,6 +129,13 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         description="Vertex groups whose name starts with this mark one landmark each (its strongest vertex)",
         default="landmark",
     )
+    automatic_landmarks: BoolProperty(
+        name="Automatic Landmarks",
+        description="Without landmark groups, pair the meshes' extremities (head, hands, feet) through a first "
+        "intrinsic map, then map again with them as landmarks (about twice the time); helps most between bodies "
+        "of very different proportions",
+        default=False,
+    )
     landmark_name: StringProperty(
         name="Landmark Name",
         description="Name for Mark Landmark: the selected vertex becomes the group prefix_name",

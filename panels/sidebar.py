@@ -98,6 +98,9 @@ class VIEW3D_PT_ib_map(IBPanel, bpy.types.Panel):
         sub = layout.column()
         sub.active = props.map_mode in {'SPATIAL', 'AUTO'}
         sub.prop(props, "alignment")
+        sub = layout.column()
+        sub.active = props.map_mode in {'INTRINSIC', 'AUTO'}
+        sub.prop(props, "automatic_landmarks")
         layout.prop(props, "use_landmarks")
         sub = layout.column()
         sub.active = props.use_landmarks

@@ -1,6 +1,6 @@
 """Quality of the estimated correspondence on the bundled CC0 human.
 
-``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--quick] [--no-blender] [--subdivide LEVELS] [--out FILE.json]``
+``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--strong-variants SEED ...] [--strong-poses NAME ...] [--strong-strength S] [--quick] [--no-blender] [--subdivide LEVELS] [--out FILE.json]``
 
 Body-part segments (the 163 skin-weight bones grouped into parts, each
 vertex to its dominant part) go from the rest body to each target through
@@ -20,6 +20,14 @@ basis where it tears; ``ib_addon.output_rules``). Cases:
   lengthened or shortened, limbs thickened or thinned,
   :func:`~ib_addon.bench.variants.subject_variant`, seeds 1 and 2), walking,
   with 5 landmark pairs and with none: intrinsic;
+- rest → a strong variant (``--strong-variants 3 4``, twice those changes
+  by default, ``--strong-strength``), walking (``--strong-poses``, taken in
+  turn) and decimated to half its vertices (Blender's decimate; without
+  ``bpy`` not decimated), with 5 landmark pairs and with none: intrinsic,
+  outside the bar;
+- every intrinsic case without landmarks twice: as it is (the default)
+  and with the automatic landmarks (``+N auto lm`` in the method column:
+  N extremities paired; ``IntrinsicOptions.automatic_landmarks``);
 - rest → ``notoes.obj`` (other connectivity, same pose): spatial;
 - rest → posed and remeshed (Blender's voxel remesh, and decimate, of the
   posed copy), with 5 landmark pairs and with none: intrinsic;
@@ -56,7 +64,7 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from ..alignment import SurfaceIndex
-from ..correspondence import estimate_map
+from ..correspondence import IntrinsicOptions, estimate_map
 from ..metrics import label_accuracy, relative_error
 from ..output_rules import OUTPUT_RULES
 from ..settings import Settings
@@ -73,6 +81,8 @@ GEODESIC_SAMPLES = 500
 #: Voxel size (metres) of the remeshed targets, and the decimation ratio.
 VOXEL_SIZE = 0.015
 DECIMATE_RATIO = 0.5
+#: Strength of the strong variants' proportion changes (:func:`variants.subject_factors`: lengths ±24 %, girths ±36 %).
+STRONG_VARIANT = 2.0
 
 
 def star_pose() -> dict:
@@ -189,11 +199,20 @@ class Bench:
         target.spectrum(self.settings.target_k)
         spectrum_seconds = time.perf_counter() - start
         labels = self.labels[truth]
-        for count in landmark_counts:
+        # without landmarks the intrinsic map also runs with the automatic ones (IntrinsicOptions.automatic_landmarks)
+        runs = [(count, False) for count in landmark_counts]
+        if mode == "intrinsic" and 0 in landmark_counts:
+            runs.insert(runs.index((0, False)) + 1, (0, True))
+        for count, automatic in runs:
             pairs = self.landmark_pairs(vertices, posed)[:count] if count else None
             start = time.perf_counter()
-            estimate = estimate_map(self.source, target, self.settings.k, self.settings.target_k, mode, p2p=p2p, landmarks=pairs)
+            estimate = estimate_map(
+                self.source, target, self.settings.k, self.settings.target_k, mode, p2p=p2p, landmarks=pairs,
+                options=IntrinsicOptions(automatic_landmarks=automatic),
+            )
             seconds = time.perf_counter() - start
+            found = estimate.quality.get("automatic_landmarks", 0)
+            method = f"ours ({estimate.mode})" + (f" +{found} auto lm" if automatic else "")
             by_rule = {}
             for rule in OUTPUT_RULES:
                 result = transfer_groups(
@@ -206,7 +225,7 @@ class Bench:
                     "weight_error": self.weight_error(soft, truth, target),
                 }
             self.rows.append({
-                "case": case, "method": f"ours ({estimate.mode})", "landmarks": count,
+                "case": case, "method": method, "landmarks": count, "automatic": automatic, "automatic_landmarks": found,
                 "target_vertices": int(len(vertices)),
                 "label_accuracy": by_rule[self.settings.output_rule]["label_accuracy"],
                 "weight_error": by_rule[self.settings.output_rule]["weight_error"],
@@ -248,7 +267,7 @@ class Bench:
             accuracies = f"{row['label_accuracy']:>7.4f}" + " " * 16
             errors = f"{row['weight_error']:>7.4f}" + " " * 16
         print(
-            f"{row['case']:<28} {row['method']:<22} {row['landmarks']:>3} {row['target_vertices']:>7}"
+            f"{row['case']:<28} {row['method']:<26} {row['landmarks']:>3} {row['target_vertices']:>7}"
             f" {accuracies} {errors} {row['geodesic_error']:>8.4f} {row['map_seconds']:>7.1f}"
             f" {row['spectrum_seconds']:>7.1f}",
             flush=True,
@@ -256,8 +275,8 @@ class Bench:
 
 
 HEADER = (
-    f"{'':<28} {'':<22} {'':>3} {'':>7} {'label accuracy':<23} {'weight error (eq. 15)':<23}\n"
-    f"{'case':<28} {'method':<22} {'lm':>3} {'verts':>7} "
+    f"{'':<28} {'':<26} {'':>3} {'':>7} {'label accuracy':<23} {'weight error (eq. 15)':<23}\n"
+    f"{'case':<28} {'method':<26} {'lm':>3} {'verts':>7} "
     + " ".join(f"{rule:>7}" for rule in OUTPUT_RULES) + " "
     + " ".join(f"{rule:>7}" for rule in OUTPUT_RULES)
     + f" {'geodesic':>8} {'map s':>7} {'spec s':>7}"
@@ -281,7 +300,7 @@ def summary(rows: list[dict]) -> list[str]:
         matching = [
             r for r in rows
             if r["case"].split(" ")[0].startswith(case) and (case != "posed" or "+" not in r["case"])
-            and r["method"].startswith(method) and r["landmarks"] == count
+            and r["method"].startswith(method) and r["landmarks"] == count and not r.get("automatic")
         ]
         if not matching:
             continue
@@ -298,6 +317,13 @@ def main(argv=None) -> int:
                         help="remeshings of the first pose (needs bpy)")
     parser.add_argument("--variants", type=int, nargs="*", default=[1, 2],
                         help="seeds of the other subjects (bench.variants), walking; none to skip")
+    parser.add_argument("--strong-variants", type=int, nargs="*", default=[3, 4],
+                        help="seeds of other subjects with stronger proportion changes, posed and decimated "
+                             "(decimated only with bpy); none to skip")
+    parser.add_argument("--strong-poses", nargs="+", default=["walking"],
+                        help="poses of the strong variants, taken in turn (names of makehuman.POSES)")
+    parser.add_argument("--strong-strength", type=float, default=STRONG_VARIANT,
+                        help="scale of their proportion changes (1: the other subjects')")
     parser.add_argument("--quick", action="store_true", help="only the first pose, no remeshing, no other subjects")
     parser.add_argument("--no-blender", action="store_true", help="skip Blender's Data Transfer and the remeshed cases")
     parser.add_argument("--subdivide", type=int, default=0, metavar="LEVELS",
@@ -329,6 +355,18 @@ def main(argv=None) -> int:
     for seed in [] if args.quick else args.variants:
         other, _ = bench.subdivided(subject_variant(bench.body, seed=seed, pose="walking"))
         bench.run(f"variant {seed} walking", other, bench.faces, identity, "intrinsic", (5, 0), other)
+    for number, seed in enumerate([] if args.quick or args.subdivide else args.strong_variants):
+        pose = args.strong_poses[number % len(args.strong_poses)]
+        other = subject_variant(bench.body, seed=seed, pose=pose, strength=args.strong_strength)
+        name = f"strong variant {seed} {pose}"
+        if use_blender:
+            from .remesh import remesh
+
+            vertices, faces = remesh(other, bench.body.faces, "decimate", voxel_size=VOXEL_SIZE, ratio=DECIMATE_RATIO)
+            truth, _ = makehuman.closest_vertex_map(vertices, other, bench.body.faces)
+            bench.run(f"{name}+dec", vertices, faces, truth, "intrinsic", (5, 0), other)
+        else:
+            bench.run(name, other, bench.faces, identity, "intrinsic", (5, 0), other)
     if args.subdivide:
         return finish(bench.rows, args.out)
     notoes_vertices, notoes_faces = makehuman.load_notoes()

@@ -143,7 +143,7 @@ def scenario_operators() -> dict:
         "taus": len(s.taus), "gamma": s.gamma, "map_mode": s.map_mode, "suffix": s.output_suffix,
         "replace": s.replace_existing, "weight_mode": s.weight_mode, "color": s.use_color_attribute,
         "mesh_source": s.mesh_source, "coefficients": s.coefficients, "group_selection": s.group_selection,
-        "output_rule": s.output_rule,
+        "output_rule": s.output_rule, "automatic_landmarks": s.automatic_landmarks,
     }
 
     scenes.select(source, target)
@@ -815,6 +815,20 @@ def scenario_landmarks() -> dict:
     scenes.select(source, target)
     s.map_mode, s.use_landmarks, s.use_color_attribute = 'INTRINSIC', True, False
     out["transfer"] = call(bpy.ops.object.ib_transfer_groups)
+    # automatic landmarks: a star and a curled copy, the star's arms their extremities
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    import shapes
+
+    points, faces = shapes.star()
+    curled, _ = shapes.star(bend=0.1)
+    star = scenes.mesh_object("Star", points, faces)
+    scenes.add_group(star, "arm", (points[:, 0] > 1.5).astype(float))
+    copy = scenes.mesh_object("Curled", curled, faces, location=(8.0, 0.0, 0.0))
+    scenes.select(star, copy)
+    s.use_landmarks, s.k_source, s.k_target = False, 30, 30
+    for flag in (True, False):
+        s.automatic_landmarks, s.output_suffix = flag, f"_{flag}"
+        out[f"automatic_{flag}"] = call(bpy.ops.object.ib_transfer_groups)
 
     # undo removes a new landmark group
     scenes.select(source)
