@@ -109,7 +109,8 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
     modes = ["auto", "identity", "spatial", "intrinsic"] + (["p2p"] if with_p2p else [])
     group = parser.add_argument_group("correspondence")
     group.add_argument("--map", default="auto", choices=modes,
-                       help="auto (default): identity for the same topology, spatial when the surfaces overlap, intrinsic otherwise")
+                       help="auto (default): identity for the same topology, spatial when the surfaces overlap (as placed, "
+                            "or in other units, moved or with another up axis), intrinsic otherwise")
     if with_p2p:
         group.add_argument("--p2p", help=".npy: for each target vertex its source vertex (with --map p2p)")
     group.add_argument("--landmarks", help="text file of 'source_index target_index' lines (corresponding vertices)")

@@ -14,7 +14,8 @@ Modes:
   solutions are both refined and the one that keeps orientation wins, so
   left and right are not swapped on symmetric shapes.
 - ``auto``: identity when the topology matches, spatial when the surfaces
-  overlap closely, intrinsic otherwise.
+  overlap closely (as placed, or at unit area about their centroids under
+  an axis rotation: :func:`common_placement`), intrinsic otherwise.
 
 Every mode ends with a point map over the target's input vertices and the
 functional map ``C = Φ_Nᵀ A_N Π Φ_M`` (k_N × k_M) of that point map (for
@@ -47,6 +48,7 @@ from .maps import (
     validate_p2p,
 )
 from .orientation import orientation_field, orientation_score, outward_faces, vertex_normals
+from .placement import best_axis_rotation, centred, gap_figures
 from .shape import Shape
 from .spectral_projection import refine_to_triangles
 from .zoomout import refine_at_size, zoomout
@@ -352,12 +354,6 @@ def input_coordinates(shape: Shape) -> np.ndarray:
     return shape.mesh.vertices / shape.mesh.scale
 
 
-def surface_gap(source: Shape, target: Shape, source_index: SurfaceIndex | None = None) -> np.ndarray:
-    """Distance (input units) from each active target vertex to the source surface."""
-    index = source_index or SurfaceIndex(input_coordinates(source), source.mesh.faces)
-    return index.closest(input_coordinates(target)).distance
-
-
 def spatial_map(
     source: Shape,
     target: Shape,
@@ -365,8 +361,13 @@ def spatial_map(
     k_target: int,
     align: str = "none",
     refine: bool = False,
+    placement: np.ndarray | None = None,
 ) -> MapEstimate:
     """Closest points on the source surface, as placed in space (module docstring).
+
+    With ``placement`` (a rotation, :func:`common_placement`) both surfaces
+    are taken at unit area about their centroids and the target rotated by
+    it instead, and the gaps are relative to that unit area.
 
     With ``align`` ``rigid`` or ``similarity`` the target is first moved
     onto the source by ICP (:func:`alignment.icp_align`). Each target vertex
@@ -385,13 +386,17 @@ def spatial_map(
     """
     if align not in ALIGNMENTS:
         raise InputError(f"unknown alignment {align!r}; choose one of {', '.join(ALIGNMENTS)}")
-    source_points = input_coordinates(source)
+    if placement is None:
+        source_points, target_points = input_coordinates(source), input_coordinates(target)
+        size = np.sqrt(source.mesh.total_area)
+    else:
+        source_points, target_points, size = placed_coordinates(source), placed_coordinates(target, placement), 1.0
     index = SurfaceIndex(source_points, source.mesh.faces)
-    target_points = input_coordinates(target)
     alignment = None
     if align != "none":
         alignment = icp_align(target_points, index, scale=(align == "similarity"))
         target_points = alignment.apply(target_points)
+
     hit = index.closest(target_points)
     pull_back = barycentric_matrix(source.mesh.faces, hit.face, hit.weights, source.vertex_count)
     functional_map = functional_map_from_matrix(
@@ -406,7 +411,6 @@ def spatial_map(
             p2p, phi_m[:, :size], phi_n[:, :size], target.mass, patches=source.patches, target_cells=search_cells(target)
         )
         functional_map = functional_map_from_p2p(phi_n, target.mass, phi_m, p2p)
-    size = np.sqrt(source.mesh.total_area)
     quality = {
         "mean_gap": round(float(target.mass @ hit.distance) / size, 5),
         "max_gap": round(float(hit.distance.max()) / size, 5),
@@ -902,6 +906,9 @@ def local_landmarks(source: Shape, target: Shape, pairs: np.ndarray, source_keep
 #: and the largest gap below ``AUTO_SPATIAL_MAX_GAP``.
 AUTO_SPATIAL_MEAN_GAP = 0.01
 AUTO_SPATIAL_MAX_GAP = 0.1
+#: The same for surfaces brought together by :func:`common_placement` (unit area, centred, turned).
+PLACED_MEAN_GAP = 0.003
+PLACED_MAX_GAP = 0.05
 
 
 def surfaces_overlap(source: Shape, target: Shape) -> tuple[bool, dict]:
@@ -909,15 +916,50 @@ def surfaces_overlap(source: Shape, target: Shape) -> tuple[bool, dict]:
 
     Measured both ways (target vertices to the source surface and back),
     relative to √area of the larger surface: mean gap below
-    ``AUTO_SPATIAL_MEAN_GAP`` and largest gap below ``AUTO_SPATIAL_MAX_GAP``.
+    ``AUTO_SPATIAL_MEAN_GAP`` and largest gap below ``AUTO_SPATIAL_MAX_GAP``
+    (:func:`placement.gap_figures`).
     """
     size = np.sqrt(max(source.mesh.total_area, target.mesh.total_area))
-    to_source = surface_gap(source, target)
-    to_target = surface_gap(target, source)
-    mean_gap = max(float(target.mass @ to_source), float(source.mass @ to_target)) / size
-    max_gap = max(float(to_source.max()), float(to_target.max())) / size
-    figures = {"mean_gap": round(mean_gap, 5), "max_gap": round(max_gap, 5)}
-    return mean_gap < AUTO_SPATIAL_MEAN_GAP and max_gap < AUTO_SPATIAL_MAX_GAP, figures
+    figures = gap_figures(
+        input_coordinates(source), source.mesh.faces, source.mass, input_coordinates(target), target.mesh.faces, target.mass, size
+    )
+    return overlapping(figures), figures
+
+
+def overlapping(figures: dict, mean_gap: float = AUTO_SPATIAL_MEAN_GAP, max_gap: float = AUTO_SPATIAL_MAX_GAP) -> bool:
+    """The automatic mode's test: mean gap below ``mean_gap``, largest gap below ``max_gap``."""
+    return figures["mean_gap"] < mean_gap and figures["max_gap"] < max_gap
+
+
+def placed_coordinates(shape: Shape, rotation: np.ndarray | None = None) -> np.ndarray:
+    """Active vertices at unit area about their centroid (:func:`placement.centred`), rotated by ``rotation``."""
+    points = centred(shape.mesh.vertices, shape.mass)
+    return points if rotation is None else points @ rotation.T
+
+
+def common_placement(source: Shape, target: Shape) -> tuple[np.ndarray | None, dict]:
+    """The axis rotation under which the surfaces overlap at unit area about their centroids, else None.
+
+    Both shapes are taken at unit area about their area-weighted centroids,
+    and the target under each of the 24 rotations that permute the axes
+    (:func:`placement.best_axis_rotation`, on a sample of its vertices).
+    When the best one's sampled mean gap is below ``PLACED_MEAN_GAP``
+    it is checked like :func:`surfaces_overlap`, on all vertices both ways,
+    against ``PLACED_MEAN_GAP`` and ``PLACED_MAX_GAP``: tighter than for
+    surfaces as placed, since a placement found by search (centred, scaled,
+    turned) brings other shapes closer too (a gently bent copy came within
+    0.97 % on average). So a copy in other units, moved, or with another up
+    axis is still recognised as the same surface (``notoes.obj`` in
+    centimetres: 0.08 % and 1.1 %); a mirror image is not.
+    """
+    source_points = placed_coordinates(source)
+    rotation, score = best_axis_rotation(source_points, source.mesh.faces, placed_coordinates(target), target.mass)
+    if score >= PLACED_MEAN_GAP:
+        return None, {"sampled_mean_gap": round(score, 5)}
+    figures = gap_figures(
+        source_points, source.mesh.faces, source.mass, placed_coordinates(target, rotation), target.mesh.faces, target.mass, 1.0
+    )
+    return (rotation if overlapping(figures, PLACED_MEAN_GAP, PLACED_MAX_GAP) else None), figures
 
 
 def estimate_map(
@@ -967,6 +1009,14 @@ def estimate_map(
     if overlap:
         estimate = spatial_map(source, target, k_source, k_target, align, refine)
         estimate.quality["auto"] = {"reason": "surfaces overlap", **figures}
+        return estimate
+    rotation, placed = common_placement(source, target)
+    if rotation is not None:
+        estimate = spatial_map(source, target, k_source, k_target, align, refine, placement=rotation)
+        estimate.quality["auto"] = {
+            "reason": "surfaces overlap at unit area about their centroids", "rotation": rotation.astype(int).tolist(),
+            **placed, "as_placed": figures,
+        }
         return estimate
     estimate = intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
     estimate.quality["auto"] = {"reason": "surfaces apart", **figures}

@@ -8,12 +8,12 @@ ARMS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0,
 LENGTHS = np.array([1.6, 1.3, 1.1, 1.45, 0.9, 1.25])
 
 
-def star(bend: float = 0.0):
-    """A sphere with six smooth arms of unequal length; ``bend`` curls the arms about the z axis."""
+def star(bend: float = 0.0, lengths=LENGTHS):
+    """A sphere with six smooth arms of unequal ``lengths`` (along ``ARMS``); ``bend`` curls the arms about the z axis."""
     mesh = trimesh.creation.icosphere(subdivisions=4)
     v = np.asarray(mesh.vertices)
     cosines = v @ ARMS.T
-    radius = 1.0 + (LENGTHS * np.exp(-((1.0 - cosines) / 0.06) ** 2)).sum(axis=1)
+    radius = 1.0 + (np.asarray(lengths) * np.exp(-((1.0 - cosines) / 0.06) ** 2)).sum(axis=1)
     points = v * radius[:, None]
     if bend:
         angle = bend * np.linalg.norm(points[:, :2], axis=1) ** 2
