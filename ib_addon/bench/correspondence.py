@@ -28,7 +28,9 @@ basis where it tears; ``ib_addon.output_rules``). Cases:
 - every intrinsic case without landmarks twice: as it is (the default)
   and with the automatic landmarks (``+N auto lm`` in the method column:
   N extremities paired; ``IntrinsicOptions.automatic_landmarks``);
-- rest → ``notoes.obj`` (other connectivity, same pose): spatial;
+- rest → ``notoes.obj`` (other connectivity, same pose): spatial; and the
+  same file in centimetres, Z up and moved, through the automatic mode
+  (:func:`~ib_addon.correspondence.common_placement`);
 - rest → posed and remeshed (Blender's voxel remesh, and decimate, of the
   posed copy), with 5 landmark pairs and with none: intrinsic;
 - rest → posed (the first pose) through two *given* faulty maps
@@ -81,6 +83,8 @@ GEODESIC_SAMPLES = 500
 #: Voxel size (metres) of the remeshed targets, and the decimation ratio.
 VOXEL_SIZE = 0.015
 DECIMATE_RATIO = 0.5
+#: Y up → Z up (x, y, z) ↦ (x, -z, y): a copy exported with another up axis.
+Z_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
 #: Strength of the strong variants' proportion changes (:func:`variants.subject_factors`: lengths ±24 %, girths ±36 %).
 STRONG_VARIANT = 2.0
 
@@ -372,6 +376,9 @@ def main(argv=None) -> int:
     notoes_vertices, notoes_faces = makehuman.load_notoes()
     truth, _ = makehuman.ground_truth_p2p_to_body(notoes_vertices, bench.body)
     bench.run("notoes", notoes_vertices, notoes_faces, truth, "spatial")
+    # the same file as another tool may give it back: centimetres, Z up instead of Y up, moved; the automatic mode
+    turned = 100.0 * notoes_vertices @ Z_UP.T + np.array([40.0, -25.0, 90.0])
+    bench.run("notoes cm, Z up (auto)", turned, notoes_faces, truth, "auto")
     if use_blender and not args.quick:
         from .remesh import remesh
 
