@@ -1019,5 +1019,5 @@ def estimate_map(
         }
         return estimate
     estimate = intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
-    estimate.quality["auto"] = {"reason": "surfaces apart", **figures}
+    estimate.quality["auto"] = {"reason": "surfaces apart", **figures, "placed": placed}
     return estimate
