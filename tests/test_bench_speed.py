@@ -20,3 +20,12 @@ def test_speed_bench_with_the_intrinsic_map_reports_stages_and_agreement(tmp_pat
         assert stage in stages
     agreement = float(out.split("label agreement with the source groups ")[1].split()[0])
     assert 0.6 < agreement <= 1.0
+
+
+def test_known_map_bench_copies_the_groups_and_skips_the_targets_spectrum(tmp_path):
+    command = [sys.executable, "-m", "ib_addon", "bench", "known_map", "--sizes", "7000", "--repeats", "1",
+               "--folder", str(tmp_path)]
+    out = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600, check=True).stdout
+    assert "hybrid output equals the source groups: True" in out
+    spectra = {rule: float(out.split(f"{rule:6s} stages (last run): spectrum ")[1].split(",")[0]) for rule in ("hybrid", "ib")}
+    assert spectra["hybrid"] < spectra["ib"]  # one eigensolve against two
