@@ -119,8 +119,10 @@ class SurfaceIndex:
         )
         query_rows.append(owners)
         face_rows.append(self._incident[offsets])
-        pairs = np.unique(np.stack([np.concatenate(query_rows), np.concatenate(face_rows)], axis=1), axis=0)
-        return pairs[:, 0], pairs[:, 1]
+        # each (query, face) pair once: one integer per pair, sorted (much faster than unique rows)
+        faces = np.int64(self.faces.shape[0])
+        codes = np.unique(np.concatenate(query_rows).astype(np.int64) * faces + np.concatenate(face_rows))
+        return codes // faces, codes % faces
 
     def closest(self, points: np.ndarray) -> SurfacePoints:
         """Closest surface point of each query point (see class docstring)."""
@@ -177,11 +179,12 @@ def icp_align(
     scale: bool = False,
     iterations: int = 50,
     tolerance: float = 1e-6,
+    start: Alignment | None = None,
 ) -> Alignment:
     """Iterative closest points: align the points ``moving`` onto the surface ``fixed``.
 
-    Starts from the transform that matches centroids (and, with ``scale``,
-    root mean square radii). Each step pairs every moving point with its
+    Starts from ``start``, by default the transform that matches centroids
+    (and, with ``scale``, root mean square radii). Each step pairs every moving point with its
     closest point on the fixed surface *and* every fixed vertex with its
     nearest moving point (two-sided pairs keep the scale from shrinking),
     then fits :func:`similarity_transform` (rigid when ``scale`` is False)
@@ -196,7 +199,7 @@ def icp_align(
     if scale:
         s = np.sqrt(np.mean(np.sum((fixed.vertices - fixed_centre) ** 2, axis=1))
                     / max(np.mean(np.sum((moving - moving_centre) ** 2, axis=1)), 1e-300))
-    candidate = Alignment(s, np.eye(3), fixed_centre - s * moving_centre, np.inf)
+    candidate = Alignment(s, np.eye(3), fixed_centre - s * moving_centre, np.inf) if start is None else start
     best = candidate
     for _ in range(iterations + 1):
         placed = candidate.apply(moving)

@@ -32,7 +32,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from .alignment import SurfaceIndex, icp_align
+from .alignment import Alignment, SurfaceIndex, icp_align
 from .descriptor_map import multiplication_operators, orientation_operators, solve_descriptor_maps
 from .descriptors import biharmonic_distances, landmark_wave_kernels, log_energies, normalise_columns, wave_kernel_signature
 from .errors import InputError
@@ -48,7 +48,7 @@ from .maps import (
     validate_p2p,
 )
 from .orientation import orientation_field, orientation_score, outward_faces, vertex_normals
-from .placement import best_axis_rotation, centred, gap_figures
+from .placement import best_axis_rotation, centred, gap_figures, sampled_rows
 from .shape import Shape
 from .spectral_projection import refine_to_triangles
 from .zoomout import refine_at_size, zoomout
@@ -396,6 +396,11 @@ def spatial_map(
     if align != "none":
         alignment = icp_align(target_points, index, scale=(align == "similarity"))
         target_points = alignment.apply(target_points)
+    elif placement is not None:  # what centroids and areas leave (a copy without some part): ICP steps from there
+        unmoved = Alignment(1.0, np.eye(3), np.zeros(3), np.inf)
+        rows = sampled_rows(target_points.shape[0])
+        alignment = icp_align(target_points[rows], index, scale=True, iterations=PLACEMENT_ICP_STEPS, start=unmoved)
+        target_points = alignment.apply(target_points)
 
     hit = index.closest(target_points)
     pull_back = barycentric_matrix(source.mesh.faces, hit.face, hit.weights, source.vertex_count)
@@ -419,7 +424,7 @@ def spatial_map(
     if refine:
         quality["zoomout_rounds"] = rounds
     if alignment is not None:
-        quality["alignment"] = {"type": align, "scale": round(alignment.scale, 6), "residual": round(alignment.residual / size, 6)}
+        quality["alignment"] = {"type": align if align != "none" else "similarity from the placement", "scale": round(alignment.scale, 6), "residual": round(alignment.residual / size, 6)}
     return MapEstimate(
         functional_map, "spatial", p2p=input_p2p(source, target, p2p), quality=quality,
         pull_back=None if refine else pull_back,
@@ -909,6 +914,9 @@ AUTO_SPATIAL_MAX_GAP = 0.1
 #: The same for surfaces brought together by :func:`common_placement` (unit area, centred, turned).
 PLACED_MEAN_GAP = 0.003
 PLACED_MAX_GAP = 0.05
+#: ICP steps (similarity, on ``placement.GAP_SAMPLES`` target vertices) from such a placement, unless an
+#: alignment is asked for.
+PLACEMENT_ICP_STEPS = 5
 
 
 def surfaces_overlap(source: Shape, target: Shape) -> tuple[bool, dict]:

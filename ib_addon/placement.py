@@ -42,17 +42,36 @@ def centred(vertices: np.ndarray, mass: np.ndarray) -> np.ndarray:
     return vertices - (mass @ vertices) / mass.sum()
 
 
+#: Vertices of each side (drawn with a fixed seed; all when fewer) whose gaps to the other surface are measured.
+GAP_SAMPLES = 20_000
+
+
+def sampled_rows(count: int, seed: int = 0) -> np.ndarray:
+    """``GAP_SAMPLES`` row indices out of ``count`` (sorted, seeded), or all of them."""
+    if count <= GAP_SAMPLES:
+        return np.arange(count)
+    return np.sort(np.random.default_rng(seed).choice(count, GAP_SAMPLES, replace=False))
+
+
 def gap_figures(source_points, source_faces, source_mass, target_points, target_faces, target_mass, size: float) -> dict:
     """Mean and largest gap between two surfaces, both ways, relative to ``size``.
 
-    ``mean_gap = max(Σ_y A_y d(y, M), Σ_x A_x d(x, N)) / size`` with A the
-    masses (normalised to sum 1) and d the distance to the other surface;
-    ``max_gap`` the largest such distance over both vertex sets, / size.
+    ``mean_gap = max(Σ_y A_y d(y, M) / Σ_y A_y, Σ_x A_x d(x, N) / Σ_x A_x) / size``
+    with A the masses and d the distance to the other surface; ``max_gap``
+    the largest such distance, / size. Each side is measured on at most
+    ``GAP_SAMPLES`` of its vertices (the 214K body: 1 s a side instead of
+    16): enough to tell the same surface from another one.
     """
-    to_source = SurfaceIndex(source_points, source_faces).closest(target_points).distance
-    to_target = SurfaceIndex(target_points, target_faces).closest(source_points).distance
-    mean_gap = max(float(target_mass @ to_source) / target_mass.sum(), float(source_mass @ to_target) / source_mass.sum())
-    max_gap = max(float(to_source.max()), float(to_target.max()))
+    gaps = []
+    for points, mass, other_points, other_faces in (
+        (target_points, target_mass, source_points, source_faces),
+        (source_points, source_mass, target_points, target_faces),
+    ):
+        rows = sampled_rows(points.shape[0])
+        distance = SurfaceIndex(other_points, other_faces).closest(points[rows]).distance
+        gaps.append((float(mass[rows] @ distance) / float(mass[rows].sum()), float(distance.max())))
+    mean_gap = max(gap[0] for gap in gaps)
+    max_gap = max(gap[1] for gap in gaps)
     return {"mean_gap": round(mean_gap / size, 5), "max_gap": round(max_gap / size, 5)}
 
 
