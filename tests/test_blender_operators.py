@@ -253,8 +253,9 @@ def test_human_body_parts_reach_a_posed_copy(installed):
 
 
 @pytest.fixture(scope="module")
-def landmarks(installed):
-    return run_scenario(installed.resources, "landmarks")
+def landmarks(installed, tmp_path_factory):
+    library = tmp_path_factory.mktemp("landmark_library") / "library.blend"
+    return run_scenario(installed.resources, "landmarks", str(library))
 
 
 def test_mark_landmark_writes_a_one_vertex_group_in_object_and_edit_mode(landmarks):
@@ -280,6 +281,7 @@ LANDMARK_FAILURES = {
     "name_too_long": "longer than Blender allows",
     "locked": "is locked",
     "not_a_mesh": "Make a mesh active",
+    "linked": "uses linked library data",
 }
 
 

@@ -755,7 +755,7 @@ def group_members(obj, name: str) -> list | None:
     return [[int(v), round(float(weights[v]), 6)] for v in np.flatnonzero(weights > 0)]
 
 
-def scenario_landmarks() -> dict:
+def scenario_landmarks(library_path: str) -> dict:
     """Mark Landmark in Object and Edit Mode, its refusals, and a transfer that pairs what it marked."""
     enable()
     source, target, _ = scenes.sphere_scene(subdivisions=3)
@@ -810,6 +810,16 @@ def scenario_landmarks() -> dict:
     empty = bpy.context.active_object
     out["not_a_mesh"] = checked_call(bpy.ops.object.ib_mark_landmark)
     bpy.data.objects.remove(empty)
+    library = scenes.mesh_object("Library", scenes.positions(source), [tuple(p.vertices) for p in source.data.polygons])
+    bpy.data.libraries.write(library_path, {library})
+    bpy.data.objects.remove(library)
+    with bpy.data.libraries.load(library_path, link=True) as (data_from, data_to):
+        data_to.objects = ["Library"]
+    linked = data_to.objects[0]
+    bpy.context.scene.collection.objects.link(linked)
+    scenes.select(linked)
+    out["linked"] = checked_call(bpy.ops.object.ib_mark_landmark, 'EXEC_DEFAULT', landmark_name="tip")
+    bpy.data.objects.remove(linked)
 
     # the transfer pairs the marked vertices with the others
     scenes.select(source, target)
