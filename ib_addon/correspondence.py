@@ -367,7 +367,10 @@ def spatial_map(
 
     With ``placement`` (a rotation, :func:`common_placement`) both surfaces
     are taken at unit area about their centroids and the target rotated by
-    it instead, and the gaps are relative to that unit area.
+    it instead; unless an alignment is asked for, ``PLACEMENT_ICP_STEPS``
+    similarity ICP steps from there (on a sample of the target's vertices)
+    remove what the centroids and areas leave. The gaps are then relative
+    to that unit area.
 
     With ``align`` ``rigid`` or ``similarity`` the target is first moved
     onto the source by ICP (:func:`alignment.icp_align`). Each target vertex
@@ -424,7 +427,10 @@ def spatial_map(
     if refine:
         quality["zoomout_rounds"] = rounds
     if alignment is not None:
-        quality["alignment"] = {"type": align if align != "none" else "similarity from the placement", "scale": round(alignment.scale, 6), "residual": round(alignment.residual / size, 6)}
+        quality["alignment"] = {
+            "type": align if align != "none" else "similarity from the placement",
+            "scale": round(alignment.scale, 6), "residual": round(alignment.residual / size, 6),
+        }
     return MapEstimate(
         functional_map, "spatial", p2p=input_p2p(source, target, p2p), quality=quality,
         pull_back=None if refine else pull_back,
@@ -835,8 +841,9 @@ def intrinsic_map(
     first map pairs the pieces' extremities (:func:`automatic_landmarks`),
     and with at least ``MIN_AUTOMATIC_LANDMARKS`` pairs the second estimate
     uses them as landmarks. Target vertices outside the largest piece take
-    the map of the nearest vertex of it in space. ZoomOut ends at ``min(k_source, k_target)``; the
-    returned C (k_target × k_source) is the map of the final point map.
+    the map of the nearest vertex of it in space. ZoomOut ends at
+    ``min(k_source, k_target)``; the returned C (k_target × k_source) is the
+    map of the final point map.
     """
     pairs = np.zeros((0, 2), dtype=np.int64) if landmarks is None else validate_landmarks(
         landmarks, source.input_vertex_count, target.input_vertex_count
@@ -952,8 +959,9 @@ def common_placement(source: Shape, target: Shape) -> tuple[np.ndarray | None, d
     and the target under each of the 24 rotations that permute the axes
     (:func:`placement.best_axis_rotation`, on a sample of its vertices).
     When the best one's sampled mean gap is below ``PLACED_MEAN_GAP``
-    it is checked like :func:`surfaces_overlap`, on all vertices both ways,
-    against ``PLACED_MEAN_GAP`` and ``PLACED_MAX_GAP``: tighter than for
+    it is checked like :func:`surfaces_overlap` (both ways, on up to
+    ``placement.GAP_SAMPLES`` vertices a side), against
+    ``PLACED_MEAN_GAP`` and ``PLACED_MAX_GAP``: tighter than for
     surfaces as placed, since a placement found by search (centred, scaled,
     turned) brings other shapes closer too (a gently bent copy came within
     0.97 % on average). So a copy in other units, moved, or with another up
