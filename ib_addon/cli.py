@@ -116,9 +116,10 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
     group.add_argument("--landmarks", help="text file of 'source_index target_index' lines (corresponding vertices)")
     group.add_argument("--align", default="none", choices=ALIGNMENTS, help="ICP before the spatial map")
     group.add_argument("--refine", action="store_true", help="refine a spatial map by ZoomOut iterations at full size")
-    group.add_argument("--auto-landmarks", action="store_true",
+    group.add_argument("--auto-landmarks", default="auto", choices=["auto", "on", "off"],
                        help="intrinsic map without --landmarks: pair the meshes' extremities (head, hands, feet) "
-                            "through a first estimate and estimate again with them as landmarks (about twice the time)")
+                            "through a first estimate and estimate again with them as landmarks, about twice the "
+                            "time (auto, the default: up to 120K vertices)")
 
 
 def check_output_paths(*paths) -> None:

@@ -125,9 +125,12 @@ class IntrinsicOptions:
         automatic_landmarks: without given landmarks, pair the two shapes'
             extremities through a first estimate and estimate again with
             those pairs as landmarks (:func:`automatic_landmarks`; about
-            twice the time). Off by default: measured in ``bench
-            correspondence`` it rescues some maps between bodies of very
-            different proportions and costs a little elsewhere
+            twice the time): ``"on"``, ``"off"``, or ``"auto"`` (the
+            default), on while both largest pieces have at most
+            ``AUTOMATIC_LANDMARK_VERTICES`` vertices. Measured in ``bench
+            correspondence``, it rescues maps between bodies of very
+            different proportions or with missing parts and costs at most
+            half a percent where the map was already good
             (docs/correspondence.md).
     """
 
@@ -147,8 +150,14 @@ class IntrinsicOptions:
     reflection_passes: int = 2
     seed: int = 0
     pull_back_in_triangles: bool = True
-    automatic_landmarks: bool = False
+    automatic_landmarks: str = "auto"
 
+
+AUTOMATIC_LANDMARK_CHOICES = ("auto", "on", "off")
+
+#: ``automatic_landmarks="auto"`` estimates twice up to this many vertices on both largest pieces (the second
+#: estimate doubles the map's time; above, the map already runs on thinned samples).
+AUTOMATIC_LANDMARK_VERTICES = 2 * maps.THINNED_VERTICES
 
 #: Fewer paired extremities than this do not make a second estimate.
 MIN_AUTOMATIC_LANDMARKS = 3
@@ -848,11 +857,15 @@ def intrinsic_map(
     pairs = np.zeros((0, 2), dtype=np.int64) if landmarks is None else validate_landmarks(
         landmarks, source.input_vertex_count, target.input_vertex_count
     )
+    if options.automatic_landmarks not in AUTOMATIC_LANDMARK_CHOICES:
+        raise InputError(
+            f"automatic landmarks must be one of {', '.join(AUTOMATIC_LANDMARK_CHOICES)}, got {options.automatic_landmarks!r}"
+        )
     main_source, source_keep = main_component(source)
     main_target, target_keep = main_component(target)
     local = local_landmarks(source, target, pairs, source_keep, target_keep)
     size = min(k_source, k_target, main_source.vertex_count - 1, main_target.vertex_count - 1)
-    twice = bool(options.automatic_landmarks) and not local.size
+    twice = not local.size and wants_automatic_landmarks(options, main_source, main_target)
     first = progress if progress is None or not twice else (lambda stage, f: progress(stage, 0.5 * f))
     p2p_main, quality = intrinsic_active_map(main_source, main_target, size, local, options, first)
     automatic = automatic_landmarks(main_source, main_target, p2p_main) if twice else np.zeros((0, 2), dtype=np.int64)
@@ -875,6 +888,13 @@ def intrinsic_map(
     if options.pull_back_in_triangles:
         pull_back = refine_to_triangles(phi_m @ functional_map.T, phi_n, source.mesh.faces, p2p)
     return MapEstimate(functional_map, "intrinsic", p2p=input_p2p(source, target, p2p), quality=quality, pull_back=pull_back)
+
+
+def wants_automatic_landmarks(options: IntrinsicOptions, source: Shape, target: Shape) -> bool:
+    """Whether ``options.automatic_landmarks`` asks for the second estimate on these (connected) pieces."""
+    if options.automatic_landmarks == "auto":
+        return max(source.vertex_count, target.vertex_count) <= AUTOMATIC_LANDMARK_VERTICES
+    return options.automatic_landmarks == "on"
 
 
 def automatic_landmarks(source: Shape, target: Shape, p2p: np.ndarray) -> np.ndarray:

@@ -23,7 +23,7 @@ class Options:
     alignment: str
     use_landmarks: bool
     landmark_prefix: str
-    automatic_landmarks: bool
+    automatic_landmarks: str
     group_selection: str
     chosen_groups: tuple[str, ...]
     group_filter: str
@@ -68,7 +68,7 @@ def read_options(props) -> Options:
         alignment=props.alignment.lower(),
         use_landmarks=props.use_landmarks,
         landmark_prefix=props.landmark_prefix,
-        automatic_landmarks=props.automatic_landmarks,
+        automatic_landmarks=props.automatic_landmarks.lower(),
         group_selection=props.group_selection,
         chosen_groups=tuple(item.name for item in props.group_list if item.use),
         group_filter=props.group_filter,

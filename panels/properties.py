@@ -129,12 +129,16 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         description="Vertex groups whose name starts with this mark one landmark each (its strongest vertex)",
         default="landmark",
     )
-    automatic_landmarks: BoolProperty(
+    automatic_landmarks: EnumProperty(
         name="Automatic Landmarks",
-        description="Without landmark groups, pair the meshes' extremities (head, hands, feet) through a first "
-        "intrinsic map, then map again with them as landmarks (about twice the time); helps most between bodies "
-        "of very different proportions",
-        default=False,
+        items=[
+            ("AUTO", "Auto", "On for meshes up to 120K vertices: pair the meshes' extremities (head, hands, feet) "
+             "through a first intrinsic map, then map again with them as landmarks"),
+            ("ON", "On", "At any size (it doubles the intrinsic map's time)"),
+            ("OFF", "Off", "One intrinsic map, without automatic landmarks"),
+        ],
+        default="AUTO",
+        description="Without landmark groups, the intrinsic map finds landmarks of its own at the meshes' extremities",
     )
     landmark_name: StringProperty(
         name="Landmark Name",

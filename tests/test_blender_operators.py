@@ -39,7 +39,7 @@ def test_defaults_follow_the_paper(run):
     assert (d["mesh_source"], d["coefficients"], d["group_selection"]) == ("BASE", "SPARSE", "ALL")
     assert d["map_mode"] in ("AUTO", "IDENTITY")
     assert d["output_rule"] == "HYBRID"
-    assert d["automatic_landmarks"] is False
+    assert d["automatic_landmarks"] == "AUTO"
 
 
 def test_output_rules_copy_through_the_identity_or_follow_the_paper(run):
@@ -300,9 +300,9 @@ def test_marked_landmarks_pair_the_meshes_in_a_transfer(landmarks):
     assert report["map"]["mode"] == "intrinsic" and report["map"]["landmarks"] == 3
     assert sorted(report["landmarks"]) == ["landmark_north", "landmark_south", "landmark_tip"]
     assert report["map"]["automatic_landmarks"] == 0  # given landmarks: no automatic ones
-    for flag, count in ((True, 6), (False, 0)):  # a star's six arm tips, found when asked for
+    for flag, count in (("AUTO", 6), ("OFF", 0)):  # a star's six arm tips, found by default
         out = landmarks[f"automatic_{flag}"]
         assert out["result"] == ["FINISHED"], out["error"]
         report = out["report"]["details"]["targets"]["Curled"]
         assert report["map"]["mode"] == "intrinsic" and report["map"]["automatic_landmarks"] == count
-        assert ("6 automatic landmark(s)" in out["report"]["messages"][0]) == flag
+        assert ("6 automatic landmark(s)" in out["report"]["messages"][0]) == (flag == "AUTO")

@@ -92,14 +92,17 @@ def test_bench_dispatch_rejects_unknown_names():
 
 
 def test_automatic_landmarks_on_the_command_line(files, tmp_path):
-    """Off by default (0 in the report); --auto-landmarks asks for them, and --landmarks given turn them off."""
+    """auto by default (the report gives their number), off on request, none with --landmarks; a bad choice exits 2."""
     reports = {}
-    for name, extra in (("default", []), ("auto", ["--auto-landmarks"]), ("given", ["--auto-landmarks", "--landmarks", files / "landmarks.txt"])):
+    for name, extra in (("default", []), ("off", ["--auto-landmarks", "off"]),
+                        ("given", ["--auto-landmarks", "on", "--landmarks", files / "landmarks.txt"])):
         report = tmp_path / f"{name}.json"
         result = run("match", files / "source.obj", files / "target.obj", "--out", tmp_path / f"{name}.npy",
                      "--k", 30, "--map", "intrinsic", "--report", report, *extra)
         assert result.returncode == 0, result.stderr
         reports[name] = json.loads(report.read_text())["map"]
-    assert reports["default"]["automatic_landmarks"] == 0
-    assert isinstance(reports["auto"]["automatic_landmarks"], int)
+    assert isinstance(reports["default"]["automatic_landmarks"], int)
+    assert reports["off"]["automatic_landmarks"] == 0
     assert reports["given"]["automatic_landmarks"] == 0 and reports["given"]["landmarks"] == 3
+    bad = run("match", files / "source.obj", files / "target.obj", "--out", tmp_path / "x.npy", "--auto-landmarks", "always")
+    assert bad.returncode == 2 and "invalid choice" in bad.stderr and not (tmp_path / "x.npy").exists()

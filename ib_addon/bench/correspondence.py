@@ -25,9 +25,10 @@ basis where it tears; ``ib_addon.output_rules``). Cases:
   turn) and decimated to half its vertices (Blender's decimate; without
   ``bpy`` not decimated), with 5 landmark pairs and with none: intrinsic,
   outside the bar;
-- every intrinsic case without landmarks twice: as it is (the default)
-  and with the automatic landmarks (``+N auto lm`` in the method column:
-  N extremities paired; ``IntrinsicOptions.automatic_landmarks``);
+- every intrinsic case without landmarks twice: with the automatic
+  landmarks (the default below 120K vertices; ``+N auto lm`` in the method
+  column: N extremities paired, ``IntrinsicOptions.automatic_landmarks``)
+  and without them (``auto lm off``);
 - rest → ``notoes.obj`` (other connectivity, same pose): spatial; and the
   same file in centimetres, Z up and moved, through the automatic mode
   (:func:`~ib_addon.correspondence.common_placement`);
@@ -37,6 +38,9 @@ basis where it tears; ``ib_addon.output_rules``). Cases:
   (:func:`noisy_maps`): a tenth of the vertices sent to random places,
   and every vertex moved by a small random offset; these show where each
   output rule holds up (a given map: no landmarks, no Data Transfer);
+- with ``--partial hand.L+hand.R head …`` the first pose without those
+  parts (their triangles and vertices removed): a partial target,
+  intrinsic, without landmarks;
 - each pair also through Blender's own Data Transfer (vertex groups,
   nearest face interpolated) when ``bpy`` is importable.
 
@@ -203,10 +207,10 @@ class Bench:
         target.spectrum(self.settings.target_k)
         spectrum_seconds = time.perf_counter() - start
         labels = self.labels[truth]
-        # without landmarks the intrinsic map also runs with the automatic ones (IntrinsicOptions.automatic_landmarks)
-        runs = [(count, False) for count in landmark_counts]
+        # without landmarks the intrinsic map finds some of its own (the default); "off" runs it without them
+        runs = [(count, "auto") for count in landmark_counts]
         if mode == "intrinsic" and 0 in landmark_counts:
-            runs.insert(runs.index((0, False)) + 1, (0, True))
+            runs.insert(runs.index((0, "auto")) + 1, (0, "off"))
         for count, automatic in runs:
             pairs = self.landmark_pairs(vertices, posed)[:count] if count else None
             start = time.perf_counter()
@@ -216,7 +220,7 @@ class Bench:
             )
             seconds = time.perf_counter() - start
             found = estimate.quality.get("automatic_landmarks", 0)
-            method = f"ours ({estimate.mode})" + (f" +{found} auto lm" if automatic else "")
+            method = f"ours ({estimate.mode})" + (f" +{found} auto lm" if found else " auto lm off" if automatic == "off" else "")
             by_rule = {}
             for rule in OUTPUT_RULES:
                 result = transfer_groups(
@@ -297,6 +301,23 @@ BAR = (
 )
 
 
+def without_parts(vertices, faces, labels, parts, names):
+    """The mesh without the triangles touching the ``parts`` (names of ``names``) and without the vertices left over.
+
+    Returns the vertices, faces and, for each vertex kept, its index in
+    ``vertices`` (the ground truth of a target cut from the source's
+    connectivity).
+    """
+    unknown = [part for part in parts if part not in names]
+    if unknown:
+        raise SystemExit(f"unknown part(s) {unknown}; parts are {', '.join(names)}")
+    removed = np.isin(labels[faces], [names.index(part) for part in parts]).any(axis=1)
+    kept = np.unique(faces[~removed])
+    remap = np.full(len(vertices), -1)
+    remap[kept] = np.arange(kept.size)
+    return vertices[kept], remap[faces[~removed]], kept
+
+
 def summary(rows: list[dict]) -> list[str]:
     """The bar's lines: worst label accuracy over the matching rows against each threshold."""
     lines = []
@@ -304,7 +325,7 @@ def summary(rows: list[dict]) -> list[str]:
         matching = [
             r for r in rows
             if r["case"].split(" ")[0].startswith(case) and (case != "posed" or "+" not in r["case"])
-            and r["method"].startswith(method) and r["landmarks"] == count and not r.get("automatic")
+            and r["method"].startswith(method) and r["landmarks"] == count and r.get("automatic") != "off"
         ]
         if not matching:
             continue
@@ -328,6 +349,9 @@ def main(argv=None) -> int:
                         help="poses of the strong variants, taken in turn (names of makehuman.POSES)")
     parser.add_argument("--strong-strength", type=float, default=STRONG_VARIANT,
                         help="scale of their proportion changes (1: the other subjects')")
+    parser.add_argument("--partial", nargs="*", default=[], metavar="PARTS",
+                        help="partial targets: the first pose without the parts named (joined by +, e.g. "
+                             "hand.L+hand.R or head), their vertices removed; none by default")
     parser.add_argument("--quick", action="store_true", help="only the first pose, no remeshing, no other subjects")
     parser.add_argument("--no-blender", action="store_true", help="skip Blender's Data Transfer and the remeshed cases")
     parser.add_argument("--subdivide", type=int, default=0, metavar="LEVELS",
@@ -371,6 +395,9 @@ def main(argv=None) -> int:
             bench.run(f"{name}+dec", vertices, faces, truth, "intrinsic", (5, 0), other)
         else:
             bench.run(name, other, bench.faces, identity, "intrinsic", (5, 0), other)
+    for spec in [] if args.subdivide else args.partial:
+        vertices, faces, kept = without_parts(posed_copies[poses[0]], bench.faces, bench.labels, spec.split("+"), bench.part_names)
+        bench.run(f"partial {poses[0]} -{spec}", vertices, faces, kept, "intrinsic", (0,), posed_copies[poses[0]])
     if args.subdivide:
         return finish(bench.rows, args.out)
     notoes_vertices, notoes_faces = makehuman.load_notoes()

@@ -836,8 +836,8 @@ def scenario_landmarks(library_path: str) -> dict:
     copy = scenes.mesh_object("Curled", curled, faces, location=(8.0, 0.0, 0.0))
     scenes.select(star, copy)
     s.use_landmarks, s.k_source, s.k_target = False, 30, 30
-    for flag in (True, False):
-        s.automatic_landmarks, s.output_suffix = flag, f"_{flag}"
+    for flag in ('AUTO', 'OFF'):
+        s.automatic_landmarks, s.output_suffix = flag, f"_{flag.lower()}"
         out[f"automatic_{flag}"] = call(bpy.ops.object.ib_transfer_groups)
 
     # undo removes a new landmark group
