@@ -3,7 +3,7 @@
 if "bpy" in locals():
     import importlib
 
-    for _module in (bridge, options, cache, jobs, common, basis, approximate, transfer, lists, landmarks):  # noqa: F821
+    for _module in (bridge, options, jobs, cache, common, basis, approximate, transfer, lists, landmarks):  # noqa: F821
         importlib.reload(_module)
 
 import bpy  # noqa: E402

@@ -8,7 +8,6 @@ asked for). Entries are plain Python data: worker threads may use them.
 
 from __future__ import annotations
 
-import json
 import threading
 
 import bpy
@@ -16,6 +15,7 @@ from bpy.app.handlers import persistent
 
 from ..ib_addon import IndicatorBasis, Settings, Shape
 from .bridge import MeshData
+from .jobs import record_report
 
 _lock = threading.Lock()
 _shapes: dict[str, tuple[str, Shape]] = {}
@@ -80,9 +80,7 @@ class OBJECT_OT_ib_clear_cache(bpy.types.Operator):
         count = clear()
         message = f"Cleared the cached spectra and bases of {count} mesh(es)"
         self.report({'INFO'}, message)
-        context.window_manager.ib_last_report = json.dumps(
-            {"operator": self.bl_idname, "result": "FINISHED", "messages": [message], "details": {"meshes": count}}
-        )
+        record_report(context, self.bl_idname, "FINISHED", [message], {"meshes": count})
         return {'FINISHED'}
 
 

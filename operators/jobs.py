@@ -97,6 +97,13 @@ def error_message(error: BaseException) -> str:
     return f"computation failed ({type(error).__name__}: {error})"
 
 
+def record_report(context, operator: str, result: str, lines: list[str], details: dict) -> None:
+    """``window_manager.ib_last_report``: the operator's outcome as JSON, for scripts and tests."""
+    context.window_manager.ib_last_report = json.dumps(
+        {"operator": operator, "result": result, "messages": lines, "details": details}
+    )
+
+
 class JobOperator:
     """Mix-in for operators that follow prepare → compute → apply."""
 
@@ -120,9 +127,7 @@ class JobOperator:
     # Outcome and reports.
 
     def record(self, context, result: str, lines: list[str], details: dict) -> None:
-        context.window_manager.ib_last_report = json.dumps(
-            {"operator": self.bl_idname, "result": result, "messages": lines, "details": details}
-        )
+        record_report(context, self.bl_idname, result, lines, details)
 
     def fail(self, context, message: str, level: str = 'ERROR') -> set[str]:
         self.report({level}, message)

@@ -10,8 +10,6 @@ the hands and the feet on both meshes without making groups by hand.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 
 import bpy
@@ -19,6 +17,7 @@ from bpy.props import StringProperty
 
 from ..ib_addon import InputError
 from .bridge import is_local, read_groups
+from .jobs import record_report
 from .options import MAX_NAME_BYTES
 
 
@@ -107,11 +106,6 @@ class OBJECT_OT_ib_mark_landmark(bpy.types.Operator):
             return False
         return True
 
-    def record(self, context, result: str, lines: list[str], details: dict) -> None:
-        context.window_manager.ib_last_report = json.dumps(
-            {"operator": self.bl_idname, "result": result, "messages": lines, "details": details}
-        )
-
     def execute(self, context):
         props = context.scene.ib_settings
         obj = context.active_object
@@ -121,14 +115,14 @@ class OBJECT_OT_ib_mark_landmark(bpy.types.Operator):
             write_landmark(obj, name, vertex)
         except InputError as error:
             self.report({'ERROR'}, str(error))
-            self.record(context, "CANCELLED", [str(error)], {})
+            record_report(context, self.bl_idname, "CANCELLED", [str(error)], {})
             return {'CANCELLED'}
         others = [o.name for o in context.selected_objects if o is not obj and o.type == 'MESH' and o.vertex_groups.get(name)]
         line = f"Landmark {name!r} marks vertex {vertex} of {obj.name!r}" + (
             f" (also marked on {', '.join(map(repr, others))})" if others else "; mark the same name on the other mesh"
         )
         self.report({'INFO'}, line)
-        self.record(context, "FINISHED", [line], {"object": obj.name, "group": name, "vertex": vertex, "also_on": others})
+        record_report(context, self.bl_idname, "FINISHED", [line], {"object": obj.name, "group": name, "vertex": vertex, "also_on": others})
         return {'FINISHED'}
 
 

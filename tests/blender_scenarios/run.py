@@ -453,13 +453,7 @@ def scenario_failures(library_path: str) -> dict:
     out["no_faces_approximate"] = checked_call(bpy.ops.object.ib_approximate_groups)
 
     # Linked library data as target.
-    library = scenes.mesh_object("Library", scenes.positions(source), [tuple(p.vertices) for p in source.data.polygons])
-    bpy.data.libraries.write(library_path, {library})
-    bpy.data.objects.remove(library)
-    with bpy.data.libraries.load(library_path, link=True) as (data_from, data_to):
-        data_to.objects = ["Library"]
-    linked = data_to.objects[0]
-    bpy.context.scene.collection.objects.link(linked)
+    linked = scenes.linked_copy(source, library_path)
     scenes.select(source, linked)
     out["linked_target"] = checked_call(bpy.ops.object.ib_transfer_groups)
     out["linked_is_linked"] = linked.library is not None
@@ -810,13 +804,7 @@ def scenario_landmarks(library_path: str) -> dict:
     empty = bpy.context.active_object
     out["not_a_mesh"] = checked_call(bpy.ops.object.ib_mark_landmark)
     bpy.data.objects.remove(empty)
-    library = scenes.mesh_object("Library", scenes.positions(source), [tuple(p.vertices) for p in source.data.polygons])
-    bpy.data.libraries.write(library_path, {library})
-    bpy.data.objects.remove(library)
-    with bpy.data.libraries.load(library_path, link=True) as (data_from, data_to):
-        data_to.objects = ["Library"]
-    linked = data_to.objects[0]
-    bpy.context.scene.collection.objects.link(linked)
+    linked = scenes.linked_copy(source, library_path)
     scenes.select(linked)
     out["linked"] = checked_call(bpy.ops.object.ib_mark_landmark, 'EXEC_DEFAULT', landmark_name="tip")
     bpy.data.objects.remove(linked)

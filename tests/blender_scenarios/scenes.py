@@ -102,6 +102,18 @@ def sphere_scene(subdivisions: int = 4):
     return source, target, target2
 
 
+def linked_copy(obj, library_path: str):
+    """A copy of ``obj``'s mesh written to a library file and linked back into the scene (linked data)."""
+    library = mesh_object("Library", positions(obj), [tuple(p.vertices) for p in obj.data.polygons])
+    bpy.data.libraries.write(library_path, {library})
+    bpy.data.objects.remove(library)
+    with bpy.data.libraries.load(library_path, link=True) as (_, data_to):
+        data_to.objects = ["Library"]
+    linked = data_to.objects[0]
+    bpy.context.scene.collection.objects.link(linked)
+    return linked
+
+
 def select(active, *others) -> None:
     bpy.context.view_layer.update()
     for obj in bpy.context.scene.objects:
