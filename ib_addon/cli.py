@@ -120,6 +120,10 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
                        help="intrinsic map without --landmarks: pair the meshes' extremities (head, hands, feet) "
                             "through a first estimate and estimate again with them as landmarks, about twice the "
                             "time (auto, the default: up to 120K vertices)")
+    group.add_argument("--both-directions", default="auto", choices=["auto", "on", "off"],
+                       help="intrinsic map: also estimate it from the target to the source and use its inverse when "
+                            "that keeps geodesic distances clearly better (catches swapped limbs), about twice the "
+                            "time again (auto, the default: up to 120K vertices)")
 
 
 def check_output_paths(*paths) -> None:
@@ -222,7 +226,7 @@ def estimate_for(args, source, target, k_source: int, k_target: int):
     p2p = io.load_p2p(args.p2p) if getattr(args, "p2p", None) else None
     if p2p is not None and args.map != "p2p":
         raise InputError("--p2p needs --map p2p")
-    options = IntrinsicOptions(automatic_landmarks=args.auto_landmarks)
+    options = IntrinsicOptions(automatic_landmarks=args.auto_landmarks, both_directions=args.both_directions)
     return estimate_map(
         source, target, k_source, k_target, args.map, p2p=p2p, landmarks=landmarks, align=args.align, refine=args.refine,
         options=options,

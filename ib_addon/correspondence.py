@@ -34,6 +34,7 @@ from scipy.spatial import cKDTree
 
 from .alignment import Alignment, SurfaceIndex, icp_align
 from .descriptor_map import multiplication_operators, orientation_operators, solve_descriptor_maps
+from .directions import better_direction
 from .descriptors import biharmonic_distances, landmark_wave_kernels, log_energies, normalise_columns, wave_kernel_signature
 from .errors import InputError
 from .extremities import extremities, paired_extremities
@@ -132,6 +133,15 @@ class IntrinsicOptions:
             different proportions or with missing parts and costs at most
             half a percent where the map was already good
             (docs/correspondence.md).
+        both_directions: also estimate the map from the target to the
+            source and use its inverse where it keeps geodesic distances
+            clearly better (:mod:`directions`; about twice the time again):
+            ``"on"``, ``"off"``, or ``"auto"`` (the default), on while both
+            largest pieces have at most ``BOTH_DIRECTIONS_VERTICES``
+            vertices. Measured in ``bench correspondence``: an estimate onto
+            the rest body from a character of other proportions swapped its
+            arms or legs in 4 of 12 cases, and the inverse of the other
+            direction's map did not.
     """
 
     initial_size: int = 40
@@ -151,13 +161,19 @@ class IntrinsicOptions:
     seed: int = 0
     pull_back_in_triangles: bool = True
     automatic_landmarks: str = "auto"
+    both_directions: str = "auto"
 
 
 AUTOMATIC_LANDMARK_CHOICES = ("auto", "on", "off")
+DIRECTION_CHOICES = ("auto", "on", "off")
 
 #: ``automatic_landmarks="auto"`` estimates twice up to this many vertices on both largest pieces (the second
 #: estimate doubles the map's time; above, the map already runs on thinned samples).
 AUTOMATIC_LANDMARK_VERTICES = 2 * maps.THINNED_VERTICES
+
+#: ``both_directions="auto"`` also estimates the reverse map up to this many vertices on both largest pieces
+#: (it doubles the map's time again).
+BOTH_DIRECTIONS_VERTICES = AUTOMATIC_LANDMARK_VERTICES
 
 #: Fewer paired extremities than this do not make a second estimate.
 MIN_AUTOMATIC_LANDMARKS = 3
@@ -846,10 +862,12 @@ def intrinsic_map(
     """The intrinsic estimate (module docstring), on each shape's largest connected piece.
 
     ``landmarks`` are (source, target) pairs of *input* vertex indices.
-    Without them, ``options.automatic_landmarks`` estimates twice: the
-    first map pairs the pieces' extremities (:func:`automatic_landmarks`),
-    and with at least ``MIN_AUTOMATIC_LANDMARKS`` pairs the second estimate
-    uses them as landmarks. Target vertices outside the largest piece take
+    Without them, ``options.automatic_landmarks`` estimates twice
+    (:func:`one_way_map`). With ``options.both_directions`` the map is also
+    estimated from the target to the source, and its inverse replaces the
+    forward map when it keeps geodesic distances clearly better
+    (:func:`directions.better_direction`; the report's ``direction``).
+    Target vertices outside the largest piece take
     the map of the nearest vertex of it in space. ZoomOut ends at
     ``min(k_source, k_target)``; the returned C (k_target × k_source) is the
     map of the final point map.
@@ -861,20 +879,24 @@ def intrinsic_map(
         raise InputError(
             f"automatic landmarks must be one of {', '.join(AUTOMATIC_LANDMARK_CHOICES)}, got {options.automatic_landmarks!r}"
         )
+    if options.both_directions not in DIRECTION_CHOICES:
+        raise InputError(f"both directions must be one of {', '.join(DIRECTION_CHOICES)}, got {options.both_directions!r}")
     main_source, source_keep = main_component(source)
     main_target, target_keep = main_component(target)
     local = local_landmarks(source, target, pairs, source_keep, target_keep)
     size = min(k_source, k_target, main_source.vertex_count - 1, main_target.vertex_count - 1)
-    twice = not local.size and wants_automatic_landmarks(options, main_source, main_target)
-    first = progress if progress is None or not twice else (lambda stage, f: progress(stage, 0.5 * f))
-    p2p_main, quality = intrinsic_active_map(main_source, main_target, size, local, options, first)
-    automatic = automatic_landmarks(main_source, main_target, p2p_main) if twice else np.zeros((0, 2), dtype=np.int64)
-    if automatic.shape[0] >= MIN_AUTOMATIC_LANDMARKS:
-        second = None if progress is None else (lambda stage, f: progress(f"{stage} (landmarks)", 0.5 + 0.5 * f))
-        p2p_main, quality = intrinsic_active_map(main_source, main_target, size, automatic, options, second)
-    else:
-        automatic = automatic[:0]
-    quality["automatic_landmarks"] = int(automatic.shape[0])
+    both = wants_both_directions(options, main_source, main_target)
+    forward_progress = progress if progress is None or not both else (lambda stage, f: progress(stage, 0.5 * f))
+    p2p_main, quality = one_way_map(main_source, main_target, size, local, options, forward_progress)
+    if both:
+        reverse_progress = None if progress is None else (lambda stage, f: progress(f"{stage} (reverse)", 0.5 + 0.5 * f))
+        reverse, reverse_quality = one_way_map(main_target, main_source, size, local[:, ::-1], options, reverse_progress)
+        fixed = (local[:, 1], local[:, 0]) if local.size else None
+        p2p_main, direction = better_direction(main_source, main_target, p2p_main, reverse, fixed)
+        if direction["chosen"] == "reverse":
+            quality = {**reverse_quality, **map_quality(main_source, main_target, p2p_main)}
+            quality.pop("candidates", None)
+        quality["direction"] = direction
     p2p = np.empty(target.vertex_count, dtype=np.int64)
     p2p[target_keep] = source_keep[p2p_main]
     if target_keep.size < target.vertex_count:
@@ -888,6 +910,37 @@ def intrinsic_map(
     if options.pull_back_in_triangles:
         pull_back = refine_to_triangles(phi_m @ functional_map.T, phi_n, source.mesh.faces, p2p)
     return MapEstimate(functional_map, "intrinsic", p2p=input_p2p(source, target, p2p), quality=quality, pull_back=pull_back)
+
+
+def one_way_map(
+    source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions, progress: ProgressCallback | None = None
+) -> tuple[np.ndarray, dict]:
+    """Point map (target → source) of two connected shapes, estimated twice when automatic landmarks apply.
+
+    Without ``landmarks``, when ``options.automatic_landmarks`` asks for it
+    (:func:`wants_automatic_landmarks`), the first map pairs the shapes'
+    extremities (:func:`automatic_landmarks`) and with at least
+    ``MIN_AUTOMATIC_LANDMARKS`` pairs a second estimate uses them as
+    landmarks (:func:`intrinsic_active_map` both times).
+    """
+    twice = not landmarks.size and wants_automatic_landmarks(options, source, target)
+    first = progress if progress is None or not twice else (lambda stage, f: progress(stage, 0.5 * f))
+    p2p, quality = intrinsic_active_map(source, target, size, landmarks, options, first)
+    automatic = automatic_landmarks(source, target, p2p) if twice else np.zeros((0, 2), dtype=np.int64)
+    if automatic.shape[0] >= MIN_AUTOMATIC_LANDMARKS:
+        second = None if progress is None else (lambda stage, f: progress(f"{stage} (landmarks)", 0.5 + 0.5 * f))
+        p2p, quality = intrinsic_active_map(source, target, size, automatic, options, second)
+    else:
+        automatic = automatic[:0]
+    quality["automatic_landmarks"] = int(automatic.shape[0])
+    return p2p, quality
+
+
+def wants_both_directions(options: IntrinsicOptions, source: Shape, target: Shape) -> bool:
+    """Whether ``options.both_directions`` asks for the reverse estimate on these (connected) pieces."""
+    if options.both_directions == "auto":
+        return max(source.vertex_count, target.vertex_count) <= BOTH_DIRECTIONS_VERTICES
+    return options.both_directions == "on"
 
 
 def wants_automatic_landmarks(options: IntrinsicOptions, source: Shape, target: Shape) -> bool:

@@ -24,6 +24,7 @@ class Options:
     use_landmarks: bool
     landmark_prefix: str
     automatic_landmarks: str
+    both_directions: str
     group_selection: str
     chosen_groups: tuple[str, ...]
     group_filter: str
@@ -69,6 +70,7 @@ def read_options(props) -> Options:
         use_landmarks=props.use_landmarks,
         landmark_prefix=props.landmark_prefix,
         automatic_landmarks=props.automatic_landmarks.lower(),
+        both_directions=props.both_directions.lower(),
         group_selection=props.group_selection,
         chosen_groups=tuple(item.name for item in props.group_list if item.use),
         group_filter=props.group_filter,
@@ -220,8 +222,8 @@ def map_options(pairs: list[tuple[int, int]], options: Options) -> dict:
     """Keyword arguments of ``transfer_groups`` for the map.
 
     Landmarks go with every mode but identity, the alignment with spatial
-    and automatic maps, the choice of automatic landmarks with intrinsic
-    and automatic maps. An option this core's map estimation does not take
+    and automatic maps, the choices of automatic landmarks and of both
+    directions with intrinsic and automatic maps. An option this core's map estimation does not take
     is left out (its map modes are then the ones that do not use it).
     """
     extra = {}
@@ -230,5 +232,7 @@ def map_options(pairs: list[tuple[int, int]], options: Options) -> dict:
     if options.alignment != "none" and options.map_mode in ("spatial", "auto"):
         extra["align"] = options.alignment
     if options.map_mode in ("intrinsic", "auto"):
-        extra["options"] = IntrinsicOptions(automatic_landmarks=options.automatic_landmarks)
+        extra["options"] = IntrinsicOptions(
+            automatic_landmarks=options.automatic_landmarks, both_directions=options.both_directions
+        )
     return {key: value for key, value in extra.items() if core_accepts(key)}

@@ -68,6 +68,8 @@ class TransferPlan(Plan):
             landmarks = f", {len(target.landmarks)} landmark(s)" if target.landmarks else (
                 f", {automatic} automatic landmark(s)" if automatic else ""
             )
+            if report["map"].get("direction", {}).get("chosen") == "reverse":
+                landmarks += ", the inverse of the reverse map"
             lines.append(
                 f"Transferred {len(self.names)} group(s) from {self.source.object_name!r} to {obj.name!r} "
                 f"({report['map']['mode']} map{landmarks}, {report.get('output_rule', 'ib')} output, "

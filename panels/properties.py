@@ -140,6 +140,17 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         default="AUTO",
         description="Without landmark groups, the intrinsic map finds landmarks of its own at the meshes' extremities",
     )
+    both_directions: EnumProperty(
+        name="Both Directions",
+        items=[
+            ("AUTO", "Auto", "On for meshes up to 120K vertices: also map the target onto the source and use the "
+             "inverse of that map when it keeps distances on the surface clearly better (catches swapped limbs)"),
+            ("ON", "On", "At any size (it doubles the intrinsic map's time again)"),
+            ("OFF", "Off", "Only the map from the target onto the source"),
+        ],
+        default="AUTO",
+        description="The intrinsic map is also estimated the other way round, and the better of the two is used",
+    )
     landmark_name: StringProperty(
         name="Landmark Name",
         description="Name for Mark Landmark: the selected vertex becomes the group prefix_name",

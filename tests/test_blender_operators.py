@@ -39,7 +39,7 @@ def test_defaults_follow_the_paper(run):
     assert (d["mesh_source"], d["coefficients"], d["group_selection"]) == ("BASE", "SPARSE", "ALL")
     assert d["map_mode"] in ("AUTO", "IDENTITY")
     assert d["output_rule"] == "HYBRID"
-    assert d["automatic_landmarks"] == "AUTO"
+    assert d["automatic_landmarks"] == "AUTO" and d["both_directions"] == "AUTO"
 
 
 def test_output_rules_copy_through_the_identity_or_follow_the_paper(run):
@@ -306,3 +306,7 @@ def test_marked_landmarks_pair_the_meshes_in_a_transfer(landmarks):
         report = out["report"]["details"]["targets"]["Curled"]
         assert report["map"]["mode"] == "intrinsic" and report["map"]["automatic_landmarks"] == count
         assert ("6 automatic landmark(s)" in out["report"]["messages"][0]) == (flag == "AUTO")
+        assert report["map"]["direction"]["chosen"] in ("forward", "reverse")  # estimated both ways by default
+    one_way = landmarks["one_way"]
+    assert one_way["result"] == ["FINISHED"], one_way["error"]
+    assert "direction" not in one_way["report"]["details"]["targets"]["Curled"]["map"]

@@ -1,6 +1,6 @@
 """Quality of the estimated correspondence on the bundled CC0 human.
 
-``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--strong-variants SEED ...] [--strong-poses NAME ...] [--strong-strength S] [--quick] [--no-blender] [--subdivide LEVELS] [--out FILE.json]``
+``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--strong-variants SEED ...] [--strong-poses NAME ...] [--strong-strength S] [--partial PARTS ...] [--no-reverse] [--quick] [--no-blender] [--subdivide LEVELS] [--out FILE.json]``
 
 Body-part segments (the 163 skin-weight bones grouped into parts, each
 vertex to its dominant part) go from the rest body to each target through
@@ -25,10 +25,16 @@ basis where it tears; ``ib_addon.output_rules``). Cases:
   turn) and decimated to half its vertices (Blender's decimate; without
   ``bpy`` not decimated), with 5 landmark pairs and with none: intrinsic,
   outside the bar;
-- every intrinsic case without landmarks twice: with the automatic
-  landmarks (the default below 120K vertices; ``+N auto lm`` in the method
-  column: N extremities paired, ``IntrinsicOptions.automatic_landmarks``)
-  and without them (``auto lm off``);
+- every intrinsic case without landmarks three times: as by default (below
+  120K vertices: with automatic landmarks, ``+N auto lm`` in the method
+  column: N extremities paired, ``IntrinsicOptions.automatic_landmarks``;
+  and estimated both ways, ``inv`` when the inverse of the reverse map won,
+  ``IntrinsicOptions.both_directions``), without the automatic landmarks
+  (``auto lm off``) and one way only (``one way``);
+- the reverse cases (``--no-reverse`` skips them): each decimated strong
+  variant and each remeshed body as the source, the rest body the target,
+  intrinsic without landmarks, by default and one way only, and Data
+  Transfer;
 - rest → ``notoes.obj`` (other connectivity, same pose): spatial; and the
   same file in centimetres, Z up and moved, through the automatic mode
   (:func:`~ib_addon.correspondence.common_placement`);
@@ -207,42 +213,24 @@ class Bench:
         target.spectrum(self.settings.target_k)
         spectrum_seconds = time.perf_counter() - start
         labels = self.labels[truth]
-        # without landmarks the intrinsic map finds some of its own (the default); "off" runs it without them
-        runs = [(count, "auto") for count in landmark_counts]
+        # without landmarks the intrinsic map finds some of its own and runs both ways (the defaults);
+        # "auto lm off" and "one way" run it without each
+        runs = [(count, {}) for count in landmark_counts]
         if mode == "intrinsic" and 0 in landmark_counts:
-            runs.insert(runs.index((0, "auto")) + 1, (0, "off"))
-        for count, automatic in runs:
+            at = runs.index((0, {})) + 1
+            runs[at:at] = [(0, {"automatic_landmarks": "off"}), (0, {"both_directions": "off"})]
+        for count, choices in runs:
             pairs = self.landmark_pairs(vertices, posed)[:count] if count else None
             start = time.perf_counter()
             estimate = estimate_map(
                 self.source, target, self.settings.k, self.settings.target_k, mode, p2p=p2p, landmarks=pairs,
-                options=IntrinsicOptions(automatic_landmarks=automatic),
+                options=IntrinsicOptions(**choices),
             )
             seconds = time.perf_counter() - start
-            found = estimate.quality.get("automatic_landmarks", 0)
-            method = f"ours ({estimate.mode})" + (f" +{found} auto lm" if found else " auto lm off" if automatic == "off" else "")
-            by_rule = {}
-            for rule in OUTPUT_RULES:
-                result = transfer_groups(
-                    self.source, target, {**self.groups, **self.soft_groups}, replace(self.settings, output_rule=rule),
-                    map_estimate=estimate,
-                )
-                segments, soft = np.split(result.weights, 2, axis=1)
-                by_rule[rule] = {
-                    "label_accuracy": label_accuracy(segments, labels),
-                    "weight_error": self.weight_error(soft, truth, target),
-                }
-            self.rows.append({
-                "case": case, "method": method, "landmarks": count, "automatic": automatic, "automatic_landmarks": found,
-                "target_vertices": int(len(vertices)),
-                "label_accuracy": by_rule[self.settings.output_rule]["label_accuracy"],
-                "weight_error": by_rule[self.settings.output_rule]["weight_error"],
-                "by_rule": by_rule,
-                "geodesic_error": geodesic_error(self.source, estimate.p2p, truth),
-                "map_seconds": seconds, "spectrum_seconds": spectrum_seconds,
-                "quality": {k: v for k, v in estimate.quality.items() if k in ("coverage", "orientation", "stretch", "mean_gap")},
-            })
-            self.print_row(self.rows[-1])
+            by_rule = self.by_rule(self.source, target, {**self.groups, **self.soft_groups}, estimate, labels,
+                                   self.part_weights[truth])
+            self.record(case, estimate, count, choices, len(vertices), by_rule,
+                        geodesic_error(self.source, estimate.p2p, truth), seconds, spectrum_seconds)
         if self.use_blender and data_transfer:
             start = time.perf_counter()
             both = data_transfer_weights(
@@ -255,15 +243,87 @@ class Bench:
             self.rows.append({
                 "case": case, "method": "Blender Data Transfer", "landmarks": 0, "target_vertices": int(len(vertices)),
                 "label_accuracy": label_accuracy(weights, labels),
-                "weight_error": self.weight_error(soft, truth, target),
+                "weight_error": self.weight_error(soft, self.part_weights[truth], target),
                 "geodesic_error": geodesic_error(self.source, nearest, truth),
                 "map_seconds": seconds, "spectrum_seconds": 0.0, "quality": {},
             })
             self.print_row(self.rows[-1])
 
-    def weight_error(self, weights: np.ndarray, truth: np.ndarray, target: Shape) -> float:
+    def by_rule(self, source: Shape, target: Shape, groups: dict, estimate, labels: np.ndarray, true_weights: np.ndarray) -> dict:
+        """Label accuracy and weight error of each output rule through one estimate (segments, then soft groups)."""
+        by_rule = {}
+        for rule in OUTPUT_RULES:
+            result = transfer_groups(source, target, groups, replace(self.settings, output_rule=rule), map_estimate=estimate)
+            segments, soft = np.split(result.weights, 2, axis=1)
+            by_rule[rule] = {
+                "label_accuracy": label_accuracy(segments, labels),
+                "weight_error": self.weight_error(soft, true_weights, target),
+            }
+        return by_rule
+
+    def record(self, case: str, estimate, count: int, choices: dict, vertex_count: int, by_rule: dict,
+               geodesic: float, seconds: float, spectrum_seconds: float) -> None:
+        """Add (and print) the row of one estimate; ``choices`` are the IntrinsicOptions it ran with."""
+        found = estimate.quality.get("automatic_landmarks", 0)
+        inverse = estimate.quality.get("direction", {}).get("chosen") == "reverse"
+        method = f"ours ({estimate.mode})" + (f" +{found} auto lm" if found else "") + (" inv" if inverse else "")
+        method += "".join(f" {label}" for key, label in (("automatic_landmarks", "auto lm off"), ("both_directions", "one way"))
+                          if choices.get(key) == "off")
+        self.rows.append({
+            "case": case, "method": method, "landmarks": count,
+            "automatic": choices.get("automatic_landmarks", "auto"), "both_directions": choices.get("both_directions", "auto"),
+            "automatic_landmarks": found, "direction": estimate.quality.get("direction"),
+            "target_vertices": int(vertex_count),
+            "label_accuracy": by_rule[self.settings.output_rule]["label_accuracy"],
+            "weight_error": by_rule[self.settings.output_rule]["weight_error"],
+            "by_rule": by_rule,
+            "geodesic_error": geodesic,
+            "map_seconds": seconds, "spectrum_seconds": spectrum_seconds,
+            "quality": {k: v for k, v in estimate.quality.items() if k in ("coverage", "orientation", "stretch", "mean_gap")},
+        })
+        self.print_row(self.rows[-1])
+
+    def run_reverse(self, case: str, vertices, faces, truth: np.ndarray) -> None:
+        """The other way round: the groups go from ``vertices`` (``truth``: its vertices' rest-body vertices) to the rest body.
+
+        Intrinsic without landmarks, by default and one way only, and Data Transfer.
+        """
+        start = time.perf_counter()
+        source = Shape(vertices, faces)
+        source.spectrum(self.settings.k)
+        spectrum_seconds = time.perf_counter() - start
+        groups = {name: values[truth] for name, values in {**self.groups, **self.soft_groups}.items()}
+        identity = np.arange(self.source.vertex_count)
+        for choices in ({}, {"both_directions": "off"}):
+            start = time.perf_counter()
+            estimate = estimate_map(
+                source, self.source, self.settings.k, self.settings.target_k, "intrinsic", options=IntrinsicOptions(**choices)
+            )
+            seconds = time.perf_counter() - start
+            by_rule = self.by_rule(source, self.source, groups, estimate, self.labels, self.part_weights)
+            # each rest vertex's image, taken back to the rest body by the truth, against the vertex itself
+            self.record(case, estimate, 0, choices, self.source.vertex_count, by_rule,
+                        geodesic_error(self.source, truth[estimate.p2p], identity), seconds, spectrum_seconds)
+        if self.use_blender:
+            start = time.perf_counter()
+            both = data_transfer_weights(
+                vertices, faces, np.hstack([self.segments[truth], self.part_weights[truth]]), self.source_vertices, self.faces
+            )
+            seconds = time.perf_counter() - start
+            weights, soft = np.split(both, 2, axis=1)
+            nearest = SurfaceIndex(np.asarray(vertices, dtype=np.float64), faces).closest(self.source_vertices).nearest_corner(faces)
+            self.rows.append({
+                "case": case, "method": "Blender Data Transfer", "landmarks": 0, "target_vertices": int(self.source.vertex_count),
+                "label_accuracy": label_accuracy(weights, self.labels),
+                "weight_error": self.weight_error(soft, self.part_weights, self.source),
+                "geodesic_error": geodesic_error(self.source, truth[nearest], identity),
+                "map_seconds": seconds, "spectrum_seconds": 0.0, "quality": {},
+            })
+            self.print_row(self.rows[-1])
+
+    def weight_error(self, weights: np.ndarray, true_weights: np.ndarray, target: Shape) -> float:
         """Mean over parts of eq. 15 for the soft part weights: ``∫ (w - w_true)² / ∫ w_true²`` on the target."""
-        return float(relative_error(self.part_weights[truth], weights, target.input_mass).mean())
+        return float(relative_error(true_weights, weights, target.input_mass).mean())
 
     @staticmethod
     def print_row(row: dict) -> None:
@@ -275,7 +335,7 @@ class Bench:
             accuracies = f"{row['label_accuracy']:>7.4f}" + " " * 16
             errors = f"{row['weight_error']:>7.4f}" + " " * 16
         print(
-            f"{row['case']:<28} {row['method']:<26} {row['landmarks']:>3} {row['target_vertices']:>7}"
+            f"{row['case']:<38} {row['method']:<34} {row['landmarks']:>3} {row['target_vertices']:>7}"
             f" {accuracies} {errors} {row['geodesic_error']:>8.4f} {row['map_seconds']:>7.1f}"
             f" {row['spectrum_seconds']:>7.1f}",
             flush=True,
@@ -283,8 +343,8 @@ class Bench:
 
 
 HEADER = (
-    f"{'':<28} {'':<26} {'':>3} {'':>7} {'label accuracy':<23} {'weight error (eq. 15)':<23}\n"
-    f"{'case':<28} {'method':<26} {'lm':>3} {'verts':>7} "
+    f"{'':<38} {'':<34} {'':>3} {'':>7} {'label accuracy':<23} {'weight error (eq. 15)':<23}\n"
+    f"{'case':<38} {'method':<34} {'lm':>3} {'verts':>7} "
     + " ".join(f"{rule:>7}" for rule in OUTPUT_RULES) + " "
     + " ".join(f"{rule:>7}" for rule in OUTPUT_RULES)
     + f" {'geodesic':>8} {'map s':>7} {'spec s':>7}"
@@ -326,6 +386,7 @@ def summary(rows: list[dict]) -> list[str]:
             r for r in rows
             if r["case"].split(" ")[0].startswith(case) and (case != "posed" or "+" not in r["case"])
             and r["method"].startswith(method) and r["landmarks"] == count and r.get("automatic") != "off"
+            and r.get("both_directions") != "off" and not r["case"].startswith("reverse")
         ]
         if not matching:
             continue
@@ -352,6 +413,8 @@ def main(argv=None) -> int:
     parser.add_argument("--partial", nargs="*", default=[], metavar="PARTS",
                         help="partial targets: the first pose without the parts named (joined by +, e.g. "
                              "hand.L+hand.R or head), their vertices removed; none by default")
+    parser.add_argument("--no-reverse", action="store_true",
+                        help="skip the reverse cases (the strong variants and remeshed bodies as sources, the rest body the target)")
     parser.add_argument("--quick", action="store_true", help="only the first pose, no remeshing, no other subjects")
     parser.add_argument("--no-blender", action="store_true", help="skip Blender's Data Transfer and the remeshed cases")
     parser.add_argument("--subdivide", type=int, default=0, metavar="LEVELS",
@@ -368,6 +431,7 @@ def main(argv=None) -> int:
     print(HEADER)
     identity = np.arange(bench.source_vertices.shape[0])
     posed_copies = {}
+    reverse = []  # (case, vertices, faces, truth) of sources for the reverse cases
     for pose in poses:
         posed = makehuman.pose_body(bench.body, pose_rotations(pose))
         posed_copies[pose] = posed
@@ -393,6 +457,7 @@ def main(argv=None) -> int:
             vertices, faces = remesh(other, bench.body.faces, "decimate", voxel_size=VOXEL_SIZE, ratio=DECIMATE_RATIO)
             truth, _ = makehuman.closest_vertex_map(vertices, other, bench.body.faces)
             bench.run(f"{name}+dec", vertices, faces, truth, "intrinsic", (5, 0), other)
+            reverse.append((f"reverse: {name}+dec", vertices, faces, truth))
         else:
             bench.run(name, other, bench.faces, identity, "intrinsic", (5, 0), other)
     for spec in [] if args.subdivide else args.partial:
@@ -415,6 +480,9 @@ def main(argv=None) -> int:
             vertices, faces = remesh(posed, bench.body.faces, mode, voxel_size=VOXEL_SIZE, ratio=DECIMATE_RATIO)
             truth, _ = makehuman.closest_vertex_map(vertices, posed, bench.body.faces)
             bench.run(f"posed+{mode} {pose}", vertices, faces, truth, "intrinsic", (5, 0), posed)
+            reverse.append((f"reverse: posed+{mode} {pose}", vertices, faces, truth))
+    for case, vertices, faces, truth in [] if args.no_reverse else reverse:
+        bench.run_reverse(case, vertices, faces, truth)
     return finish(bench.rows, args.out)
 
 

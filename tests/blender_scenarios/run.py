@@ -144,6 +144,7 @@ def scenario_operators() -> dict:
         "replace": s.replace_existing, "weight_mode": s.weight_mode, "color": s.use_color_attribute,
         "mesh_source": s.mesh_source, "coefficients": s.coefficients, "group_selection": s.group_selection,
         "output_rule": s.output_rule, "automatic_landmarks": s.automatic_landmarks,
+        "both_directions": s.both_directions,
     }
 
     scenes.select(source, target)
@@ -827,6 +828,9 @@ def scenario_landmarks(library_path: str) -> dict:
     for flag in ('AUTO', 'OFF'):
         s.automatic_landmarks, s.output_suffix = flag, f"_{flag.lower()}"
         out[f"automatic_{flag}"] = call(bpy.ops.object.ib_transfer_groups)
+    s.automatic_landmarks, s.both_directions, s.output_suffix = 'AUTO', 'OFF', "_one_way"
+    out["one_way"] = call(bpy.ops.object.ib_transfer_groups)
+    s.both_directions = 'AUTO'
 
     # undo removes a new landmark group
     scenes.select(source)
