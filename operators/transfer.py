@@ -65,14 +65,14 @@ class TransferPlan(Plan):
             write_result(obj, self.names, self.outputs, weights, colors, self.options)
             seconds = sum(report["seconds"].values())
             automatic = report["map"].get("automatic_landmarks", 0)
-            landmarks = f", {len(target.landmarks)} landmark(s)" if target.landmarks else (
+            how = f", {len(target.landmarks)} landmark(s)" if target.landmarks else (
                 f", {automatic} automatic landmark(s)" if automatic else ""
             )
             if report["map"].get("direction", {}).get("chosen") == "reverse":
-                landmarks += ", the inverse of the reverse map"
+                how += ", the inverse of the reverse map"
             lines.append(
                 f"Transferred {len(self.names)} group(s) from {self.source.object_name!r} to {obj.name!r} "
-                f"({report['map']['mode']} map{landmarks}, {report.get('output_rule', 'ib')} output, "
+                f"({report['map']['mode']} map{how}, {report.get('output_rule', 'ib')} output, "
                 f"basis of {report['basis_size']} functions, {seconds:.2f} s)"
             )
             lines += [f"Warning ({obj.name}): {warning}" for warning in report.get("warnings", [])]
