@@ -164,8 +164,8 @@ class IntrinsicOptions:
     both_directions: str = "auto"
 
 
-AUTOMATIC_LANDMARK_CHOICES = ("auto", "on", "off")
-DIRECTION_CHOICES = ("auto", "on", "off")
+#: Values of the two auto/on/off options, ``automatic_landmarks`` and ``both_directions``.
+SWITCH_CHOICES = ("auto", "on", "off")
 
 #: ``automatic_landmarks="auto"`` estimates twice up to this many vertices on both largest pieces (the second
 #: estimate doubles the map's time; above, the map already runs on thinned samples).
@@ -875,17 +875,14 @@ def intrinsic_map(
     pairs = np.zeros((0, 2), dtype=np.int64) if landmarks is None else validate_landmarks(
         landmarks, source.input_vertex_count, target.input_vertex_count
     )
-    if options.automatic_landmarks not in AUTOMATIC_LANDMARK_CHOICES:
-        raise InputError(
-            f"automatic landmarks must be one of {', '.join(AUTOMATIC_LANDMARK_CHOICES)}, got {options.automatic_landmarks!r}"
-        )
-    if options.both_directions not in DIRECTION_CHOICES:
-        raise InputError(f"both directions must be one of {', '.join(DIRECTION_CHOICES)}, got {options.both_directions!r}")
+    for label, choice in (("automatic landmarks", options.automatic_landmarks), ("both directions", options.both_directions)):
+        if choice not in SWITCH_CHOICES:
+            raise InputError(f"{label} must be one of {', '.join(SWITCH_CHOICES)}, got {choice!r}")
     main_source, source_keep = main_component(source)
     main_target, target_keep = main_component(target)
     local = local_landmarks(source, target, pairs, source_keep, target_keep)
     size = min(k_source, k_target, main_source.vertex_count - 1, main_target.vertex_count - 1)
-    both = wants_both_directions(options, main_source, main_target)
+    both = switched_on(options.both_directions, main_source, main_target, BOTH_DIRECTIONS_VERTICES)
     forward_progress = progress if progress is None or not both else (lambda stage, f: progress(stage, 0.5 * f))
     p2p_main, quality = one_way_map(main_source, main_target, size, local, options, forward_progress)
     if both:
@@ -918,12 +915,12 @@ def one_way_map(
     """Point map (target → source) of two connected shapes, estimated twice when automatic landmarks apply.
 
     Without ``landmarks``, when ``options.automatic_landmarks`` asks for it
-    (:func:`wants_automatic_landmarks`), the first map pairs the shapes'
+    (``AUTOMATIC_LANDMARK_VERTICES`` for ``auto``), the first map pairs the shapes'
     extremities (:func:`automatic_landmarks`) and with at least
     ``MIN_AUTOMATIC_LANDMARKS`` pairs a second estimate uses them as
     landmarks (:func:`intrinsic_active_map` both times).
     """
-    twice = not landmarks.size and wants_automatic_landmarks(options, source, target)
+    twice = not landmarks.size and switched_on(options.automatic_landmarks, source, target, AUTOMATIC_LANDMARK_VERTICES)
     first = progress if progress is None or not twice else (lambda stage, f: progress(stage, 0.5 * f))
     p2p, quality = intrinsic_active_map(source, target, size, landmarks, options, first)
     automatic = automatic_landmarks(source, target, p2p) if twice else np.zeros((0, 2), dtype=np.int64)
@@ -936,18 +933,11 @@ def one_way_map(
     return p2p, quality
 
 
-def wants_both_directions(options: IntrinsicOptions, source: Shape, target: Shape) -> bool:
-    """Whether ``options.both_directions`` asks for the reverse estimate on these (connected) pieces."""
-    if options.both_directions == "auto":
-        return max(source.vertex_count, target.vertex_count) <= BOTH_DIRECTIONS_VERTICES
-    return options.both_directions == "on"
-
-
-def wants_automatic_landmarks(options: IntrinsicOptions, source: Shape, target: Shape) -> bool:
-    """Whether ``options.automatic_landmarks`` asks for the second estimate on these (connected) pieces."""
-    if options.automatic_landmarks == "auto":
-        return max(source.vertex_count, target.vertex_count) <= AUTOMATIC_LANDMARK_VERTICES
-    return options.automatic_landmarks == "on"
+def switched_on(choice: str, source: Shape, target: Shape, limit: int) -> bool:
+    """Whether an auto/on/off option applies to these (connected) pieces: ``auto`` while both have at most ``limit`` vertices."""
+    if choice == "auto":
+        return max(source.vertex_count, target.vertex_count) <= limit
+    return choice == "on"
 
 
 def automatic_landmarks(source: Shape, target: Shape, p2p: np.ndarray) -> np.ndarray:

@@ -44,24 +44,33 @@ def inverted_map(target: Shape, images: np.ndarray) -> np.ndarray:
     return np.where(nearest >= 0, preimage[np.maximum(nearest, 0)], -1)
 
 
-def geodesic_distortion(source: Shape, target: Shape, p2p: np.ndarray, count: int = DISTORTION_SOURCES, seed: int = 0) -> float:
-    """Mean change of geodesic distances under a target → source point map, both shapes at unit area.
+def geodesic_distortions(source: Shape, target: Shape, maps, count: int = DISTORTION_SOURCES, seed: int = 0) -> list[float]:
+    """Mean change of geodesic distances under each target → source point map, both shapes at unit area.
 
     ``D = (1/|S|) Σ_{s ∈ S} Σ_v a_v |d_N(s, v) / √|N| − d_M(p2p(s), p2p(v)) / √|M||  /  Σ_v a_v``
 
-    over ``count`` farthest-point samples S of the target, with d the
+    over ``count`` farthest-point samples S of the target (the same for
+    every map, so the target's distances are computed once), with d the
     shortest-path distances along edges and a the target's vertex areas. An
     isometry that the map follows gives 0; a map that swaps two limbs sends
     nearby points far apart and scores much higher. A pair no path joins
     counts as 1 (the size of the unit-area shape).
     """
-    p2p = np.asarray(p2p, dtype=np.int64)
     samples = farthest_point_samples(target.graph, count, seed)
     near = dijkstra(target.graph, directed=False, indices=samples) / np.sqrt(target.mass.sum())
-    far = dijkstra(source.graph, directed=False, indices=p2p[samples])[:, p2p] / np.sqrt(source.mass.sum())
-    change = np.abs(near - far)
-    change[~np.isfinite(change)] = 1.0
-    return float(np.mean(change @ target.mass) / target.mass.sum())
+    scores = []
+    for p2p in maps:
+        p2p = np.asarray(p2p, dtype=np.int64)
+        far = dijkstra(source.graph, directed=False, indices=p2p[samples])[:, p2p] / np.sqrt(source.mass.sum())
+        change = np.abs(near - far)
+        change[~np.isfinite(change)] = 1.0
+        scores.append(float(np.mean(change @ target.mass) / target.mass.sum()))
+    return scores
+
+
+def geodesic_distortion(source: Shape, target: Shape, p2p: np.ndarray, count: int = DISTORTION_SOURCES, seed: int = 0) -> float:
+    """:func:`geodesic_distortions` of one map."""
+    return geodesic_distortions(source, target, [p2p], count, seed)[0]
 
 
 def better_direction(source: Shape, target: Shape, forward: np.ndarray, reverse: np.ndarray, fixed=None) -> tuple[np.ndarray, dict]:
@@ -69,7 +78,7 @@ def better_direction(source: Shape, target: Shape, forward: np.ndarray, reverse:
 
     ``fixed`` (target vertices, source vertices), if given, are landmark
     pairs the inverse keeps as well. The inverse is chosen when its
-    :func:`geodesic_distortion` is below ``(1 - DIRECTION_MARGIN)`` times the
+    :func:`geodesic_distortions` is below ``(1 - DIRECTION_MARGIN)`` times the
     forward map's; target vertices it leaves unreached keep the forward
     map. Returns the point map and the figures that decided.
     """
@@ -77,7 +86,7 @@ def better_direction(source: Shape, target: Shape, forward: np.ndarray, reverse:
     inverse = np.where(inverse >= 0, inverse, forward)
     if fixed is not None:
         inverse[fixed[0]] = fixed[1]
-    scores = {"forward": geodesic_distortion(source, target, forward), "reverse": geodesic_distortion(source, target, inverse)}
+    scores = dict(zip(("forward", "reverse"), geodesic_distortions(source, target, [forward, inverse])))
     chosen = "reverse" if scores["reverse"] < (1.0 - DIRECTION_MARGIN) * scores["forward"] else "forward"
     figures = {"chosen": chosen, "distortion": {name: round(value, 5) for name, value in scores.items()}}
     return (inverse if chosen == "reverse" else forward), figures

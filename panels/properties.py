@@ -22,6 +22,16 @@ MAP_MODE_ITEMS = [
 ]
 
 
+def switch_property(name: str, description: str, auto: str, on: str, off: str):
+    """An Auto/On/Off choice (default Auto, on for meshes up to 120K vertices) of the intrinsic map."""
+    return EnumProperty(
+        name=name,
+        items=[("AUTO", "Auto", f"On for meshes up to 120K vertices: {auto}"), ("ON", "On", on), ("OFF", "Off", off)],
+        default="AUTO",
+        description=description,
+    )
+
+
 def default_map_mode() -> str:
     """``AUTO`` when the core offers it, else ``IDENTITY``."""
     return "AUTO" if "auto" in MAP_MODES else "IDENTITY"
@@ -129,27 +139,21 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         description="Vertex groups whose name starts with this mark one landmark each (its strongest vertex)",
         default="landmark",
     )
-    automatic_landmarks: EnumProperty(
-        name="Automatic Landmarks",
-        items=[
-            ("AUTO", "Auto", "On for meshes up to 120K vertices: pair the meshes' extremities (head, hands, feet) "
-             "through a first intrinsic map, then map again with them as landmarks"),
-            ("ON", "On", "At any size (it doubles the intrinsic map's time)"),
-            ("OFF", "Off", "One intrinsic map, without automatic landmarks"),
-        ],
-        default="AUTO",
-        description="Without landmark groups, the intrinsic map finds landmarks of its own at the meshes' extremities",
+    automatic_landmarks: switch_property(
+        "Automatic Landmarks",
+        "Without landmark groups, the intrinsic map finds landmarks of its own at the meshes' extremities",
+        auto="pair the meshes' extremities (head, hands, feet) through a first intrinsic map, "
+        "then map again with them as landmarks",
+        on="At any size (it doubles the intrinsic map's time)",
+        off="One intrinsic map, without automatic landmarks",
     )
-    both_directions: EnumProperty(
-        name="Both Directions",
-        items=[
-            ("AUTO", "Auto", "On for meshes up to 120K vertices: also map the target onto the source and use the "
-             "inverse of that map when it keeps distances on the surface clearly better (catches swapped limbs)"),
-            ("ON", "On", "At any size (it doubles the intrinsic map's time again)"),
-            ("OFF", "Off", "Only the map from the target onto the source"),
-        ],
-        default="AUTO",
-        description="The intrinsic map is also estimated the other way round, and the better of the two is used",
+    both_directions: switch_property(
+        "Both Directions",
+        "The intrinsic map is also estimated the other way round, and the better of the two is used",
+        auto="also map the target onto the source and use the inverse of that map when it keeps distances "
+        "on the surface clearly better (catches swapped limbs)",
+        on="At any size (it doubles the intrinsic map's time again)",
+        off="Only the map from the target onto the source",
     )
     landmark_name: StringProperty(
         name="Landmark Name",

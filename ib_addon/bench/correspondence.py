@@ -237,17 +237,10 @@ class Bench:
                 self.source_vertices, self.faces, np.hstack([self.segments, self.part_weights]), vertices, faces
             )
             seconds = time.perf_counter() - start
-            weights, soft = np.split(both, 2, axis=1)
             hit = SurfaceIndex(self.source_vertices, self.faces).closest(np.asarray(vertices, dtype=np.float64))
             nearest = hit.nearest_corner(self.faces)
-            self.rows.append({
-                "case": case, "method": "Blender Data Transfer", "landmarks": 0, "target_vertices": int(len(vertices)),
-                "label_accuracy": label_accuracy(weights, labels),
-                "weight_error": self.weight_error(soft, self.part_weights[truth], target),
-                "geodesic_error": geodesic_error(self.source, nearest, truth),
-                "map_seconds": seconds, "spectrum_seconds": 0.0, "quality": {},
-            })
-            self.print_row(self.rows[-1])
+            self.record_data_transfer(case, both, labels, self.part_weights[truth], target,
+                                      geodesic_error(self.source, nearest, truth), seconds)
 
     def by_rule(self, source: Shape, target: Shape, groups: dict, estimate, labels: np.ndarray, true_weights: np.ndarray) -> dict:
         """Label accuracy and weight error of each output rule through one estimate (segments, then soft groups)."""
@@ -283,6 +276,19 @@ class Bench:
         })
         self.print_row(self.rows[-1])
 
+    def record_data_transfer(self, case: str, both: np.ndarray, labels: np.ndarray, true_weights: np.ndarray, target: Shape,
+                             geodesic: float, seconds: float) -> None:
+        """Add (and print) the row of Blender's Data Transfer: ``both`` holds the segments, then the soft groups."""
+        weights, soft = np.split(both, 2, axis=1)
+        self.rows.append({
+            "case": case, "method": "Blender Data Transfer", "landmarks": 0, "target_vertices": int(target.input_vertex_count),
+            "label_accuracy": label_accuracy(weights, labels),
+            "weight_error": self.weight_error(soft, true_weights, target),
+            "geodesic_error": geodesic,
+            "map_seconds": seconds, "spectrum_seconds": 0.0, "quality": {},
+        })
+        self.print_row(self.rows[-1])
+
     def run_reverse(self, case: str, vertices, faces, truth: np.ndarray) -> None:
         """The other way round: the groups go from ``vertices`` (``truth``: its vertices' rest-body vertices) to the rest body.
 
@@ -310,16 +316,9 @@ class Bench:
                 vertices, faces, np.hstack([self.segments[truth], self.part_weights[truth]]), self.source_vertices, self.faces
             )
             seconds = time.perf_counter() - start
-            weights, soft = np.split(both, 2, axis=1)
             nearest = SurfaceIndex(np.asarray(vertices, dtype=np.float64), faces).closest(self.source_vertices).nearest_corner(faces)
-            self.rows.append({
-                "case": case, "method": "Blender Data Transfer", "landmarks": 0, "target_vertices": int(self.source.vertex_count),
-                "label_accuracy": label_accuracy(weights, self.labels),
-                "weight_error": self.weight_error(soft, self.part_weights, self.source),
-                "geodesic_error": geodesic_error(self.source, truth[nearest], identity),
-                "map_seconds": seconds, "spectrum_seconds": 0.0, "quality": {},
-            })
-            self.print_row(self.rows[-1])
+            self.record_data_transfer(case, both, self.labels, self.part_weights, self.source,
+                                      geodesic_error(self.source, truth[nearest], identity), seconds)
 
     def weight_error(self, weights: np.ndarray, true_weights: np.ndarray, target: Shape) -> float:
         """Mean over parts of eq. 15 for the soft part weights: ``∫ (w - w_true)² / ∫ w_true²`` on the target."""
