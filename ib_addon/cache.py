@@ -27,7 +27,7 @@ from .spectrum import SHIFT, Spectrum, laplacian_spectrum, select_method
 ENVIRONMENT_VARIABLE = "IB_ADDON_CACHE_DIR"
 
 #: Bumped whenever the stored layout or the solvers' output changes.
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: small pieces left out of the spectrum
 
 
 def cache_folder(cache_dir=None) -> Path | None:

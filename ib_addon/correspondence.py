@@ -49,6 +49,7 @@ from .maps import (
     validate_p2p,
 )
 from .orientation import orientation_field, orientation_score, outward_faces, vertex_normals
+from .other_pieces import map_other_pieces
 from .placement import best_axis_rotation, centred, gap_figures, sampled_rows
 from .shape import Shape
 from .spectral_projection import refine_to_triangles
@@ -478,12 +479,22 @@ def main_component(shape: Shape) -> tuple[Shape, np.ndarray]:
     return (shape, np.arange(shape.vertex_count)) if piece is None else piece
 
 
+def piece_labels(shape: Shape) -> tuple[int, np.ndarray]:
+    """``(count, label)``: the shape's connected pieces (across shared vertices), kept with the shape."""
+
+    def labels():
+        n, faces = shape.vertex_count, shape.mesh.faces
+        adjacency = sp.coo_matrix((np.ones(faces.size), (faces.reshape(-1), np.roll(faces, 1, axis=1).reshape(-1))), shape=(n, n))
+        return connected_components(adjacency, directed=False)
+
+    return shape.derive("pieces", labels)
+
+
 def largest_piece(shape: Shape) -> tuple[Shape, np.ndarray] | None:
     """:func:`main_component` of a shape in several pieces; None when it is connected."""
     n = shape.vertex_count
     faces = shape.mesh.faces
-    adjacency = sp.coo_matrix((np.ones(faces.size), (faces.reshape(-1), np.roll(faces, 1, axis=1).reshape(-1))), shape=(n, n))
-    count, label = connected_components(adjacency, directed=False)
+    count, label = piece_labels(shape)
     if count == 1:
         return None
     area = np.bincount(label, weights=shape.mass, minlength=count)
@@ -867,8 +878,9 @@ def intrinsic_map(
     estimated from the target to the source, and its inverse replaces the
     forward map when it keeps geodesic distances clearly better
     (:func:`directions.better_direction`; the report's ``direction``).
-    Target vertices outside the largest piece take
-    the map of the nearest vertex of it in space. ZoomOut ends at
+    Target vertices outside the largest piece follow it
+    (:func:`other_pieces.map_other_pieces`: onto a source piece where they
+    land in one, else the map of the nearest vertex of the largest piece). ZoomOut ends at
     ``min(k_source, k_target)``; the returned C (k_target × k_source) is the
     map of the final point map.
     """
@@ -894,18 +906,17 @@ def intrinsic_map(
             quality = {**reverse_quality, **map_quality(main_source, main_target, p2p_main)}
             quality.pop("candidates", None)
         quality["direction"] = direction
-    p2p = np.empty(target.vertex_count, dtype=np.int64)
-    p2p[target_keep] = source_keep[p2p_main]
-    if target_keep.size < target.vertex_count:
-        rest = np.setdiff1d(np.arange(target.vertex_count), target_keep)
-        nearest = cKDTree(target.mesh.vertices[target_keep]).query(target.mesh.vertices[rest], k=1)[1]
-        p2p[rest] = p2p[target_keep[nearest]]
+    p2p = map_other_pieces(
+        source.mesh.vertices, target.mesh.vertices, piece_labels(source)[1], piece_labels(target)[1],
+        source_keep, target_keep, p2p_main, source.mass, target.mass,
+    )
     phi_m, phi_n = source.spectrum(k_source).eigenvectors, target.spectrum(k_target).eigenvectors
     functional_map = functional_map_from_p2p(phi_n, target.mass, phi_m, p2p)
     quality = {**quality, "landmarks": int(pairs.shape[0]), "zoomout_size": int(size)}
     pull_back = None
     if options.pull_back_in_triangles:
-        pull_back = refine_to_triangles(phi_m @ functional_map.T, phi_n, source.mesh.faces, p2p)
+        unembedded = source.spectrum(k_source).left_out()
+        pull_back = refine_to_triangles(phi_m @ functional_map.T, phi_n, source.mesh.faces, p2p, unembedded)
     return MapEstimate(functional_map, "intrinsic", p2p=input_p2p(source, target, p2p), quality=quality, pull_back=pull_back)
 
 

@@ -11,6 +11,7 @@ from .errors import InputError
 from .metrics import power_of_two_scales
 from .settings import DEFAULT_GAMMA, DEFAULT_MAX_SAMPLES, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO, DEFAULT_TAUS
 from .shape import Shape
+from .spectrum import piece_labels
 
 
 class IndicatorBasis:
@@ -24,15 +25,22 @@ class IndicatorBasis:
             transferred again.
         samples: the Gaussian centres (active vertex indices of the source).
         taus, gamma: the parameters it was built with.
+        piece_atoms: how many of the last columns are piece atoms, the
+            indicators of the small pieces the spectrum leaves out
+            (:func:`~ib_addon.spectrum.spectral_vertices`); their columns of
+            ``coefficients`` are zero.
     """
 
-    def __init__(self, shape: Shape, matrix: sp.csc_matrix, coefficients: np.ndarray, samples, taus, gamma):
+    def __init__(
+        self, shape: Shape, matrix: sp.csc_matrix, coefficients: np.ndarray, samples, taus, gamma, piece_atoms: int = 0
+    ):
         self.shape = shape
         self.matrix = matrix
         self.coefficients = coefficients
         self.samples = np.asarray(samples)
         self.taus = tuple(taus)
         self.gamma = float(gamma)
+        self.piece_atoms = int(piece_atoms)
 
     @classmethod
     def build(
@@ -50,13 +58,22 @@ class IndicatorBasis:
 
         ``sample_ratio`` of the vertices are centres, at most ``max_samples``
         (0: no limit); ``samples`` (active vertex indices) overrides both.
+        Small pieces left out of the spectrum get no centre; each is one
+        atom instead, its indicator (:func:`piece_indicators`), after the
+        Gaussians' atoms.
         """
         spectrum = shape.spectrum(k)
+        left_out = spectrum.left_out()
         if samples is None:
-            samples = shape.farthest_point_samples(sample_ratio, seed, max_samples)
+            among = np.setdiff1d(np.arange(shape.vertex_count), left_out) if left_out.size else None
+            samples = shape.farthest_point_samples(sample_ratio, seed, max_samples, among=among)
         coefficients = gaussian_coefficients(spectrum.eigenvalues, spectrum.eigenvectors, samples, taus)
         matrix = indicators_from_coefficients(spectrum.eigenvectors, coefficients, gamma)
-        return cls(shape, matrix, coefficients, samples, taus, gamma)
+        pieces = piece_indicators(shape, left_out)
+        if pieces.shape[1]:
+            matrix = sp.csc_matrix(sp.hstack([matrix, pieces]))
+            coefficients = np.hstack([coefficients, np.zeros((coefficients.shape[0], pieces.shape[1]))])
+        return cls(shape, matrix, coefficients, samples, taus, gamma, piece_atoms=pieces.shape[1])
 
     @property
     def size(self) -> int:
@@ -97,7 +114,7 @@ class IndicatorBasis:
         out = self.shape.to_input(values)
         return out[:, 0] if single else out
 
-    def transfer(self, target: Shape, functional_map: np.ndarray, columns=None) -> "IndicatorBasis":
+    def transfer(self, target: Shape, functional_map: np.ndarray, columns=None, point_map=None) -> "IndicatorBasis":
         """Eq. 11–12: the same Gaussians built on ``target`` through ``C`` (k_N × k_M), binarised.
 
         Column j of the result corresponds to column j here, so the source
@@ -105,17 +122,33 @@ class IndicatorBasis:
         ``columns`` (indices), if given, limits the work to those Gaussians and
         leaves the other columns empty: enough to decode coefficients that are
         zero elsewhere, as sparse ones (eq. 9) mostly are.
+
+        Piece atoms have no Gaussian for C to carry: through ``point_map``
+        (for each active target vertex its active source vertex), if given,
+        a piece atom becomes the target vertices mapped into its piece,
+        ``b_N(t) = b_M(point_map(t))``; without one it stays empty.
         """
         k_target = np.asarray(functional_map).shape[0]
         spectrum = target.spectrum(k_target)
-        target_coefficients = transfer_coefficients(functional_map, self.coefficients, spectrum.k)
-        if columns is None:
-            matrix = indicators_from_coefficients(spectrum.eigenvectors, target_coefficients, self.gamma)
+        columns = np.arange(self.size) if columns is None else np.unique(np.asarray(columns, dtype=np.int64))
+        first_piece = self.size - self.piece_atoms
+        gaussians, pieces = columns[columns < first_piece], columns[columns >= first_piece]
+        target_coefficients = transfer_coefficients(functional_map, self.coefficients[:, gaussians], spectrum.k)
+        built = indicators_from_coefficients(spectrum.eigenvectors, target_coefficients, self.gamma)
+        if pieces.size and point_map is not None:
+            built = sp.csc_matrix(sp.hstack([built, self.matrix[:, pieces][np.asarray(point_map)]]))
         else:
-            columns = np.unique(np.asarray(columns, dtype=np.int64))
-            built = indicators_from_coefficients(spectrum.eigenvectors, target_coefficients[:, columns], self.gamma)
-            counts = np.zeros(self.size, dtype=np.int64)
-            counts[columns] = np.diff(built.indptr)
-            indptr = np.concatenate([[0], np.cumsum(counts)])
-            matrix = sp.csc_matrix((built.data, built.indices, indptr), shape=(target.vertex_count, self.size))
-        return IndicatorBasis(target, matrix, self.coefficients, self.samples, self.taus, self.gamma)
+            pieces = pieces[:0]
+        counts = np.zeros(self.size, dtype=np.int64)
+        counts[np.concatenate([gaussians, pieces])] = np.diff(built.indptr)
+        indptr = np.concatenate([[0], np.cumsum(counts)])
+        matrix = sp.csc_matrix((built.data, built.indices, indptr), shape=(target.vertex_count, self.size))
+        return IndicatorBasis(target, matrix, self.coefficients, self.samples, self.taus, self.gamma, self.piece_atoms)
+
+
+def piece_indicators(shape: Shape, vertices: np.ndarray) -> sp.csc_matrix:
+    """One indicator per connected piece among ``vertices`` (whole pieces): ``b_P(v) = 1`` on P, 0 elsewhere (n × pieces)."""
+    vertices = np.asarray(vertices, dtype=np.int64)
+    _, column = np.unique(piece_labels(shape.stiffness)[vertices], return_inverse=True)
+    count = int(column.max()) + 1 if vertices.size else 0
+    return sp.csc_matrix((np.ones(vertices.size), (vertices, column)), shape=(shape.vertex_count, count))

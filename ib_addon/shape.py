@@ -103,9 +103,17 @@ class Shape:
             raise ValueError("the spectrum does not belong to this mesh")
         self._spectrum = spectrum
 
-    def farthest_point_samples(self, ratio: float, seed: int = 0, max_samples: int = 0) -> np.ndarray:
-        """Geodesic farthest-point samples (active vertex indices): ``ratio`` of the vertices, at most ``max_samples`` (> 0)."""
-        return farthest_point_samples(self.graph, sample_count(self.vertex_count, ratio, max_samples), seed)
+    def farthest_point_samples(self, ratio: float, seed: int = 0, max_samples: int = 0, among=None) -> np.ndarray:
+        """Geodesic farthest-point samples (active vertex indices): ``ratio`` of the vertices, at most ``max_samples`` (> 0).
+
+        ``among`` (active vertex indices, whole pieces), if given, restricts
+        the samples and the count to those vertices.
+        """
+        if among is None:
+            return farthest_point_samples(self.graph, sample_count(self.vertex_count, ratio, max_samples), seed)
+        among = np.asarray(among, dtype=np.int64)
+        graph = self.graph[among][:, among]
+        return among[farthest_point_samples(graph, sample_count(among.size, ratio, max_samples), seed)]
 
     def cells(self, count: int) -> tuple[np.ndarray, np.ndarray]:
         """``count`` vertices drawn uniformly and each vertex's nearest of them (:func:`~ib_addon.sampling.uniform_cells`), kept."""

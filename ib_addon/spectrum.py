@@ -8,6 +8,7 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.sparse.csgraph import connected_components
 
 from .eigensolvers import NotConverged, block_lanczos, interior_block_lanczos
 from .errors import InputError
@@ -28,6 +29,15 @@ KRYLOV_ROOM = 6
 #: Shift-invert point σ for unit-area meshes, whose λ_2 is of order 10.
 SHIFT = -1e-2
 
+#: A connected piece with less than this share of the mesh's area is left out
+#: of the spectrum (:func:`spectral_vertices`). By Weyl's law (λ_j ≈ 4π j / area)
+#: such a piece hosts about ``share · k`` of the first k eigenfunctions: below
+#: 1 / k (1 % for the default k = 100) only its constant, which would take one
+#: of the k slots and add nothing but the piece's indicator. A mesh with eyes,
+#: teeth or joint helpers as pieces of their own (the MakeHuman base mesh has
+#: 153 besides the body) would otherwise spend all k eigenpairs on constants.
+SMALL_PIECE_SHARE = 0.01
+
 #: Solvers of :func:`laplacian_spectrum`.
 METHODS = ("auto", "dense", "arpack", "block-lanczos", "interior-lanczos")
 
@@ -42,6 +52,10 @@ class Spectrum:
     @property
     def k(self) -> int:
         return int(self.eigenvalues.size)
+
+    def left_out(self) -> np.ndarray:
+        """Vertices on which every eigenfunction is zero: the small pieces :func:`spectral_vertices` left out."""
+        return np.flatnonzero(~np.any(self.eigenvectors != 0, axis=1))
 
     def truncated(self, k: int) -> "Spectrum":
         """The first k eigenpairs."""
@@ -82,10 +96,39 @@ def select_method(vertex_count: int, method: str = "auto", k: int = 1) -> str:
     return "interior-lanczos" if KRYLOV_ROOM * k <= vertex_count else "arpack"
 
 
+def piece_labels(stiffness: sp.spmatrix) -> np.ndarray:
+    """The connected piece of each vertex (connected components of W's sparsity graph)."""
+    return connected_components(stiffness, directed=False)[1]
+
+
+def spectral_vertices(stiffness: sp.spmatrix, mass: np.ndarray, k: int) -> np.ndarray | None:
+    """The vertices the spectrum is taken on, or None for all of them.
+
+    W is block diagonal over the connected pieces, so its eigenpairs are
+    those of each piece, extended by zero. A piece P with area
+    ``Σ_{v∈P} a_v < SMALL_PIECE_SHARE · Σ_v a_v`` is left out (its rows of Φ
+    are zero; the indicator basis gives it an atom of its own). All pieces
+    are kept when none is small, when all are, and when the kept ones have
+    no more than k vertices.
+    """
+    labels = piece_labels(stiffness)
+    area = np.bincount(labels, weights=mass)
+    small = area < SMALL_PIECE_SHARE * area.sum()
+    if not small.any() or small.all():
+        return None
+    kept = np.flatnonzero(~small[labels])
+    return kept if kept.size > k else None
+
+
 def laplacian_spectrum(
     stiffness: sp.spmatrix, mass: np.ndarray, k: int, method: str = "auto", progress=None
 ) -> Spectrum:
     """Solve ``W φ = λ A φ`` for the k smallest eigenvalues.
+
+    On a mesh in several pieces, pieces with less than ``SMALL_PIECE_SHARE``
+    of the area are left out (:func:`spectral_vertices`): the pencil is
+    solved on the other pieces' vertices and the eigenvectors are zero on
+    the small ones (:meth:`Spectrum.left_out`).
 
     Returns eigenvalues in increasing order (clipped at 0) and eigenvectors
     normalised so that ``Φᵀ A Φ = I``, with signs fixed by :func:`fix_signs`.
@@ -109,6 +152,12 @@ def laplacian_spectrum(
         raise InputError("k must be at least 1")
     if k >= n:
         raise InputError(f"k ({k}) must be smaller than the number of vertices ({n})")
+    kept = spectral_vertices(stiffness, mass, k)
+    if kept is not None:
+        part = laplacian_spectrum(sp.csr_matrix(stiffness)[kept][:, kept], mass[kept], k, method, progress)
+        vectors = np.zeros((n, k), order="F")
+        vectors[kept] = part.eigenvectors
+        return Spectrum(part.eigenvalues, vectors)
     requested, method = method, select_method(n, method, k)
     if method == "interior-lanczos":
         try:

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
 import numpy as np
+import scipy.sparse as sp
 
 from .correspondence import MapEstimate, active_p2p, estimate_map, map_warning, same_topology
 from .errors import InputError
@@ -124,6 +125,7 @@ def approximate_groups(
         "vertices": shape.input_vertex_count,
         "basis_size": basis.size,
         "samples": int(basis.samples.size),
+        "piece_atoms": basis.piece_atoms,
         "seconds": clock.seconds,
         "groups": {
             name: {"approximation_error": float(errors[j]), "atoms": int(np.count_nonzero(alpha[:, j]))}
@@ -151,19 +153,29 @@ def pull_back_and_trust(source: Shape, target: Shape, values: np.ndarray, estima
     """
     pull_back = estimate.pull_back
     if pull_back is None:
-        if estimate.p2p is not None:
-            mapped = active_p2p(source, target, estimate.p2p)
-        else:
-            mapped = p2p_from_functional_map(
-                estimate.functional_map, source.spectrum(k_source).eigenvectors, target.spectrum(k_target).eigenvectors
-            )
-        pull_back = pull_back_matrix(mapped, source.vertex_count)
+        pull_back = pull_back_matrix(active_point_map(source, target, estimate, k_source, k_target), source.vertex_count)
     pulled = pull_back @ source.from_input(values)
     if estimate.mode == "identity":
         return pulled, np.ones(target.vertex_count)
     source_length = median_edge_length(source.mesh.vertices, source.edges)
     trust = map_trust(source.mesh.vertices, target.mesh.vertices, target.edges, source_length, pull_back)
     return pulled, trust
+
+
+def active_point_map(source: Shape, target: Shape, estimate: MapEstimate, k_source: int, k_target: int) -> np.ndarray:
+    """The estimate's point map over active vertices (each target vertex's source vertex).
+
+    Its own p2p when it has one, else the source vertex of the largest
+    weight in each row of its pull-back, else the point map read from C
+    (:func:`maps.p2p_from_functional_map`).
+    """
+    if estimate.p2p is not None:
+        return active_p2p(source, target, estimate.p2p)
+    if estimate.pull_back is not None:
+        return np.asarray(sp.csr_matrix(estimate.pull_back).argmax(axis=1)).ravel()
+    return p2p_from_functional_map(
+        estimate.functional_map, source.spectrum(k_source).eigenvectors, target.spectrum(k_target).eigenvectors
+    )
 
 
 def pulls_back_through_known_map(source: Shape, target: Shape, settings: Settings, map_mode: str) -> bool:
@@ -236,7 +248,10 @@ def transfer_groups(
         basis_values = None  # not needed where the rule takes the pull-back alone
         if settings.output_rule == "ib" or (settings.output_rule == "hybrid" and np.any(trust < 1.0)):
             used = np.flatnonzero(np.any(alpha != 0, axis=1))  # only these Gaussians are needed on the target
-            target_basis = basis.transfer(target, map_estimate.functional_map, columns=used)
+            point_map = None  # small pieces' atoms follow the point map (IndicatorBasis.transfer)
+            if basis.piece_atoms:
+                point_map = active_point_map(source, target, map_estimate, k_source, k_target)
+            target_basis = basis.transfer(target, map_estimate.functional_map, columns=used, point_map=point_map)
             basis_values = target_basis.matrix @ alpha  # eq. 13, per active target vertex
         raw = target.to_input(combine(settings.output_rule, basis_values, pulled, trust))
     clock.done()
@@ -247,6 +262,7 @@ def transfer_groups(
         "target_vertices": target.input_vertex_count,
         "basis_size": basis.size,
         "samples": int(basis.samples.size),
+        "piece_atoms": basis.piece_atoms,
         "map": {"mode": map_estimate.mode, **map_estimate.quality},
         "output_rule": settings.output_rule,
         "seconds": clock.seconds,
