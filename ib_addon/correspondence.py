@@ -1000,18 +1000,25 @@ PLACED_MAX_GAP = 0.05
 PLACEMENT_ICP_STEPS = 5
 
 
+def largest_surface(shape: Shape, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``points`` (per active vertex) of the largest piece, with that piece's faces and masses (:func:`main_component`)."""
+    piece, keep = main_component(shape)
+    return points[keep], piece.mesh.faces, shape.mass[keep]
+
+
 def surfaces_overlap(source: Shape, target: Shape) -> tuple[bool, dict]:
     """Whether the two surfaces lie on each other in space, with the figures that decided.
 
-    Measured both ways (target vertices to the source surface and back),
-    relative to √area of the larger surface: mean gap below
-    ``AUTO_SPATIAL_MEAN_GAP`` and largest gap below ``AUTO_SPATIAL_MAX_GAP``
-    (:func:`placement.gap_figures`).
+    Measured on each mesh's largest piece (other pieces, such as eyes or a
+    helper the other mesh lacks, do not decide), both ways (target vertices
+    to the source surface and back), relative to √area of the larger
+    piece: mean gap below ``AUTO_SPATIAL_MEAN_GAP`` and largest gap below
+    ``AUTO_SPATIAL_MAX_GAP`` (:func:`placement.gap_figures`).
     """
-    size = np.sqrt(max(source.mesh.total_area, target.mesh.total_area))
-    figures = gap_figures(
-        input_coordinates(source), source.mesh.faces, source.mass, input_coordinates(target), target.mesh.faces, target.mass, size
-    )
+    source_points, source_faces, source_mass = largest_surface(source, input_coordinates(source))
+    target_points, target_faces, target_mass = largest_surface(target, input_coordinates(target))
+    size = np.sqrt(max(source_mass.sum() * source.mesh.total_area, target_mass.sum() * target.mesh.total_area))
+    figures = gap_figures(source_points, source_faces, source_mass, target_points, target_faces, target_mass, size)
     return overlapping(figures), figures
 
 
@@ -1021,16 +1028,21 @@ def overlapping(figures: dict, mean_gap: float = AUTO_SPATIAL_MEAN_GAP, max_gap:
 
 
 def placed_coordinates(shape: Shape, rotation: np.ndarray | None = None) -> np.ndarray:
-    """Active vertices at unit area about their centroid (:func:`placement.centred`), rotated by ``rotation``."""
-    points = centred(shape.mesh.vertices, shape.mass)
+    """Active vertices scaled so the largest piece has unit area, about its centroid
+    (:func:`placement.centred`), rotated by ``rotation``."""
+    _, keep = main_component(shape)
+    on_piece = np.zeros(shape.vertex_count)
+    on_piece[keep] = shape.mass[keep]
+    points = centred(shape.mesh.vertices, on_piece) / np.sqrt(on_piece.sum())
     return points if rotation is None else points @ rotation.T
 
 
 def common_placement(source: Shape, target: Shape) -> tuple[np.ndarray | None, dict]:
     """The axis rotation under which the surfaces overlap at unit area about their centroids, else None.
 
-    Both shapes are taken at unit area about their area-weighted centroids,
-    and the target under each of the 24 rotations that permute the axes
+    Both shapes are taken with their largest pieces at unit area about
+    those pieces' area-weighted centroids (:func:`placed_coordinates`; the
+    gaps are measured on the largest pieces), and the target under each of the 24 rotations that permute the axes
     (:func:`placement.best_axis_rotation`, on a sample of its vertices).
     When the best one's sampled mean gap is below ``PLACED_MEAN_GAP``
     it is checked like :func:`surfaces_overlap` (both ways, on up to
@@ -1042,13 +1054,12 @@ def common_placement(source: Shape, target: Shape) -> tuple[np.ndarray | None, d
     axis is still recognised as the same surface (``notoes.obj`` in
     centimetres: 0.08 % and 1.1 %); a mirror image is not.
     """
-    source_points = placed_coordinates(source)
-    rotation, score = best_axis_rotation(source_points, source.mesh.faces, placed_coordinates(target), target.mass)
+    source_points, source_faces, source_mass = largest_surface(source, placed_coordinates(source))
+    target_points, target_faces, target_mass = largest_surface(target, placed_coordinates(target))
+    rotation, score = best_axis_rotation(source_points, source_faces, target_points, target_mass)
     if score >= PLACED_MEAN_GAP:
         return None, {"sampled_mean_gap": round(score, 5)}
-    figures = gap_figures(
-        source_points, source.mesh.faces, source.mass, placed_coordinates(target, rotation), target.mesh.faces, target.mass, 1.0
-    )
+    figures = gap_figures(source_points, source_faces, source_mass, target_points @ rotation.T, target_faces, target_mass, 1.0)
     return (rotation if overlapping(figures, PLACED_MEAN_GAP, PLACED_MAX_GAP) else None), figures
 
 

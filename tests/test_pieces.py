@@ -139,3 +139,15 @@ def test_refinement_in_triangles_keeps_vertices_without_an_embedding():
     assert np.allclose(pull_back[n_body:], np.eye(vertices.shape[0])[n_body:])
     # without being told, the bead's vertices (all at the embedding's origin) may land anywhere on its triangles
     assert not np.allclose(refine_to_triangles(embedding, embedding, faces, p2p).toarray()[n_body:], np.eye(vertices.shape[0])[n_body:])
+
+
+def test_auto_mode_judges_the_overlap_on_the_largest_pieces():
+    """Pieces the other mesh lacks (beads beside a sphere) no longer hide that the bodies lie on each other."""
+    from ib_addon.correspondence import estimate_map
+
+    vertices, faces, n_body = body_and_beads(3)
+    finer = trimesh.Trimesh(vertices[:n_body], faces[: 2 * n_body - 4]).subdivide()
+    source = Shape(vertices, faces)
+    for target_vertices in (finer.vertices, finer.vertices * 100.0 + [0.0, 0.0, 250.0]):  # as placed; in other units, moved
+        estimate = estimate_map(source, Shape(target_vertices, finer.faces), 20, 20, "auto")
+        assert estimate.mode == "spatial", estimate.quality.get("auto")
