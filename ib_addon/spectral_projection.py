@@ -98,17 +98,14 @@ def best_on_triangles(grams: np.ndarray, products: np.ndarray) -> tuple[np.ndarr
 
 
 def refine_to_triangles(
-    source_embedding: np.ndarray, target_embedding: np.ndarray, source_faces: np.ndarray, p2p: np.ndarray,
-    unembedded: np.ndarray | None = None,
+    source_embedding: np.ndarray, target_embedding: np.ndarray, source_faces: np.ndarray, p2p: np.ndarray
 ) -> sp.csr_matrix:
     """The barycentric pull-back Π (n_N × n_M) of the refined map (module docstring).
 
     ``p2p[y]`` is y's matched source vertex (active indices); the result
     keeps y's point at least as near in the embedding as that vertex
     (a corner of its triangles is a candidate). A target vertex whose match
-    has no triangle, or is one of the source vertices ``unembedded`` (those
-    of small pieces the spectrum leaves out, :meth:`Spectrum.left_out`),
-    keeps the vertex. Work goes in blocks of whole target
+    has no triangle keeps the vertex. Work goes in blocks of whole target
     vertices with at most about ``BLOCK_PAIRS`` (vertex, triangle) pairs.
     """
     faces = np.asarray(source_faces, dtype=np.int64)
@@ -117,8 +114,6 @@ def refine_to_triangles(
     incidence = incident_triangles(faces, n_source)
     grams = corner_grams(source_embedding, faces)
     counts = np.diff(incidence.indptr)[p2p]
-    if unembedded is not None and len(unembedded):
-        counts[np.isin(p2p, unembedded)] = 0
     ends = np.cumsum(counts)
     rows, columns, weights = [np.flatnonzero(counts == 0)], [p2p[counts == 0]], [np.ones(int(np.sum(counts == 0)))]
     start = 0

@@ -6,7 +6,6 @@ import trimesh
 from ib_addon import IndicatorBasis, Shape
 from ib_addon.other_pieces import map_other_pieces, similarity_transform
 from ib_addon.settings import Settings
-from ib_addon.spectral_projection import refine_to_triangles
 from ib_addon.spectrum import SMALL_PIECE_SHARE, laplacian_spectrum, spectral_vertices
 from ib_addon.transfer import approximate_groups, transfer_groups
 
@@ -129,16 +128,15 @@ def test_other_pieces_follow_the_body_onto_their_own_piece():
     assert np.array_equal(p2p_body[n_body:], nearest)
 
 
-def test_refinement_in_triangles_keeps_vertices_without_an_embedding():
-    vertices, faces, n_body = body_and_beads(1)
-    embedding = np.zeros((vertices.shape[0], 3))
-    embedding[:n_body] = vertices[:n_body]
-    p2p = np.arange(vertices.shape[0])
-    bead = np.arange(n_body, vertices.shape[0])
-    pull_back = refine_to_triangles(embedding, embedding, faces, p2p, unembedded=bead).toarray()
+def test_the_pull_back_in_triangles_is_refined_on_the_largest_pieces():
+    from ib_addon.correspondence import triangle_pull_back
+
+    vertices, faces, n_body = body_and_beads(2)
+    shape = Shape(vertices, faces)
+    pull_back = triangle_pull_back(shape, shape, np.arange(vertices.shape[0]), 30, 30).toarray()
+    # the beads keep their matched vertex; on the body the identity is refined to itself
     assert np.allclose(pull_back[n_body:], np.eye(vertices.shape[0])[n_body:])
-    # without being told, the bead's vertices (all at the embedding's origin) may land anywhere on its triangles
-    assert not np.allclose(refine_to_triangles(embedding, embedding, faces, p2p).toarray()[n_body:], np.eye(vertices.shape[0])[n_body:])
+    assert np.allclose(pull_back @ shape.mesh.vertices, shape.mesh.vertices, atol=1e-9)
 
 
 def test_auto_mode_judges_the_overlap_on_the_largest_pieces():

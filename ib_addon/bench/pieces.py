@@ -9,8 +9,9 @@ tongue, joint cubes, clothes proxies), all with skin weights. Cases:
 - **face**: the body with eyes, eyelashes, teeth and tongue (10 pieces),
   posed the same way (identity map);
 - **whole to notoes** (skipped by ``--quick``): the whole mesh as in its
-  file (decimetres) to ``notoes.obj`` (the body re-topologised, metres),
-  automatic map, body-part labels (truth by closest point);
+  file (decimetres) to ``notoes.obj`` (the body re-topologised, metres)
+  through the automatic map, and posed through the intrinsic map;
+  body-part labels (truth by closest point);
 - **retopologised** (skipped by ``--quick``): from the face character to
   ``notoes.obj`` (the body re-topologised, bone weights by closest point)
   with the same pieces, posed, through the intrinsic map; bone labels on
@@ -153,20 +154,27 @@ def run_retopologised(pose: str, rules) -> None:
               f"{label_accuracy(result, names, truth, mass, on_pieces)}; {time.perf_counter() - start:.1f} s")
 
 
-def run_whole_to_notoes(rules) -> None:
-    """The whole base mesh as in its file (decimetres) to ``notoes.obj`` (metres), automatic map; body-part labels."""
+def run_whole_to_notoes(pose: str, rules) -> None:
+    """The whole base mesh to ``notoes.obj`` (metres): as in its file (decimetres) through the automatic map,
+    and posed through the intrinsic map; body-part labels."""
     whole = character(None)
     body_vertices, body_faces = mh.load_notoes()
     nearest, _ = mh.ground_truth_p2p_to_body(body_vertices)
     parts, matrix = part_weights(whole.weights)
-    source, target = Shape(whole.vertices / mh.DECIMETRE, whole.faces), Shape(body_vertices, body_faces)
+    target = Shape(body_vertices, body_faces)
     truth = np.argmax(matrix[nearest], axis=1)
     everywhere = np.ones(body_vertices.shape[0], dtype=bool)
-    for rule in rules:
-        start = time.perf_counter()
-        result = transfer_groups(source, target, dict(zip(parts, matrix.T)), Settings(output_rule=rule), map_mode="auto")
-        print(f"whole base mesh (decimetres) -> notoes.obj (metres), map auto ({result.report['map']['mode']}), rule {rule}: "
-              f"part labels {label_accuracy(result, parts, truth, target.input_mass, everywhere)}; {time.perf_counter() - start:.1f} s")
+    cases = (
+        ("whole base mesh (decimetres)", whole.vertices / mh.DECIMETRE, "auto"),
+        (f"whole base mesh posed {pose}", whole.posed(pose), "intrinsic"),
+    )
+    for label, vertices, mode in cases:
+        source = Shape(vertices, whole.faces)
+        for rule in rules:
+            start = time.perf_counter()
+            result = transfer_groups(source, target, dict(zip(parts, matrix.T)), Settings(output_rule=rule), map_mode=mode)
+            print(f"{label} -> notoes.obj (metres), map {mode} ({result.report['map']['mode']}), rule {rule}: "
+                  f"part labels {label_accuracy(result, parts, truth, target.input_mass, everywhere)}; {time.perf_counter() - start:.1f} s")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -178,7 +186,7 @@ def main(argv: list[str] | None = None) -> int:
     run_identity("whole base mesh", character(None), args.pose, args.rules)
     run_identity("face character", character(FACE_PIECES), args.pose, args.rules)
     if not args.quick:
-        run_whole_to_notoes(args.rules)
+        run_whole_to_notoes(args.pose, args.rules)
         run_retopologised(args.pose, args.rules)
     return 0
 
