@@ -57,20 +57,33 @@ class StageClock:
             self.progress("done", 1.0)
 
 
-def empty_groups_warning(names: list[str], values: np.ndarray, weights: np.ndarray, where: str) -> str | None:
+def empty_groups_warning(
+    names: list[str], values: np.ndarray, weights: np.ndarray, where: str, small_pieces: np.ndarray | None = None
+) -> str | None:
     """A warning naming the groups with weight somewhere in ``values`` and none in ``weights`` (clipped output), else None.
 
     ``values`` should hold the surface's (active) vertices only: weight on a
     loose vertex is never kept (it has no area), so losing it is no news.
+    Groups whose weight lies only on ``small_pieces`` (active vertices of
+    the source's small pieces, :meth:`Spectrum.left_out`) are named apart:
+    the target has no piece their pieces were matched to.
     """
-    empty = [name for j, name in enumerate(names) if np.any(values[:, j] > 0) and not np.any(weights[:, j] > 0)]
+    empty = [j for j in range(len(names)) if np.any(values[:, j] > 0) and not np.any(weights[:, j] > 0)]
     if not empty:
         return None
-    shown = ", ".join(map(repr, empty[:5])) + (f" and {len(empty) - 5} more" if len(empty) > 5 else "")
-    return (
-        f"{len(empty)} group(s) came out empty {where}: {shown} "
-        "(too small for the basis: raise the sample ratio or max samples, or lower rho)"
-    )
+    elsewhere = np.ones(values.shape[0], dtype=bool)
+    if small_pieces is not None:
+        elsewhere[small_pieces] = False
+    on_pieces = [j for j in empty if not np.any(values[elsewhere, j] > 0)]
+    messages = []
+    for chosen, reason in (
+        ([j for j in empty if j not in on_pieces], "too small for the basis: raise the sample ratio or max samples, or lower rho"),
+        (on_pieces, "their weight lies on small separate pieces of the source that no piece of the target was matched to"),
+    ):
+        if chosen:
+            shown = ", ".join(repr(names[j]) for j in chosen[:5]) + (f" and {len(chosen) - 5} more" if len(chosen) > 5 else "")
+            messages.append(f"{len(chosen)} group(s) came out empty {where}: {shown} ({reason})")
+    return "; ".join(messages)
 
 
 def group_matrix(groups: Mapping[str, np.ndarray], vertex_count: int) -> tuple[list[str], np.ndarray]:
@@ -275,6 +288,8 @@ def transfer_groups(
         report["trusted_share"] = round(float(target.mass @ trust / target.mass.sum()), 4)
     weights = np.clip(raw, 0.0, 1.0)
     report["warnings"] = [
-        w for w in [map_warning(map_estimate, source, target), empty_groups_warning(names, source.from_input(values), weights, "on the target")] if w
+        w for w in [map_warning(map_estimate, source, target), empty_groups_warning(
+            names, source.from_input(values), weights, "on the target", source.spectrum(k_source).left_out()
+        )] if w
     ]
     return GroupResult(names, weights, report)

@@ -149,3 +149,14 @@ def test_auto_mode_judges_the_overlap_on_the_largest_pieces():
     for target_vertices in (finer.vertices, finer.vertices * 100.0 + [0.0, 0.0, 250.0]):  # as placed; in other units, moved
         estimate = estimate_map(source, Shape(target_vertices, finer.faces), 20, 20, "auto")
         assert estimate.mode == "spatial", estimate.quality.get("auto")
+
+
+def test_a_group_only_on_a_piece_the_target_lacks_is_named_in_its_own_warning():
+    vertices, faces, n_body = body_and_beads(3)
+    groups = {"cap": np.clip(vertices[:, 2], 0.0, 1.0) * (np.arange(vertices.shape[0]) < n_body), "third bead": np.zeros(vertices.shape[0])}
+    groups["third bead"][n_body + 84 :] = 1.0
+    kept = np.arange(n_body + 84)  # the target: the body and the first two beads, where they are
+    target = Shape(vertices[kept], faces[np.all(faces < kept.size, axis=1)])
+    result = transfer_groups(Shape(vertices, faces), target, groups, Settings(k=30), map_mode="spatial")
+    [warning] = result.report["warnings"]
+    assert "'third bead'" in warning and "separate pieces" in warning and "'cap'" not in warning
