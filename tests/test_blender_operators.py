@@ -310,3 +310,14 @@ def test_marked_landmarks_pair_the_meshes_in_a_transfer(landmarks):
     one_way = landmarks["one_way"]
     assert one_way["result"] == ["FINISHED"], one_way["error"]
     assert "direction" not in one_way["report"]["details"]["targets"]["Curled"]["map"]
+
+
+def test_a_mesh_in_pieces_keeps_a_beads_group(installed):
+    out = run_scenario(installed.resources, "pieces")
+    n_body = out["n_body"]
+    for case in ("identity", "auto"):
+        assert out[case]["result"] == ["FINISHED"], out[case]
+    identity = np.array(out["identity_bead"])  # the paper's rule: the bead is one atom, carried by the point map
+    assert np.allclose(identity[n_body + 42 : n_body + 84], 1.0) and np.allclose(np.delete(identity, np.s_[n_body + 42 : n_body + 84]), 0.0)
+    fewer = np.array(out["auto_bead"])  # the automatic (spatial) map to the copy without the third bead
+    assert np.allclose(fewer[n_body + 42 : n_body + 84], 1.0) and fewer[:n_body].max() < 0.5

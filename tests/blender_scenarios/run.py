@@ -638,6 +638,30 @@ def scenario_human(render_path: str = "") -> dict:
     return out
 
 
+def scenario_pieces() -> dict:
+    """A sphere with three beads of its own: a bead's group crosses with the paper's rule and the automatic map."""
+    enable()
+    vertices, faces, n_body = scenes.sphere_with_beads(3)
+    source = scenes.mesh_object("Source", vertices, faces)
+    scenes.add_group(source, "cap", np.clip(vertices[:, 2], 0.0, 1.0) * (np.arange(len(vertices)) < n_body))
+    scenes.add_group(source, "bead", (np.arange(len(vertices)) >= n_body + 42) & (np.arange(len(vertices)) < n_body + 84))
+    copy = scenes.mesh_object("Copy", vertices, faces, location=(4.0, 0.0, 0.0))
+    kept = n_body + 84  # the first two beads only: another topology, so the automatic map is spatial
+    fewer = scenes.mesh_object("Fewer", vertices[:kept], [f for f in faces if max(f) < kept])
+    sphere_settings()
+    s = settings()
+    s.output_rule = 'IB'
+    scenes.select(source, copy)
+    out = {"identity": call(bpy.ops.object.ib_transfer_groups)}
+    out["identity_bead"] = scenes.group_weights(copy, "bead_ib").tolist()
+    s.output_rule = 'HYBRID'
+    scenes.select(source, fewer)
+    out["auto"] = call(bpy.ops.object.ib_transfer_groups)
+    out["auto_bead"] = scenes.group_weights(fewer, "bead_ib").tolist()
+    out["n_body"] = n_body
+    return out
+
+
 def render(obj, path: str) -> str:
     """A Workbench render of ``obj`` showing its active color attribute."""
     scene = bpy.context.scene
@@ -854,6 +878,7 @@ SCENARIOS = {
     "undo": scenario_undo,
     "reload": scenario_reload,
     "human": scenario_human,
+    "pieces": scenario_pieces,
 }
 
 

@@ -102,6 +102,30 @@ def sphere_scene(subdivisions: int = 4):
     return source, target, target2
 
 
+def icosphere(subdivisions: int) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and triangles of Blender's unit icosphere (the object is removed again)."""
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=subdivisions, radius=1.0)
+    obj = bpy.context.active_object
+    co, faces = positions(obj), np.array([tuple(p.vertices) for p in obj.data.polygons])
+    mesh = obj.data
+    bpy.data.objects.remove(obj)
+    bpy.data.meshes.remove(mesh)
+    return co, faces
+
+
+def sphere_with_beads(count: int):
+    """A unit icosphere (642 vertices, first) and ``count`` beads beside it (42 vertices each, far below 1 % of the area)."""
+    clear_scene()
+    body = icosphere(4)
+    bead = icosphere(2)
+    vertices = [body[0]] + [bead[0] * 0.05 + (1.2 + 0.15 * i, 0.0, 0.0) for i in range(count)]
+    faces, offset = [body[1]], len(body[0])
+    for i in range(count):
+        faces.append(bead[1] + offset)
+        offset += len(bead[0])
+    return np.concatenate(vertices), np.concatenate(faces).tolist(), len(body[0])
+
+
 def linked_copy(obj, library_path: str):
     """A copy of ``obj``'s mesh written to a library file and linked back into the scene (linked data)."""
     library = mesh_object("Library", positions(obj), [tuple(p.vertices) for p in obj.data.polygons])
