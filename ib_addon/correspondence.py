@@ -479,7 +479,7 @@ def main_component(shape: Shape) -> tuple[Shape, np.ndarray]:
     return (shape, np.arange(shape.vertex_count)) if piece is None else piece
 
 
-def piece_labels(shape: Shape) -> tuple[int, np.ndarray]:
+def connected_pieces(shape: Shape) -> tuple[int, np.ndarray]:
     """``(count, label)``: the shape's connected pieces (across shared vertices), kept with the shape."""
 
     def labels():
@@ -494,7 +494,7 @@ def largest_piece(shape: Shape) -> tuple[Shape, np.ndarray] | None:
     """:func:`main_component` of a shape in several pieces; None when it is connected."""
     n = shape.vertex_count
     faces = shape.mesh.faces
-    count, label = piece_labels(shape)
+    count, label = connected_pieces(shape)
     if count == 1:
         return None
     area = np.bincount(label, weights=shape.mass, minlength=count)
@@ -907,7 +907,7 @@ def intrinsic_map(
             quality.pop("candidates", None)
         quality["direction"] = direction
     p2p = map_other_pieces(
-        source.mesh.vertices, target.mesh.vertices, piece_labels(source)[1], piece_labels(target)[1],
+        source.mesh.vertices, target.mesh.vertices, connected_pieces(source)[1], connected_pieces(target)[1],
         source_keep, target_keep, p2p_main, source.mass, target.mass,
     )
     phi_m, phi_n = source.spectrum(k_source).eigenvectors, target.spectrum(k_target).eigenvectors

@@ -57,6 +57,13 @@ def similarity_transform(points: np.ndarray, images: np.ndarray, scaling: bool =
     return scale, rotation, mean_y - scale * rotation @ mean_x
 
 
+def grouped(indices: np.ndarray, labels: np.ndarray) -> list[np.ndarray]:
+    """``indices`` split by their ``labels`` (one array per label, in label order), by one sort."""
+    order = np.argsort(labels[indices], kind="stable")
+    _, starts = np.unique(labels[indices][order], return_index=True)
+    return np.split(indices[order], starts[1:])
+
+
 def fit_onto(points: np.ndarray, tree: cKDTree, rounds: int = ICP_ROUNDS) -> np.ndarray:
     """``points`` after ``rounds`` of similarity ICP onto the tree's points: each round fits
     :func:`similarity_transform` from the points to their nearest tree points and applies it."""
@@ -72,7 +79,7 @@ class SourcePieces:
 
     def __init__(self, vertices: np.ndarray, labels: np.ndarray, rest: np.ndarray, vertex_area: np.ndarray):
         self.vertices = vertices
-        self.members = [rest[labels[rest] == label] for label in np.unique(labels[rest])]
+        self.members = grouped(rest, labels)
         self.centroids = np.array([vertices[m].mean(axis=0) for m in self.members])
         self.radii = np.array([np.linalg.norm(vertices[m] - c, axis=1).max() for m, c in zip(self.members, self.centroids)])
         self.areas = np.array([vertex_area[m].sum() for m in self.members])
@@ -142,8 +149,7 @@ def map_other_pieces(
         return p2p
     pieces = SourcePieces(source_vertices, source_labels, source_rest, source_area)
     anchor_count = min(ANCHORS_PER_VERTEX, target_keep.size)
-    for label in np.unique(target_labels[rest]):
-        members = rest[target_labels[rest] == label]
+    for members in grouped(rest, target_labels):
         queries = members[np.linspace(0, members.size - 1, min(members.size, ANCHOR_QUERIES)).astype(np.int64)]
         anchors = target_keep[np.unique(body_tree.query(target_vertices[queries], k=anchor_count)[1])]
         if anchors.size < 4:
