@@ -9,7 +9,7 @@ import bpy
 from ..ib_addon import approximate_groups
 from . import cache
 from .bridge import MeshData, check_mesh_object, read_groups, read_mesh
-from .common import object_again, shaped_output, write_result
+from .common import basis_words, object_again, shaped_output, write_result
 from .jobs import JobOperator, Plan
 from .options import Options, check_outputs, group_names, output_names, read_options
 
@@ -34,8 +34,8 @@ class ApproximatePlan(Plan):
         check_outputs(obj, self.outputs, self.options)
         write_result(obj, self.names, self.outputs, weights, colors, self.options)
         lines = [
-            f"Approximated {len(self.names)} group(s) on {obj.name!r} with a basis of "
-            f"{report['basis_size']} functions in {sum(report['seconds'].values()):.2f} s"
+            f"Approximated {len(self.names)} group(s) on {obj.name!r} with a "
+            f"{basis_words(report['basis_size'], report.get('piece_atoms', 0))} in {sum(report['seconds'].values()):.2f} s"
         ]
         for name, output in zip(self.names, self.outputs):
             row = report["groups"][name]

@@ -11,6 +11,7 @@ from ..ib_addon import InputError
 from ..ib_addon.transfer import check_k
 from . import cache
 from .bridge import MeshData, check_mesh_object, read_mesh
+from .common import basis_words
 from .jobs import JobOperator, Plan
 from .options import read_options
 
@@ -37,6 +38,7 @@ class BasisPlan(Plan):
                     "object": mesh.object_name,
                     "vertices": mesh.vertex_count,
                     "basis_size": basis.size,
+                    "piece_atoms": basis.piece_atoms,
                     "seconds": round(time.perf_counter() - start, 3),
                     "cached": cached,
                 }
@@ -45,7 +47,7 @@ class BasisPlan(Plan):
 
     def apply(self, context, outcome):
         lines = [
-            f"{row['object']}: {row['vertices']} vertices, basis of {row['basis_size']} functions, "
+            f"{row['object']}: {row['vertices']} vertices, {basis_words(row['basis_size'], row['piece_atoms'])}, "
             f"{row['seconds']:.2f} s" + (" (from cache)" if row["cached"] else "")
             for row in outcome
         ]

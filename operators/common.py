@@ -20,6 +20,12 @@ def shaped_output(weights: np.ndarray, options: Options) -> tuple[np.ndarray, np
     return final, colors
 
 
+def basis_words(size: int, piece_atoms: int = 0) -> str:
+    """``basis of N functions``, and how many of them are small pieces' own atoms."""
+    pieces = f", {piece_atoms} of them small pieces" if piece_atoms else ""
+    return f"basis of {size} functions{pieces}"
+
+
 def object_again(name: str, vertex_count: int, pointer: int = 0):
     """The object read before the computation, still a local mesh with the same vertex count.
 

@@ -9,7 +9,7 @@ import bpy
 from ..ib_addon import InputError, transfer_groups
 from . import cache
 from .bridge import MeshData, check_mesh_object, read_groups, read_mesh
-from .common import object_again, shaped_output, write_result
+from .common import basis_words, object_again, shaped_output, write_result
 from .jobs import JobOperator, Plan
 from .options import Options, check_outputs, group_names, landmark_pairs, map_options, output_names, read_options
 
@@ -73,7 +73,7 @@ class TransferPlan(Plan):
             lines.append(
                 f"Transferred {len(self.names)} group(s) from {self.source.object_name!r} to {obj.name!r} "
                 f"({report['map']['mode']} map{how}, {report.get('output_rule', 'ib')} output, "
-                f"basis of {report['basis_size']} functions, {seconds:.2f} s)"
+                f"{basis_words(report['basis_size'], report.get('piece_atoms', 0))}, {seconds:.2f} s)"
             )
             lines += [f"Warning ({obj.name}): {warning}" for warning in report.get("warnings", [])]
             reports[obj.name] = {**report, "landmarks": target.landmarks}

@@ -317,6 +317,7 @@ def test_a_mesh_in_pieces_keeps_a_beads_group(installed):
     n_body = out["n_body"]
     for case in ("identity", "auto"):
         assert out[case]["result"] == ["FINISHED"], out[case]
+        assert "3 of them small pieces" in out[case]["report"]["messages"][0]
     identity = np.array(out["identity_bead"])  # the paper's rule: the bead is one atom, carried by the point map
     assert np.allclose(identity[n_body + 42 : n_body + 84], 1.0) and np.allclose(np.delete(identity, np.s_[n_body + 42 : n_body + 84]), 0.0)
     fewer = np.array(out["auto_bead"])  # the automatic (spatial) map to the copy without the third bead
