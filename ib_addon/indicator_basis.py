@@ -123,10 +123,13 @@ class IndicatorBasis:
         leaves the other columns empty: enough to decode coefficients that are
         zero elsewhere, as sparse ones (eq. 9) mostly are.
 
-        Piece atoms have no Gaussian for C to carry: through ``point_map``
-        (for each active target vertex its active source vertex), if given,
-        a piece atom becomes the target vertices mapped into its piece,
-        ``b_N(t) = b_M(point_map(t))``; without one it stays empty.
+        C reaches only the vertices the target's spectrum covers. Through
+        ``point_map`` (for each active target vertex its active source
+        vertex), if given, the rest follows the point map,
+        ``b_N(t) = b_M(point_map(t))``: every atom on the small pieces the
+        target's spectrum leaves out, and piece atoms (which have no
+        Gaussian for C to carry) everywhere, so a piece atom becomes the
+        target vertices mapped into its piece. Without one both stay empty.
         """
         k_target = np.asarray(functional_map).shape[0]
         spectrum = target.spectrum(k_target)
@@ -135,8 +138,15 @@ class IndicatorBasis:
         gaussians, pieces = columns[columns < first_piece], columns[columns >= first_piece]
         target_coefficients = transfer_coefficients(functional_map, self.coefficients[:, gaussians], spectrum.k)
         built = indicators_from_coefficients(spectrum.eigenvectors, target_coefficients, self.gamma)
-        if pieces.size and point_map is not None:
-            built = sp.csc_matrix(sp.hstack([built, self.matrix[:, pieces][np.asarray(point_map)]]))
+        if point_map is not None:
+            point_map = np.asarray(point_map)
+            left_out = spectrum.left_out()
+            if left_out.size:  # those rows of the Gaussians' atoms are zero: take the source's at the matched vertex
+                followed = self.matrix[:, gaussians][point_map[left_out]].tocoo()
+                built = sp.csc_matrix(built + sp.csc_matrix(
+                    (followed.data, (left_out[followed.row], followed.col)), shape=built.shape
+                ))
+            built = sp.csc_matrix(sp.hstack([built, self.matrix[:, pieces][point_map]]))
         else:
             pieces = pieces[:0]
         counts = np.zeros(self.size, dtype=np.int64)

@@ -261,8 +261,8 @@ def transfer_groups(
         basis_values = None  # not needed where the rule takes the pull-back alone
         if settings.output_rule == "ib" or (settings.output_rule == "hybrid" and np.any(trust < 1.0)):
             used = np.flatnonzero(np.any(alpha != 0, axis=1))  # only these Gaussians are needed on the target
-            point_map = None  # small pieces' atoms follow the point map (IndicatorBasis.transfer)
-            if basis.piece_atoms:
+            point_map = None  # small pieces' atoms, and atoms on the target's small pieces, follow the point map
+            if basis.piece_atoms or target.spectrum(k_target).left_out().size:
                 point_map = active_point_map(source, target, map_estimate, k_source, k_target)
             target_basis = basis.transfer(target, map_estimate.functional_map, columns=used, point_map=point_map)
             basis_values = target_basis.matrix @ alpha  # eq. 13, per active target vertex

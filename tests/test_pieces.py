@@ -160,3 +160,13 @@ def test_a_group_only_on_a_piece_the_target_lacks_is_named_in_its_own_warning():
     result = transfer_groups(Shape(vertices, faces), target, groups, Settings(k=30), map_mode="spatial")
     [warning] = result.report["warnings"]
     assert "'third bead'" in warning and "separate pieces" in warning and "'cap'" not in warning
+
+
+def test_pieces_only_the_target_has_follow_the_point_map_with_the_papers_rule():
+    """Beads the source lacks are left out of the target's spectrum, so C cannot reach them: the atoms follow the point map there."""
+    vertices, faces, n_body = body_and_beads(3)
+    source = Shape(vertices[:n_body], faces[: 2 * n_body - 4])
+    side = (vertices[:n_body, 0] > 0.5).astype(float)  # the beads sit beside this side
+    result = transfer_groups(source, Shape(vertices, faces), {"side": side}, Settings(k=30, output_rule="ib"), map_mode="spatial")
+    assert np.all(result.weights[n_body:, 0] > 0.5)
+    assert np.mean((result.weights[:n_body, 0] > 0.5) == (side > 0.5)) > 0.95

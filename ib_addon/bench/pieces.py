@@ -15,7 +15,9 @@ tongue, joint cubes, clothes proxies), all with skin weights. Cases:
 - **retopologised** (skipped by ``--quick``): from the face character to
   ``notoes.obj`` (the body re-topologised, bone weights by closest point)
   with the same pieces, posed, through the intrinsic map; bone labels on
-  the body and on the pieces.
+  the body and on the pieces;
+- **body to face** (skipped by ``--quick``): the body alone to the face
+  character posed, through the intrinsic map: pieces only the target has.
 
 Label accuracy is the share of target vertices whose strongest group is
 the right one (area-weighted in brackets).
@@ -177,6 +179,23 @@ def run_whole_to_notoes(pose: str, rules) -> None:
                   f"part labels {label_accuracy(result, parts, truth, target.input_mass, everywhere)}; {time.perf_counter() - start:.1f} s")
 
 
+def run_body_to_face(pose: str, rules) -> None:
+    """The body alone to the face character posed (intrinsic map): pieces only the target has; body-part labels."""
+    face = character(FACE_PIECES)
+    parts, matrix = part_weights(face.weights)
+    body_faces = face.faces[(face.faces < face.pieces_from).all(axis=1)]
+    source, target = Shape(face.vertices[: face.pieces_from], body_faces), Shape(face.posed(pose), face.faces)
+    truth = np.argmax(matrix, axis=1)
+    on_pieces = np.arange(face.vertices.shape[0]) >= face.pieces_from
+    for rule in rules:
+        start = time.perf_counter()
+        groups = dict(zip(parts, matrix[: face.pieces_from].T))
+        result = transfer_groups(source, target, groups, Settings(output_rule=rule), map_mode="intrinsic")
+        print(f"body alone -> face character posed {pose} (intrinsic), rule {rule}: part labels on the body "
+              f"{label_accuracy(result, parts, truth, target.input_mass, ~on_pieces)}, on the pieces "
+              f"{label_accuracy(result, parts, truth, target.input_mass, on_pieces)}; {time.perf_counter() - start:.1f} s")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m ib_addon bench pieces", description=__doc__.split("\n")[0])
     parser.add_argument("--pose", default="walking", choices=sorted(mh.POSES))
@@ -188,6 +207,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quick:
         run_whole_to_notoes(args.pose, args.rules)
         run_retopologised(args.pose, args.rules)
+        run_body_to_face(args.pose, args.rules)
     return 0
 
 
