@@ -36,6 +36,8 @@ SHIFT = -1e-2
 #: of the k slots and add nothing but the piece's indicator. A mesh with eyes,
 #: teeth or joint helpers as pieces of their own (the MakeHuman base mesh has
 #: 153 besides the body) would otherwise spend all k eigenpairs on constants.
+#: The share is fixed rather than 1 / k so that a spectrum computed for one k,
+#: truncated, is the spectrum for a smaller k (:meth:`Shape.spectrum`).
 SMALL_PIECE_SHARE = 0.01
 
 #: Solvers of :func:`laplacian_spectrum`.
