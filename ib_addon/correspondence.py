@@ -880,9 +880,9 @@ def intrinsic_map(
     (:func:`directions.better_direction`; the report's ``direction``).
     Target vertices outside the largest piece follow it
     (:func:`other_pieces.map_other_pieces`: onto a source piece where they
-    land in one, else the map of the nearest vertex of the largest piece). ZoomOut ends at
-    ``min(k_source, k_target)``; the returned C (k_target × k_source) is the
-    map of the final point map.
+    land in one, else the map of the nearest vertex of the largest piece).
+    ZoomOut ends at ``min(k_source, k_target)``; the returned C
+    (k_target × k_source) is the map of the final point map.
     """
     pairs = np.zeros((0, 2), dtype=np.int64) if landmarks is None else validate_landmarks(
         landmarks, source.input_vertex_count, target.input_vertex_count
