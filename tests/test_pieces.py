@@ -170,3 +170,14 @@ def test_pieces_only_the_target_has_follow_the_point_map_with_the_papers_rule():
     result = transfer_groups(source, Shape(vertices, faces), {"side": side}, Settings(k=30, output_rule="ib"), map_mode="spatial")
     assert np.all(result.weights[n_body:, 0] > 0.5)
     assert np.mean((result.weights[:n_body, 0] > 0.5) == (side > 0.5)) > 0.95
+
+
+def test_the_spectrum_cache_keeps_the_left_out_pieces(tmp_path):
+    from ib_addon.cache import cached_spectrum
+
+    vertices, faces, n_body = body_and_beads(2)
+    first, hit = cached_spectrum(Shape(vertices, faces), 20, tmp_path)
+    again, hit_again = cached_spectrum(Shape(vertices, faces), 20, tmp_path)
+    assert not hit and hit_again
+    assert np.array_equal(again.left_out(), np.arange(n_body, vertices.shape[0]))
+    assert np.array_equal(again.eigenvectors, first.eigenvectors)
