@@ -104,6 +104,25 @@ def group_matrix(groups: Mapping[str, np.ndarray], vertex_count: int) -> tuple[l
     return names, np.stack(columns, axis=1)
 
 
+def shape_basis(shape: Shape, k: int, settings: Settings) -> IndicatorBasis:
+    """The shape's indicator basis (Alg. 1) for these settings, built once per shape and spectrum.
+
+    Kept with the shape (:meth:`Shape.derive`), so a script that sends
+    groups from one source to many targets builds the source's basis once.
+    The key holds every parameter of the basis and the number of
+    eigenpairs computed so far (a later, larger solve gives a new basis);
+    :meth:`Shape.set_spectrum` drops the kept bases.
+    """
+    shape.spectrum(k)
+    key = (
+        "indicator basis", k, tuple(settings.taus), settings.gamma, settings.sample_ratio, settings.seed,
+        settings.max_samples, shape.spectrum_k,
+    )
+    return shape.derive(key, lambda: IndicatorBasis.build(
+        shape, k, settings.taus, settings.gamma, settings.sample_ratio, settings.seed, max_samples=settings.max_samples,
+    ))
+
+
 def encode(basis: IndicatorBasis, values: np.ndarray, settings: Settings) -> np.ndarray:
     """Coefficients by the configured rule (eq. 8 or eq. 9)."""
     return basis.encode(values, method=settings.coefficients, rho=settings.rho)
@@ -123,10 +142,7 @@ def approximate_groups(
     with clock.stage("spectrum"):
         shape.spectrum(settings.k)
     with clock.stage("basis"):
-        basis = IndicatorBasis.build(
-            shape, settings.k, settings.taus, settings.gamma, settings.sample_ratio, settings.seed,
-            max_samples=settings.max_samples,
-        )
+        basis = shape_basis(shape, settings.k, settings)
     with clock.stage("coefficients"):
         alpha = encode(basis, values, settings)
         raw = basis.decode(alpha)
@@ -247,10 +263,7 @@ def transfer_groups(
         if map_estimate is None:
             map_estimate = estimate_map(source, target, k_source, k_target, map_mode, p2p=p2p, **map_options)
     with clock.stage("basis"):
-        basis = IndicatorBasis.build(
-            source, k_source, settings.taus, settings.gamma, settings.sample_ratio, settings.seed,
-            max_samples=settings.max_samples,
-        )
+        basis = shape_basis(source, k_source, settings)
     with clock.stage("coefficients"):
         alpha = encode(basis, values, settings)
         source_errors = relative_error(values, basis.decode(alpha), source.input_mass)

@@ -362,3 +362,23 @@ def test_a_map_given_as_c_alone_is_pulled_back_through_its_point_map(shape, grou
     truth = np.stack(list(groups.values()), axis=1)
     moved = transfer_groups(shape, shape, groups, Settings(k=30, output_rule="pointmap"), map_estimate=given)
     assert np.mean(np.all(moved.weights == np.clip(truth, 0, 1), axis=1)) > 0.99
+
+
+def test_a_source_basis_is_built_once_per_shape_and_settings():
+    import trimesh
+
+    from ib_addon.transfer import shape_basis
+
+    sphere = trimesh.creation.icosphere(subdivisions=3)
+    shape = Shape(sphere.vertices, sphere.faces)
+    settings = Settings(k=20)
+    first = shape_basis(shape, 20, settings)
+    assert shape_basis(shape, 20, settings) is first
+    assert shape_basis(shape, 20, Settings(k=20, gamma=0.6)) is not first
+    groups = {"cap": (sphere.vertices[:, 2] > 0.3).astype(float)}
+    target = Shape(sphere.vertices * 2.0, sphere.faces)
+    once = transfer_groups(shape, target, groups, Settings(k=20, output_rule="ib"))
+    again = transfer_groups(shape, target, groups, Settings(k=20, output_rule="ib"))
+    assert np.array_equal(once.weights, again.weights)
+    shape.set_spectrum(shape.spectrum(20))  # a spectrum set from outside drops the kept bases
+    assert shape_basis(shape, 20, settings) is not first
