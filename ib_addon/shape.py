@@ -98,12 +98,11 @@ class Shape:
         return 0 if self._spectrum is None else self._spectrum.k
 
     def set_spectrum(self, spectrum: Spectrum) -> None:
-        """Use a spectrum computed elsewhere (for instance loaded from a cache); bases kept from the old one are dropped."""
+        """Use a spectrum computed elsewhere (for instance loaded from a cache); a basis kept from the old one is dropped."""
         if spectrum.eigenvectors.shape[0] != self.vertex_count:
             raise ValueError("the spectrum does not belong to this mesh")
         self._spectrum = spectrum
-        for key in [key for key in self.derived if isinstance(key, tuple) and key[:1] == ("indicator basis",)]:
-            del self.derived[key]
+        self.derived.pop("indicator basis", None)
 
     def farthest_point_samples(self, ratio: float, seed: int = 0, max_samples: int = 0, among=None) -> np.ndarray:
         """Geodesic farthest-point samples (active vertex indices): ``ratio`` of the vertices, at most ``max_samples`` (> 0).

@@ -104,23 +104,33 @@ def group_matrix(groups: Mapping[str, np.ndarray], vertex_count: int) -> tuple[l
     return names, np.stack(columns, axis=1)
 
 
-def shape_basis(shape: Shape, k: int, settings: Settings) -> IndicatorBasis:
-    """The shape's indicator basis (Alg. 1) for these settings, built once per shape and spectrum.
+def basis_key(shape: Shape, k: int, settings: Settings) -> tuple:
+    """Every parameter of a shape's basis, and the number of eigenpairs computed so far (a later, larger solve gives a new basis)."""
+    return (k, tuple(settings.taus), settings.gamma, settings.sample_ratio, settings.seed, settings.max_samples, shape.spectrum_k)
 
-    Kept with the shape (:meth:`Shape.derive`), so a script that sends
-    groups from one source to many targets builds the source's basis once.
-    The key holds every parameter of the basis and the number of
-    eigenpairs computed so far (a later, larger solve gives a new basis);
-    :meth:`Shape.set_spectrum` drops the kept bases.
+
+def kept_basis(shape: Shape, k: int, settings: Settings) -> IndicatorBasis | None:
+    """The basis :func:`shape_basis` keeps with the shape, if it was built for these settings."""
+    kept = shape.derived.get("indicator basis")
+    return kept[1] if kept is not None and kept[0] == basis_key(shape, k, settings) else None
+
+
+def shape_basis(shape: Shape, k: int, settings: Settings) -> IndicatorBasis:
+    """The shape's indicator basis (Alg. 1) for these settings, kept with the shape.
+
+    One basis is kept per shape, the last one built (in ``shape.derived``),
+    so a script that sends groups from one source to many targets builds
+    the source's basis once, and trying other settings does not pile up
+    bases. :meth:`Shape.set_spectrum` drops it.
     """
     shape.spectrum(k)
-    key = (
-        "indicator basis", k, tuple(settings.taus), settings.gamma, settings.sample_ratio, settings.seed,
-        settings.max_samples, shape.spectrum_k,
-    )
-    return shape.derive(key, lambda: IndicatorBasis.build(
-        shape, k, settings.taus, settings.gamma, settings.sample_ratio, settings.seed, max_samples=settings.max_samples,
-    ))
+    basis = kept_basis(shape, k, settings)
+    if basis is None:
+        basis = IndicatorBasis.build(
+            shape, k, settings.taus, settings.gamma, settings.sample_ratio, settings.seed, max_samples=settings.max_samples,
+        )
+        shape.derived["indicator basis"] = (basis_key(shape, k, settings), basis)
+    return basis
 
 
 def encode(basis: IndicatorBasis, values: np.ndarray, settings: Settings) -> np.ndarray:

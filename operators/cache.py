@@ -1,9 +1,11 @@
 """Spectra and bases kept between operator runs, keyed by object name.
 
-An entry is used only while the geometry's fingerprint (and, for a basis,
-its parameters) is unchanged; otherwise it is replaced. The spectrum lives in
-the cached ``Shape`` (computed once, reused for any k up to the largest one
-asked for). Entries are plain Python data: worker threads may use them.
+An entry is used only while the geometry's fingerprint is unchanged;
+otherwise it is replaced. The spectrum and the last basis live in the
+cached ``Shape`` (the spectrum computed once, reused for any k up to the
+largest one asked for; the basis while its parameters are the same,
+:func:`ib_addon.transfer.shape_basis`). Entries are plain Python data:
+worker threads may use them.
 """
 
 from __future__ import annotations
@@ -14,12 +16,12 @@ import bpy
 from bpy.app.handlers import persistent
 
 from ..ib_addon import IndicatorBasis, Settings, Shape
+from ..ib_addon.transfer import kept_basis, shape_basis
 from .bridge import MeshData
 from .jobs import record_report
 
 _lock = threading.Lock()
 _shapes: dict[str, tuple[str, Shape]] = {}
-_bases: dict[str, tuple[tuple, IndicatorBasis]] = {}
 
 
 def shape_for(mesh: MeshData) -> Shape:
@@ -30,29 +32,15 @@ def shape_for(mesh: MeshData) -> Shape:
             return entry[1]
         shape = Shape(mesh.vertices, mesh.triangles, name=mesh.object_name)
         _shapes[mesh.object_name] = (mesh.fingerprint, shape)
-        _bases.pop(mesh.object_name, None)
         return shape
 
 
-def basis_key(mesh: MeshData, settings: Settings) -> tuple:
-    return (mesh.fingerprint, settings.k, settings.taus, settings.gamma, settings.sample_ratio, settings.max_samples, settings.seed)
-
-
 def basis_for(mesh: MeshData, settings: Settings) -> tuple[IndicatorBasis, bool]:
-    """The indicator basis for these settings, and whether it came from the cache."""
-    key = basis_key(mesh, settings)
-    with _lock:
-        entry = _bases.get(mesh.object_name)
-    if entry is not None and entry[0] == key:
-        return entry[1], True
+    """The indicator basis for these settings, and whether it came from the cache (the shape keeps its last one)."""
     shape = shape_for(mesh)
-    basis = IndicatorBasis.build(
-        shape, settings.k, settings.taus, settings.gamma, settings.sample_ratio, settings.seed,
-        max_samples=settings.max_samples,
-    )
-    with _lock:
-        _bases[mesh.object_name] = (key, basis)
-    return basis, False
+    shape.spectrum(settings.k)
+    cached = kept_basis(shape, settings.k, settings) is not None
+    return shape_basis(shape, settings.k, settings), cached
 
 
 def cached_objects() -> list[str]:
@@ -65,7 +53,6 @@ def clear() -> int:
     with _lock:
         count = len(_shapes)
         _shapes.clear()
-        _bases.clear()
     return count
 
 

@@ -374,7 +374,8 @@ def test_a_source_basis_is_built_once_per_shape_and_settings():
     settings = Settings(k=20)
     first = shape_basis(shape, 20, settings)
     assert shape_basis(shape, 20, settings) is first
-    assert shape_basis(shape, 20, Settings(k=20, gamma=0.6)) is not first
+    other = shape_basis(shape, 20, Settings(k=20, gamma=0.6))
+    assert other is not first and shape_basis(shape, 20, settings) is not first  # one basis is kept: the last
     groups = {"cap": (sphere.vertices[:, 2] > 0.3).astype(float)}
     target = Shape(sphere.vertices * 2.0, sphere.faces)
     once = transfer_groups(shape, target, groups, Settings(k=20, output_rule="ib"))
