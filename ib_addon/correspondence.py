@@ -913,17 +913,23 @@ def intrinsic_map(
     phi_m, phi_n = source.spectrum(k_source).eigenvectors, target.spectrum(k_target).eigenvectors
     functional_map = functional_map_from_p2p(phi_n, target.mass, phi_m, p2p)
     quality = {**quality, "landmarks": int(pairs.shape[0]), "zoomout_size": int(size)}
-    pull_back = triangle_pull_back(source, target, p2p, k_source, k_target) if options.pull_back_in_triangles else None
+    pull_back = None
+    if options.pull_back_in_triangles:
+        pull_back = triangle_pull_back(source, target, p2p, k_source, k_target, functional_map)
     return MapEstimate(functional_map, "intrinsic", p2p=input_p2p(source, target, p2p), quality=quality, pull_back=pull_back)
 
 
-def triangle_pull_back(source: Shape, target: Shape, p2p: np.ndarray, k_source: int, k_target: int) -> sp.csr_matrix:
+def triangle_pull_back(
+    source: Shape, target: Shape, p2p: np.ndarray, k_source: int, k_target: int, functional_map: np.ndarray
+) -> sp.csr_matrix:
     """The point map ``p2p`` (active indices) refined into the source's triangles (:func:`refine_to_triangles`).
 
     On the largest pieces, which the map was estimated on, with their own
     spectra and their own ``C = Φ_Nᵀ A_N Π Φ_M``: the whole shapes' spectra
     share their eigenfunctions with the other pieces (or leave them out).
-    Target vertices on other pieces keep their matched vertex.
+    ``functional_map`` is C of the whole shapes, the same thing when both
+    are in one piece. Target vertices on other pieces keep their matched
+    vertex.
     """
     (main_source, source_keep), (main_target, target_keep) = main_component(source), main_component(target)
     phi_m = main_source.spectrum(min(k_source, main_source.vertex_count - 1)).eigenvectors
@@ -931,7 +937,8 @@ def triangle_pull_back(source: Shape, target: Shape, p2p: np.ndarray, k_source: 
     renumber = np.full(source.vertex_count, -1, dtype=np.int64)
     renumber[source_keep] = np.arange(source_keep.size)
     p2p_main = renumber[p2p[target_keep]]  # the largest piece maps into the largest piece
-    functional_map = functional_map_from_p2p(phi_n, main_target.mass, phi_m, p2p_main)
+    if main_source is not source or main_target is not target:
+        functional_map = functional_map_from_p2p(phi_n, main_target.mass, phi_m, p2p_main)
     refined = refine_to_triangles(phi_m @ functional_map.T, phi_n, main_source.mesh.faces, p2p_main).tocoo()
     rest = np.setdiff1d(np.arange(target.vertex_count), target_keep)
     rows = np.concatenate([target_keep[refined.row], rest])

@@ -3,8 +3,8 @@
 The intrinsic map matches the two meshes' largest pieces. A character's
 other pieces (eyes, teeth, eyelashes, buttons) sit in or on its body, so
 each follows the body around it: the rigid transform fitted to the map of
-the body vertices nearest the piece (:func:`similarity_transform`; both
-meshes are at unit area, so no scaling) carries the piece into the source.
+the body vertices nearest the piece (:func:`alignment.similarity_transform`;
+both meshes are at unit area, so no scaling) carries the piece into the source.
 Where it lands on one of the source's other pieces (an eye in an eye
 socket; :meth:`SourcePieces.match`) it is settled on that piece by ICP and
 matched to it vertex by vertex. Otherwise every vertex takes the map of
@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.spatial import cKDTree
+
+from .alignment import similarity_transform
 
 #: Body vertices nearest each piece vertex that the piece's transform is fitted to.
 ANCHORS_PER_VERTEX = 8
@@ -35,26 +37,6 @@ MATCH_AREA_RATIO = 3.0
 
 #: Rounds of ICP that settle a matched piece on its source piece before its vertices pick their nearest.
 ICP_ROUNDS = 5
-
-
-def similarity_transform(points: np.ndarray, images: np.ndarray, scaling: bool = True) -> tuple[float, np.ndarray, np.ndarray]:
-    """The least-squares similarity ``x ↦ s R x + t`` taking ``points`` to ``images`` (Umeyama 1991).
-
-    With centred point sets X, Y and ``Σ = Yᵀ X / n = U D Vᵀ``:
-    ``R = U S Vᵀ`` (S flips the last axis when ``det(U Vᵀ) < 0``),
-    ``s = tr(D S) / (||X||² / n)`` (1 without ``scaling``: the rigid fit)
-    and ``t = ȳ - s R x̄``.
-    """
-    mean_x, mean_y = points.mean(axis=0), images.mean(axis=0)
-    x, y = points - mean_x, images - mean_y
-    u, d, vt = np.linalg.svd(y.T @ x / len(points))
-    flip = np.ones(3)
-    if np.linalg.det(u @ vt) < 0:
-        flip[-1] = -1.0
-    rotation = (u * flip) @ vt
-    spread = float(np.einsum("ij,ij->", x, x)) / len(points)
-    scale = float(d @ flip) / spread if scaling and spread > 0 else 1.0
-    return scale, rotation, mean_y - scale * rotation @ mean_x
 
 
 def grouped(indices: np.ndarray, labels: np.ndarray) -> list[np.ndarray]:
@@ -154,7 +136,7 @@ def map_other_pieces(
         anchors = target_keep[np.unique(body_tree.query(target_vertices[queries], k=anchor_count)[1])]
         if anchors.size < 4:
             continue
-        _, rotation, shift = similarity_transform(target_vertices[anchors], source_vertices[p2p[anchors]], scaling=False)
+        _, rotation, shift = similarity_transform(target_vertices[anchors], source_vertices[p2p[anchors]], scale=False)
         carried = target_vertices[members] @ rotation.T + shift
         piece = pieces.match(carried, float(target_area[members].sum()))
         if piece is None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -182,17 +183,18 @@ def check_k(shape: Shape, k: int, label: str) -> None:
         raise InputError(f"k ({k}) must be smaller than the {label}'s vertex count ({shape.vertex_count})")
 
 
-def pull_back_and_trust(source: Shape, target: Shape, values: np.ndarray, estimate: MapEstimate, k_source: int, k_target: int):
+def pull_back_and_trust(
+    source: Shape, target: Shape, values: np.ndarray, estimate: MapEstimate, point_map: Callable[[], np.ndarray]
+):
     """``Π f`` per active target vertex and the trust ``w`` in Π (:func:`output_rules.map_trust`).
 
     Π is the estimate's own pull-back (a spatial map's barycentric one), else
-    the one-hot matrix of its point map, else of the point map read from C
-    (:func:`maps.p2p_from_functional_map`). The identity map is trusted
-    everywhere: it is right by construction.
+    the one-hot matrix of ``point_map()`` (:func:`active_point_map`). The
+    identity map is trusted everywhere: it is right by construction.
     """
     pull_back = estimate.pull_back
     if pull_back is None:
-        pull_back = pull_back_matrix(active_point_map(source, target, estimate, k_source, k_target), source.vertex_count)
+        pull_back = pull_back_matrix(point_map(), source.vertex_count)
     pulled = pull_back @ source.from_input(values)
     if estimate.mode == "identity":
         return pulled, np.ones(target.vertex_count)
@@ -278,16 +280,16 @@ def transfer_groups(
         alpha = encode(basis, values, settings)
         source_errors = relative_error(values, basis.decode(alpha), source.input_mass)
     with clock.stage("transfer"):
+        point_map = functools.cache(lambda: active_point_map(source, target, map_estimate, k_source, k_target))
         pulled = trust = None
         if settings.output_rule != "ib":
-            pulled, trust = pull_back_and_trust(source, target, values, map_estimate, k_source, k_target)
+            pulled, trust = pull_back_and_trust(source, target, values, map_estimate, point_map)
         basis_values = None  # not needed where the rule takes the pull-back alone
         if settings.output_rule == "ib" or (settings.output_rule == "hybrid" and np.any(trust < 1.0)):
             used = np.flatnonzero(np.any(alpha != 0, axis=1))  # only these Gaussians are needed on the target
-            point_map = None  # small pieces' atoms, and atoms on the target's small pieces, follow the point map
-            if basis.piece_atoms or target.spectrum(k_target).left_out().size:
-                point_map = active_point_map(source, target, map_estimate, k_source, k_target)
-            target_basis = basis.transfer(target, map_estimate.functional_map, columns=used, point_map=point_map)
+            # small pieces' atoms, and atoms on the target's small pieces, follow the point map
+            follow = point_map() if basis.piece_atoms or target.spectrum(k_target).left_out().size else None
+            target_basis = basis.transfer(target, map_estimate.functional_map, columns=used, point_map=follow)
             basis_values = target_basis.matrix @ alpha  # eq. 13, per active target vertex
         raw = target.to_input(combine(settings.output_rule, basis_values, pulled, trust))
     clock.done()

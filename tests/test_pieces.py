@@ -4,7 +4,8 @@ import numpy as np
 import trimesh
 
 from ib_addon import IndicatorBasis, Shape
-from ib_addon.other_pieces import map_other_pieces, similarity_transform
+from ib_addon.alignment import similarity_transform
+from ib_addon.other_pieces import map_other_pieces
 from ib_addon.settings import Settings
 from ib_addon.spectrum import SMALL_PIECE_SHARE, laplacian_spectrum, spectral_vertices
 from ib_addon.transfer import approximate_groups, transfer_groups
@@ -133,7 +134,7 @@ def test_the_pull_back_in_triangles_is_refined_on_the_largest_pieces():
 
     vertices, faces, n_body = body_and_beads(2)
     shape = Shape(vertices, faces)
-    pull_back = triangle_pull_back(shape, shape, np.arange(vertices.shape[0]), 30, 30).toarray()
+    pull_back = triangle_pull_back(shape, shape, np.arange(vertices.shape[0]), 30, 30, np.eye(30)).toarray()
     # the beads keep their matched vertex; on the body the identity is refined to itself
     assert np.allclose(pull_back[n_body:], np.eye(vertices.shape[0])[n_body:])
     assert np.allclose(pull_back @ shape.mesh.vertices, shape.mesh.vertices, atol=1e-9)
