@@ -104,7 +104,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
-    from .correspondence import ALIGNMENTS
+    from .correspondence import ALIGNMENTS, AUTOMATIC_LANDMARK_VERTICES, BOTH_DIRECTIONS_VERTICES
 
     modes = ["auto", "identity", "spatial", "intrinsic"] + (["p2p"] if with_p2p else [])
     group = parser.add_argument_group("correspondence")
@@ -119,11 +119,11 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
     group.add_argument("--auto-landmarks", default="auto", choices=["auto", "on", "off"],
                        help="intrinsic map without --landmarks: pair the meshes' extremities (head, hands, feet) "
                             "through a first estimate and estimate again with them as landmarks, about twice the "
-                            "time (auto, the default: up to 120K vertices)")
+                            f"time (auto, the default: up to {AUTOMATIC_LANDMARK_VERTICES // 1000}K vertices)")
     group.add_argument("--both-directions", default="auto", choices=["auto", "on", "off"],
                        help="intrinsic map: also estimate it from the target to the source and use its inverse when "
                             "that keeps geodesic distances clearly better (catches swapped limbs), about twice the "
-                            "time again (auto, the default: up to 120K vertices)")
+                            f"time again (auto, the default: up to {BOTH_DIRECTIONS_VERTICES // 1000}K vertices)")
 
 
 def check_output_paths(*paths) -> None:

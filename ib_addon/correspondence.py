@@ -168,9 +168,10 @@ class IntrinsicOptions:
 #: Values of the two auto/on/off options, ``automatic_landmarks`` and ``both_directions``.
 SWITCH_CHOICES = ("auto", "on", "off")
 
-#: ``automatic_landmarks="auto"`` estimates twice up to this many vertices on both largest pieces (the second
-#: estimate doubles the map's time; above, the map already runs on thinned samples).
-AUTOMATIC_LANDMARK_VERTICES = 2 * maps.THINNED_VERTICES
+#: ``automatic_landmarks="auto"`` estimates twice up to this many vertices on both largest pieces: while the
+#: map runs at full resolution (the second estimate doubles the map's time; above, one estimate on samples
+#: keeps a pair of 100K–200K vertices within a minute, docs/correspondence.md, "Large meshes").
+AUTOMATIC_LANDMARK_VERTICES = maps.THINNING_ABOVE_VERTICES
 
 #: ``both_directions="auto"`` also estimates the reverse map up to this many vertices on both largest pieces
 #: (it doubles the map's time again).
@@ -536,7 +537,7 @@ def descriptor_terms(
     and the multiplication and orientation operators of the columns ``ops``.
 
     The operators are sums over vertices and triangles; on a shape of more
-    than twice ``maps.THINNED_VERTICES`` vertices they are summed over a
+    than ``maps.THINNING_ABOVE_VERTICES`` vertices they are summed over a
     sample (:func:`operator_quadrature`), since the k₀ × k₀ operators of
     smooth functions need no more (the descriptor map only starts ZoomOut).
     """
@@ -553,8 +554,8 @@ def descriptor_terms(
 def operator_quadrature(shape: Shape, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """Vertices with weights, and triangles with a scale, over which :func:`descriptor_terms` sums its operators.
 
-    Every vertex with its mass and every triangle (scale 1), up to twice
-    ``maps.THINNED_VERTICES`` vertices. Above, a quadrature: the vertices of
+    Every vertex with its mass and every triangle (scale 1), up to
+    ``maps.THINNING_ABOVE_VERTICES`` vertices. Above, a quadrature: the vertices of
     :func:`search_cells`, each weighted by the mass of its geodesic Voronoi
     cell, ``w_r = Σ_{v: nearest(v) = r} A_v`` (so the weights still sum to
     the area), and as many triangles as twice those vertices, drawn
@@ -650,12 +651,11 @@ def self_symmetry(shape: Shape, size: int, options: IntrinsicOptions, faces: np.
 
 
 def search_cells(shape: Shape) -> tuple[np.ndarray, np.ndarray] | None:
-    """On a shape of more than twice ``THINNED_VERTICES`` vertices, that many
+    """On a shape of more than ``maps.THINNING_ABOVE_VERTICES`` vertices, ``maps.THINNED_VERTICES``
     drawn uniformly and each vertex's nearest of them (:meth:`Shape.cells`):
     point-map searches and refinement rounds start from them
     (:func:`~ib_addon.maps.nearest_on_surface`, :func:`~ib_addon.zoomout.refine_at_size`). None below."""
-    count = maps.THINNED_VERTICES
-    return shape.cells(count) if shape.vertex_count > 2 * count else None
+    return shape.cells(maps.THINNED_VERTICES) if shape.vertex_count > maps.THINNING_ABOVE_VERTICES else None
 
 
 def source_reflection(shape: Shape, size: int, options: IntrinsicOptions, faces: np.ndarray) -> np.ndarray:

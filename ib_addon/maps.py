@@ -78,7 +78,11 @@ EXHAUSTIVE_PAIRS = 2.5e7
 PATCH_VERTICES = 400
 
 #: Candidates of the cheaper searches on large surfaces (:meth:`SurfacePatches.thinned`).
-THINNED_VERTICES = 60_000
+THINNED_VERTICES = 30_000
+
+#: Surfaces of more than this many vertices take the cheaper searches, and the
+#: intrinsic map's rounds and operators run on ``THINNED_VERTICES`` samples.
+THINNING_ABOVE_VERTICES = 2 * THINNED_VERTICES
 
 #: Queries per block of :meth:`SurfacePatches.descend`.
 DESCENT_BLOCK = 16_384
@@ -198,7 +202,7 @@ class SurfacePatches:
         Cost: queries × degree × dimension per step. From a start near the
         answer (a search among :meth:`thinned` vertices) it mostly ends at
         the vertex :meth:`nearest` finds, and elsewhere a few edges from it
-        (docs/correspondence.md, "Very large meshes").
+        (docs/correspondence.md, "Large meshes").
         """
         points32, queries32, squared = converted or single_precision(
             np.asarray(points, dtype=np.float64), np.asarray(queries, dtype=np.float64)
@@ -255,7 +259,7 @@ def nearest_on_surface(
     (a previous map, as in the rounds of an iteration: one search, which
     also looks at the patches' fixed jump vertices), or the query's nearest
     among the ``seeds`` (a sub-sample of the points: a second search then
-    starts from the first answer). On more than twice ``THINNED_VERTICES``
+    starts from the first answer). On more than ``THINNING_ABOVE_VERTICES``
     points, the first of those two searches is among that many of them
     (:meth:`SurfacePatches.thinned`) and the second a descent along the
     edges from its answer (:meth:`SurfacePatches.descend`).
@@ -278,7 +282,7 @@ def nearest_on_surface(
         start = np.empty(queries.shape[0], dtype=np.int64)
         start[rows] = seeds[nearest_neighbours(points[seeds], queries[rows])]
         start = start[nearest]
-    if points.shape[0] > 2 * THINNED_VERTICES:
+    if points.shape[0] > THINNING_ABOVE_VERTICES:
         converted = single_precision(np.asarray(points, dtype=np.float64), np.asarray(queries, dtype=np.float64))
         start = patches.thinned(THINNED_VERTICES).nearest(points, queries, start, converted=converted)
         return patches.descend(points, queries, start, converted=converted)

@@ -132,9 +132,9 @@ def refine_at_size(
     vertex's match by descent along the source's edges
     (:meth:`~ib_addon.maps.SurfacePatches.descend`) from the new match of
     its nearest vertex of R. A round's cost grows with the vertex count,
-    while the k × k map it fits is as well determined by 60K vertices as by
-    all of a 200K or 1M mesh. Returns the point map, its C and the number
-    of rounds run.
+    while the k × k map it fits is as well determined by 30K vertices as by
+    all of a 100K, 200K or 1M mesh (docs/correspondence.md, "Large
+    meshes"). Returns the point map, its C and the number of rounds run.
     """
     if target_cells is not None and patches is not None and iterations > 1:
         rows, nearest_row = target_cells

@@ -11,7 +11,7 @@ from bpy.props import (
     StringProperty,
 )
 
-from ..ib_addon.correspondence import MAP_MODES
+from ..ib_addon.correspondence import AUTOMATIC_LANDMARK_VERTICES, BOTH_DIRECTIONS_VERTICES, MAP_MODES
 from ..ib_addon.settings import DEFAULT_GAMMA, DEFAULT_K, DEFAULT_MAX_SAMPLES, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO
 
 MAP_MODE_ITEMS = [
@@ -22,11 +22,11 @@ MAP_MODE_ITEMS = [
 ]
 
 
-def switch_property(name: str, description: str, auto: str, on: str, off: str):
-    """An Auto/On/Off choice (default Auto, on for meshes up to 120K vertices) of the intrinsic map."""
+def switch_property(name: str, description: str, limit: int, auto: str, on: str, off: str):
+    """An Auto/On/Off choice of the intrinsic map (default Auto: on for meshes up to ``limit`` vertices)."""
     return EnumProperty(
         name=name,
-        items=[("AUTO", "Auto", f"On for meshes up to 120K vertices: {auto}"), ("ON", "On", on), ("OFF", "Off", off)],
+        items=[("AUTO", "Auto", f"On for meshes up to {limit // 1000}K vertices: {auto}"), ("ON", "On", on), ("OFF", "Off", off)],
         default="AUTO",
         description=description,
     )
@@ -142,6 +142,7 @@ class IB_PG_settings(bpy.types.PropertyGroup):
     automatic_landmarks: switch_property(
         "Automatic Landmarks",
         "Without landmark groups, the intrinsic map finds landmarks of its own at the meshes' extremities",
+        AUTOMATIC_LANDMARK_VERTICES,
         auto="pair the meshes' extremities (head, hands, feet) through a first intrinsic map, "
         "then map again with them as landmarks",
         on="At any size (it doubles the intrinsic map's time)",
@@ -150,6 +151,7 @@ class IB_PG_settings(bpy.types.PropertyGroup):
     both_directions: switch_property(
         "Both Directions",
         "The intrinsic map is also estimated the other way round, and the better of the two is used",
+        BOTH_DIRECTIONS_VERTICES,
         auto="also map the target onto the source and use the inverse of that map when it keeps distances "
         "on the surface clearly better (catches swapped limbs)",
         on="At any size (it doubles the intrinsic map's time again)",

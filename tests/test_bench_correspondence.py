@@ -34,3 +34,21 @@ def test_the_subdivided_bench_keeps_the_body_vertices_and_their_parts():
     # a posed copy subdivides to the same connectivity
     posed, faces = bench.subdivided(body.vertices + 1.0)
     assert np.array_equal(faces, bench.faces) and np.allclose(posed, bench.source_vertices + 1.0)
+
+
+def test_the_clustered_bench_merges_every_pose_by_the_rest_bodys_clusters():
+    import numpy as np
+
+    from ib_addon.bench import makehuman
+    from ib_addon.bench.correspondence import Bench
+    from ib_addon.settings import Settings
+
+    bench = Bench(Settings(k=10), use_blender=False, cluster=4000)
+    count = bench.source_vertices.shape[0]
+    assert 0.9 * 4000 < count < 1.01 * 4000 and bench.faces.max() == count - 1
+    assert bench.labels.shape == (count,) and bench.segments.shape == (count, len(bench.part_names))
+    moved, faces = bench.subdivided(bench.body.vertices + 1.0)
+    assert np.array_equal(faces, bench.faces) and np.allclose(moved, bench.source_vertices + 1.0)
+    # each landmark is the vertex nearest to the body's landmark vertex (units: metres, the body 1.7 tall)
+    for name, vertex in makehuman.landmarks(bench.body).items():
+        assert np.linalg.norm(bench.source_vertices[bench.landmarks[name]] - bench.body.vertices[vertex]) < 0.05

@@ -207,14 +207,15 @@ def test_uniform_cells_give_each_vertex_its_nearest_drawn_vertex():
 
 
 def test_intrinsic_map_on_thinned_searches_matches_the_full_one(monkeypatch):
-    """Above twice ``THINNED_VERTICES`` vertices the map's searches and rounds run on samples (docs/correspondence.md)."""
+    """Above ``THINNING_ABOVE_VERTICES`` vertices the map's searches and rounds run on samples (docs/correspondence.md)."""
     vertices, faces = lumpy_sphere(4)
     new_vertices, new_faces, order = permuted(bend(vertices), faces)
     monkeypatch.setattr(maps, "PATCH_VERTICES", 120)
     monkeypatch.setattr(maps, "EXHAUSTIVE_PAIRS", 10)
     source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
     full = estimate_map(source, target, 40, 40, "intrinsic")
-    monkeypatch.setattr(maps, "THINNED_VERTICES", 600)  # 2562 vertices: the large-mesh path
+    monkeypatch.setattr(maps, "THINNED_VERTICES", 600)
+    monkeypatch.setattr(maps, "THINNING_ABOVE_VERTICES", 1200)  # 2562 vertices: the large-mesh path
     calls = []
     original = SurfacePatches.descend
     monkeypatch.setattr(SurfacePatches, "descend", lambda *a, **k: calls.append(1) or original(*a, **k))
@@ -578,6 +579,7 @@ def test_spatial_refinement_on_thinned_rounds_keeps_an_exact_overlap(monkeypatch
     monkeypatch.setattr(maps, "PATCH_VERTICES", 120)
     monkeypatch.setattr(maps, "EXHAUSTIVE_PAIRS", 10)
     monkeypatch.setattr(maps, "THINNED_VERTICES", 600)
+    monkeypatch.setattr(maps, "THINNING_ABOVE_VERTICES", 1200)
     source, target = Shape(v, mesh.faces), Shape(v[order], np.argsort(order)[mesh.faces])
     estimate = estimate_map(source, target, 20, 20, "spatial", refine=True)
     assert ("cells", 600) in target.derived  # the rounds ran on 600 target vertices

@@ -1,6 +1,6 @@
 """Quality of the estimated correspondence on the bundled CC0 human.
 
-``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--strong-variants SEED ...] [--strong-poses NAME ...] [--strong-strength S] [--partial PARTS ...] [--no-reverse] [--quick] [--no-blender] [--subdivide LEVELS] [--out FILE.json]``
+``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--strong-variants SEED ...] [--strong-poses NAME ...] [--strong-strength S] [--partial PARTS ...] [--no-reverse] [--quick] [--no-blender] [--subdivide LEVELS] [--cluster N] [--out FILE.json]``
 
 Body-part segments (the 163 skin-weight bones grouped into parts, each
 vertex to its dominant part) go from the rest body to each target through
@@ -25,8 +25,8 @@ basis where it tears; ``ib_addon.output_rules``). Cases:
   turn) and decimated to half its vertices (Blender's decimate; without
   ``bpy`` not decimated), with 5 landmark pairs and with none: intrinsic,
   outside the bar;
-- every intrinsic case without landmarks three times: as by default (below
-  120K vertices: with automatic landmarks, ``+N auto lm`` in the method
+- every intrinsic case without landmarks three times: as by default (up to
+  60K vertices: with automatic landmarks, ``+N auto lm`` in the method
   column: N extremities paired, ``IntrinsicOptions.automatic_landmarks``;
   and estimated both ways, ``inv`` when the inverse of the reverse map won,
   ``IntrinsicOptions.both_directions``), without the automatic landmarks
@@ -54,6 +54,10 @@ basis where it tears; ``ib_addon.output_rules``). Cases:
 every target Loop-subdivided twice (214K vertices each, the same
 connectivity, so the truth is still the identity): the large-mesh path of
 the intrinsic map (docs/correspondence.md) on realistic pairs.
+``--cluster N`` then merges the rest body's vertices by a grid clustering
+to about N vertices (:func:`~ib_addon.bench.speed.vertex_clusters`) and
+every target by the same clusters, so the truth stays the identity
+(``--subdivide 2 --cluster 110000``: a 110K pair).
 
 The mean geodesic error of the point map is measured on 500 target
 vertices (seeded) as the edge-graph distance on the unit-area rest body
@@ -84,6 +88,7 @@ from ..shape import Shape
 from ..transfer import transfer_groups
 from . import makehuman
 from .blender_baseline import data_transfer
+from .speed import cluster_centres, vertex_clusters
 from .variants import subject_variant
 
 #: Landmarks of the benchmark (names of :func:`makehuman.landmarks`).
@@ -171,19 +176,25 @@ def blender_available() -> bool:
 class Bench:
     """The rest body, its segments and landmarks, and the rows measured so far."""
 
-    def __init__(self, settings: Settings, use_blender: bool, subdivisions: int = 0):
+    def __init__(self, settings: Settings, use_blender: bool, subdivisions: int = 0, cluster: int = 0):
         self.body = makehuman.load_body()
         self.subdivisions = subdivisions
         self.part_names, labels, segments = makehuman.body_part_segments(self.body)
+        fine, fine_faces = self.subdivided_only(self.body.vertices)
+        # the clusters of the rest body, kept for every pose (so the truth stays the identity)
+        self.clusters = vertex_clusters(fine, fine_faces, cluster) if cluster else None
         self.source_vertices, self.faces = self.subdivided(self.body.vertices)
-        # Loop subdivision keeps the body's vertices first; a new vertex takes the part of the nearest of them
-        nearest = cKDTree(self.source_vertices[: labels.size]).query(self.source_vertices, k=1)[1]
+        # Loop subdivision keeps the body's vertices first; a new vertex (or a cluster) takes the part of the nearest of them
+        nearest = cKDTree(fine[: labels.size]).query(self.source_vertices, k=1)[1]
         self.labels, self.segments = labels[nearest], segments[nearest]
         self.groups = {name: self.segments[:, j] for j, name in enumerate(self.part_names)}
         # soft groups: each part's summed skin weight (the body's own; new vertices of a subdivision take the nearest)
         self.part_weights = makehuman.body_part_weights(self.body)[1][nearest]
         self.soft_groups = {f"{name} (weight)": self.part_weights[:, j] for j, name in enumerate(self.part_names)}
         self.landmarks = makehuman.landmarks(self.body)
+        if self.clusters is not None:  # the vertex nearest to each landmark
+            tree = cKDTree(self.source_vertices)
+            self.landmarks = {name: int(tree.query(fine[vertex])[1]) for name, vertex in self.landmarks.items()}
         self.settings = settings
         self.use_blender = use_blender
         start = time.perf_counter()
@@ -192,12 +203,21 @@ class Bench:
         self.source_spectrum_seconds = time.perf_counter() - start
         self.rows: list[dict] = []
 
-    def subdivided(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The body's connectivity with ``vertices``, Loop-subdivided ``subdivisions`` times (the same for every pose)."""
+    def subdivided_only(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The body's connectivity with ``vertices``, Loop-subdivided ``subdivisions`` times."""
         faces = self.body.faces
         for _ in range(self.subdivisions):
             vertices, faces = trimesh.remesh.subdivide_loop(vertices, faces)
         return np.asarray(vertices), np.asarray(faces)
+
+    def subdivided(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The body's connectivity with ``vertices``, Loop-subdivided ``subdivisions`` times and then, with
+        ``--cluster``, merged by the rest body's vertex clusters (the same for every pose)."""
+        vertices, faces = self.subdivided_only(vertices)
+        if self.clusters is None:
+            return vertices, faces
+        cluster, cluster_faces = self.clusters
+        return cluster_centres(vertices, cluster), cluster_faces
 
     def landmark_pairs(self, target_vertices: np.ndarray, posed: np.ndarray) -> np.ndarray:
         """Source landmark vertices and the target vertices nearest to their posed positions."""
@@ -420,11 +440,15 @@ def main(argv=None) -> int:
                         help="Loop-subdivide the rest body and every posed or variant target LEVELS times "
                              "(2: 214K vertices; same connectivity, so the truth stays the identity); "
                              "the notoes and remeshed cases are skipped")
+    parser.add_argument("--cluster", type=int, default=0, metavar="VERTICES",
+                        help="then vertex-cluster the rest body to about VERTICES vertices and every target by the "
+                             "same clusters (after --subdivide 2, 110000: a mid-size pair); skips what --subdivide skips")
     parser.add_argument("--k", type=int, default=Settings().k)
     parser.add_argument("--out", help="write the rows as JSON")
     args = parser.parse_args(argv)
     use_blender = not args.no_blender and blender_available()
-    bench = Bench(Settings(k=args.k), use_blender, args.subdivide)
+    bench = Bench(Settings(k=args.k), use_blender, args.subdivide, args.cluster)
+    resized = bool(args.subdivide or args.cluster)
     poses = args.poses[:1] if args.quick else args.poses
     print(f"rest body: {bench.source.vertex_count} vertices, {len(bench.part_names)} parts; source spectrum {bench.source_spectrum_seconds:.1f} s")
     print(HEADER)
@@ -446,7 +470,7 @@ def main(argv=None) -> int:
     for seed in [] if args.quick else args.variants:
         other, _ = bench.subdivided(subject_variant(bench.body, seed=seed, pose="walking"))
         bench.run(f"variant {seed} walking", other, bench.faces, identity, "intrinsic", (5, 0), other)
-    for number, seed in enumerate([] if args.quick or args.subdivide else args.strong_variants):
+    for number, seed in enumerate([] if args.quick or resized else args.strong_variants):
         pose = args.strong_poses[number % len(args.strong_poses)]
         other = subject_variant(bench.body, seed=seed, pose=pose, strength=args.strong_strength)
         name = f"strong variant {seed} {pose}"
@@ -459,10 +483,10 @@ def main(argv=None) -> int:
             reverse.append((f"reverse: {name}+dec", vertices, faces, truth))
         else:
             bench.run(name, other, bench.faces, identity, "intrinsic", (5, 0), other)
-    for spec in [] if args.subdivide else args.partial:
+    for spec in [] if resized else args.partial:
         vertices, faces, kept = without_parts(posed_copies[poses[0]], bench.faces, bench.labels, spec.split("+"), bench.part_names)
         bench.run(f"partial {poses[0]} -{spec}", vertices, faces, kept, "intrinsic", (0,), posed_copies[poses[0]])
-    if args.subdivide:
+    if resized:
         return finish(bench.rows, args.out)
     notoes_vertices, notoes_faces = makehuman.load_notoes()
     truth, _ = makehuman.ground_truth_p2p_to_body(notoes_vertices, bench.body)

@@ -52,8 +52,13 @@ def body_mesh() -> tuple[np.ndarray, np.ndarray]:
     return vertices[:BODY_VERTICES], faces
 
 
-def clustered(vertices: np.ndarray, faces: np.ndarray, target: int) -> tuple[np.ndarray, np.ndarray]:
-    """Vertex clustering on a cubic grid (cell size by bisection) to about ``target`` vertices."""
+def vertex_clusters(vertices: np.ndarray, faces: np.ndarray, target: int) -> tuple[np.ndarray, np.ndarray]:
+    """Vertex clustering on a cubic grid (cell size by bisection) to about ``target`` vertices.
+
+    Returns each vertex's cluster (numbered from 0, -1 for a vertex whose
+    cluster is in no remaining triangle) and the triangles between clusters
+    (those whose corners fall in three different clusters).
+    """
     low, high = 1e-4, 1.0
     extent = float(np.ptp(vertices, axis=0).max())
     for _ in range(40):
@@ -68,11 +73,23 @@ def clustered(vertices: np.ndarray, faces: np.ndarray, target: int) -> tuple[np.
             low = 0.5 * (low + high)
         else:
             high = 0.5 * (low + high)
-    counts = np.bincount(label)
-    centres = np.stack([np.bincount(label, weights=vertices[:, i]) for i in range(3)], 1) / counts[:, None]
-    remap = np.full(counts.size, -1)
+    remap = np.full(label.max() + 1, -1)
     remap[used] = np.arange(used.size)
-    return centres[used], remap[new[keep]]
+    return remap[label], remap[new[keep]]
+
+
+def cluster_centres(vertices: np.ndarray, cluster: np.ndarray) -> np.ndarray:
+    """The mean position of each cluster's vertices (``cluster`` from :func:`vertex_clusters`)."""
+    inside = cluster >= 0
+    counts = np.bincount(cluster[inside])
+    sums = [np.bincount(cluster[inside], weights=vertices[inside, i], minlength=counts.size) for i in range(3)]
+    return np.stack(sums, 1) / counts[:, None]
+
+
+def clustered(vertices: np.ndarray, faces: np.ndarray, target: int) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh vertex-clustered to about ``target`` vertices (:func:`vertex_clusters`)."""
+    cluster, new_faces = vertex_clusters(vertices, faces, target)
+    return cluster_centres(vertices, cluster), new_faces
 
 
 def test_mesh(size: int, folder: Path) -> tuple[np.ndarray, np.ndarray]:
