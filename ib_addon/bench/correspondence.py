@@ -183,7 +183,7 @@ class Bench:
         fine, fine_faces = self.subdivided_only(self.body.vertices)
         # the clusters of the rest body, kept for every pose (so the truth stays the identity)
         self.clusters = vertex_clusters(fine, fine_faces, cluster) if cluster else None
-        self.source_vertices, self.faces = self.subdivided(self.body.vertices)
+        self.source_vertices, self.faces = self.merged(fine, fine_faces)
         # Loop subdivision keeps the body's vertices first; a new vertex (or a cluster) takes the part of the nearest of them
         nearest = cKDTree(fine[: labels.size]).query(self.source_vertices, k=1)[1]
         self.labels, self.segments = labels[nearest], segments[nearest]
@@ -213,7 +213,10 @@ class Bench:
     def subdivided(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The body's connectivity with ``vertices``, Loop-subdivided ``subdivisions`` times and then, with
         ``--cluster``, merged by the rest body's vertex clusters (the same for every pose)."""
-        vertices, faces = self.subdivided_only(vertices)
+        return self.merged(*self.subdivided_only(vertices))
+
+    def merged(self, vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A subdivided pose merged by the rest body's vertex clusters (as it is without ``--cluster``)."""
         if self.clusters is None:
             return vertices, faces
         cluster, cluster_faces = self.clusters
