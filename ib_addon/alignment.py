@@ -6,10 +6,23 @@ point of the source surface, as a barycentric point ``(face, weights)``.
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import cKDTree
+
+#: Threads of the core's large k-d tree queries (-1: one per core). The
+#: answers do not depend on it.
+QUERY_WORKERS = -1
+
+#: Query points per block of :meth:`SurfaceIndex.closest` (some 100 MB of
+#: temporaries each), and at most this many blocks at once, each in a thread.
+CLOSEST_BLOCK = 16_384
+CLOSEST_THREADS = 4
+#: From this many query points the blocks are at least as many as the threads.
+CLOSEST_SPLIT = 4096
 
 #: Nearest vertices whose incident triangles are candidates for the closest point.
 CANDIDATE_VERTICES = 6
@@ -125,8 +138,27 @@ class SurfaceIndex:
         return codes // faces, codes % faces
 
     def closest(self, points: np.ndarray) -> SurfacePoints:
-        """Closest surface point of each query point (see class docstring)."""
+        """Closest surface point of each query point (see class docstring).
+
+        In equal blocks of at most ``CLOSEST_BLOCK`` points, so the
+        candidates' temporaries stay bounded (about 20 candidate triangles a
+        point), run in up to ``CLOSEST_THREADS`` threads (NumPy and the k-d
+        trees release the GIL; from ``CLOSEST_SPLIT`` points there are at
+        least as many blocks as threads). Each point's answer does not
+        depend on the blocks.
+        """
         points = np.asarray(points, dtype=np.float64)
+        if points.shape[0] == 0:
+            return SurfacePoints(np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
+        threads = min(CLOSEST_THREADS, os.cpu_count() or 1)
+        count = max(-(-points.shape[0] // CLOSEST_BLOCK), threads if points.shape[0] >= CLOSEST_SPLIT else 1)
+        if count == 1:
+            return self._closest_block(points)
+        with ThreadPoolExecutor(max_workers=min(threads, count)) as pool:
+            parts = list(pool.map(self._closest_block, np.array_split(points, count)))
+        return SurfacePoints(*(np.concatenate([getattr(part, name) for part in parts]) for name in ("face", "weights", "position", "distance")))
+
+    def _closest_block(self, points: np.ndarray) -> SurfacePoints:
         query, face = self._candidates(points)
         tri = self.vertices[self.faces[face]]
         weights = closest_points_on_triangles(points[query], tri[:, 0], tri[:, 1], tri[:, 2])
@@ -204,7 +236,7 @@ def icp_align(
     for _ in range(iterations + 1):
         placed = candidate.apply(moving)
         hit = fixed.closest(placed)
-        back_distance, back = cKDTree(placed).query(fixed.vertices, k=1)
+        back_distance, back = cKDTree(placed).query(fixed.vertices, k=1, workers=QUERY_WORKERS)
         residual = 0.5 * float(hit.distance.mean() + back_distance.mean())
         candidate = Alignment(candidate.scale, candidate.rotation, candidate.translation, residual)
         if residual >= best.residual * (1.0 - tolerance):

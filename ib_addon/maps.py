@@ -17,6 +17,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
+from .alignment import QUERY_WORKERS
 from .errors import InputError
 
 #: Up to this dimension nearest neighbours use a k-d tree, above it blocked brute force.
@@ -40,7 +41,7 @@ def nearest_neighbours(points: np.ndarray, queries: np.ndarray) -> np.ndarray:
     if points.shape[1] != queries.shape[1]:
         raise ValueError("points and queries need the same dimension")
     if points.shape[1] <= KD_TREE_MAX_DIMENSION:
-        return cKDTree(points).query(queries, k=1)[1].astype(np.int64)
+        return cKDTree(points).query(queries, k=1, workers=QUERY_WORKERS)[1].astype(np.int64)
     points32, queries32, squared = single_precision(points, queries)
     return nearest_by_products(points32, squared, queries32)
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .alignment import similarity_transform
+from .alignment import QUERY_WORKERS, similarity_transform
 
 #: Body vertices nearest each piece vertex that the piece's transform is fitted to.
 ANCHORS_PER_VERTEX = 8
@@ -124,7 +124,7 @@ def map_other_pieces(
     if not rest.size:
         return p2p
     body_tree = cKDTree(target_vertices[target_keep])
-    nearest = body_tree.query(target_vertices[rest], k=1)[1]
+    nearest = body_tree.query(target_vertices[rest], k=1, workers=QUERY_WORKERS)[1]
     p2p[rest] = p2p[target_keep[nearest]]
     source_rest = np.setdiff1d(np.arange(source_vertices.shape[0]), source_keep)
     if not source_rest.size:

@@ -14,7 +14,7 @@ from itertools import permutations, product
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .alignment import SurfaceIndex
+from .alignment import QUERY_WORKERS, SurfaceIndex
 
 #: Target vertices (drawn with a fixed seed) that score each rotation; the best is then checked on all.
 ROTATION_SAMPLES = 1000
@@ -90,7 +90,7 @@ def best_axis_rotation(source_points, source_faces, target_points, target_mass, 
     weights = target_mass[rows] / target_mass[rows].sum()
     tree = cKDTree(source_points)
     rotations = axis_rotations()
-    scores = [float(weights @ tree.query(target_points[rows] @ r.T, k=1)[0]) for r in rotations]
+    scores = [float(weights @ tree.query(target_points[rows] @ r.T, k=1, workers=QUERY_WORKERS)[0]) for r in rotations]
     best = rotations[int(np.argmin(scores))]
     gap = SurfaceIndex(source_points, source_faces).closest(target_points[rows] @ best.T).distance
     return best, float(weights @ gap)

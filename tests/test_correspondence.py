@@ -262,6 +262,23 @@ def test_surface_index_finds_the_closest_triangle():
     assert np.allclose(hit.distance, every, atol=1e-12)
 
 
+def test_surface_index_gives_the_same_points_in_blocks_and_threads(monkeypatch):
+    """Blocks of ``CLOSEST_BLOCK`` points in threads: every answer as from one block (docs/performance.md)."""
+    from ib_addon import alignment
+
+    vertices, faces = lumpy_sphere(3)
+    queries = np.random.default_rng(4).normal(size=(3001, 3))
+    index = SurfaceIndex(vertices, faces)
+    whole = index.closest(queries)
+    monkeypatch.setattr(alignment, "CLOSEST_BLOCK", 250)  # 13 unequal-sized blocks
+    monkeypatch.setattr(alignment, "CLOSEST_SPLIT", 100)
+    monkeypatch.setattr(alignment.os, "cpu_count", lambda: 3)
+    blocked = index.closest(queries)
+    for name in ("face", "weights", "position", "distance"):
+        assert np.array_equal(getattr(blocked, name), getattr(whole, name)), name
+    assert whole.face.shape == (3001,) and index.closest(np.zeros((0, 3))).face.shape == (0,)
+
+
 def test_icp_undoes_a_similarity_transform():
     vertices, faces = lumpy_sphere(2)
     rotation = trimesh.transformations.rotation_matrix(0.25, [1, 2, 3])[:3, :3]

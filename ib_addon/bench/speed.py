@@ -9,7 +9,8 @@ the source, 24 groups coded, the basis on the target, decoding), another the
 plain ``scipy.sparse.linalg.eigsh(W, k, M=A, sigma=σ)`` baseline on the
 source. The target is the source bent and stretched (same connectivity,
 identity map; ``--map intrinsic`` estimates the map instead, as for meshes
-that do not share vertices). Printed: seconds per stage, peak memory, the spectrum's
+that do not share vertices; ``--map spatial`` takes closest points onto a
+target that lies on the source, :func:`nearby`). Printed: seconds per stage, peak memory, the spectrum's
 speed-up over the baseline, its eigenvalue errors and principal angles to
 the baseline's eigenspace, and (issue 2) the time of the IB stages over the
 time of the two eigensolves, medians over ``--repeats``. The target's
@@ -128,6 +129,16 @@ def deformed(vertices: np.ndarray) -> np.ndarray:
     return out
 
 
+def nearby(vertices: np.ndarray) -> np.ndarray:
+    """The target of ``--map spatial``: the source, every vertex moved by seeded noise of 0.1 % of its bounding box's diagonal.
+
+    A surface lying on the source, as a retopologised copy does, with the
+    identity as its truth.
+    """
+    diagonal = float(np.linalg.norm(np.ptp(vertices, axis=0)))
+    return vertices + 1e-3 * diagonal * np.random.default_rng(0).standard_normal(vertices.shape) / np.sqrt(3.0)
+
+
 def groups_of(vertices: np.ndarray) -> dict[str, np.ndarray]:
     """24 patches: the Euclidean Voronoi cells of 24 fixed vertices."""
     seeds = vertices[np.linspace(0, vertices.shape[0] - 1, GROUPS).astype(int)]
@@ -158,7 +169,7 @@ def worker_pipeline(
         times = {}
         start = time.perf_counter()
         source = Shape(vertices, faces)
-        target = Shape(deformed(vertices), faces)
+        target = Shape(nearby(vertices) if map_mode == "spatial" else deformed(vertices), faces)
         for shape in (source, target):
             shape.stiffness, shape.mass, shape.graph
         times["prepare"] = time.perf_counter() - start
@@ -254,8 +265,9 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=3, help="repeats below 20K vertices (1 above)")
     parser.add_argument("--no-baseline", action="store_true", help=f"skip the eigsh baseline (always skipped above {BASELINE_LIMIT} vertices)")
     parser.add_argument("--folder", default=None, help="where generated meshes are cached (default: a temp folder)")
-    parser.add_argument("--map", choices=["identity", "intrinsic"], default="identity",
-                        help="map of the pair: the known identity (default) or the intrinsic estimate")
+    parser.add_argument("--map", choices=["identity", "intrinsic", "spatial"], default="identity",
+                        help="map of the pair: the known identity (default), the intrinsic estimate, or the "
+                             "spatial map (closest points) onto a target lying on the source (bench.speed.nearby)")
     parser.add_argument("--exhaustive", action="store_true",
                         help="intrinsic map: nearest neighbours over every vertex instead of nearby patches")
     parser.add_argument("--output-rule", choices=OUTPUT_RULES, default="ib",
