@@ -141,7 +141,7 @@ class SurfaceIndex:
         """Closest surface point of each query point (see class docstring).
 
         In equal blocks of at most ``CLOSEST_BLOCK`` points, so the
-        candidates' temporaries stay bounded (about 20 candidate triangles a
+        candidates' temporaries stay bounded (some 20 candidate triangles a
         point), run in up to ``CLOSEST_THREADS`` threads (NumPy and the k-d
         trees release the GIL; from ``CLOSEST_SPLIT`` points there are at
         least as many blocks as threads). Each point's answer does not
