@@ -1045,7 +1045,9 @@ def surfaces_overlap(source: Shape, target: Shape) -> tuple[bool, dict]:
     source_points, source_faces, source_mass = largest_surface(source, input_coordinates(source))
     target_points, target_faces, target_mass = largest_surface(target, input_coordinates(target))
     size = np.sqrt(max(source_mass.sum() * source.mesh.total_area, target_mass.sum() * target.mesh.total_area))
-    figures = gap_figures(source_points, source_faces, source_mass, target_points, target_faces, target_mass, size)
+    figures = gap_figures(
+        source_points, source_faces, source_mass, target_points, target_faces, target_mass, size, AUTO_SPATIAL_MAX_GAP
+    )
     return overlapping(figures), figures
 
 
@@ -1086,7 +1088,9 @@ def common_placement(source: Shape, target: Shape) -> tuple[np.ndarray | None, d
     rotation, score = best_axis_rotation(source_points, source_faces, target_points, target_mass)
     if score >= PLACED_MEAN_GAP:
         return None, {"sampled_mean_gap": round(score, 5)}
-    figures = gap_figures(source_points, source_faces, source_mass, target_points @ rotation.T, target_faces, target_mass, 1.0)
+    figures = gap_figures(
+        source_points, source_faces, source_mass, target_points @ rotation.T, target_faces, target_mass, 1.0, PLACED_MAX_GAP
+    )
     return (rotation if overlapping(figures, PLACED_MEAN_GAP, PLACED_MAX_GAP) else None), figures
 
 

@@ -53,7 +53,14 @@ def sampled_rows(count: int, seed: int = 0) -> np.ndarray:
     return np.sort(np.random.default_rng(seed).choice(count, GAP_SAMPLES, replace=False))
 
 
-def gap_figures(source_points, source_faces, source_mass, target_points, target_faces, target_mass, size: float) -> dict:
+#: Vertices of each side (a subset of its ``GAP_SAMPLES``) measured first when :func:`gap_figures` has a largest-gap limit.
+FIRST_GAP_SAMPLES = 1000
+
+
+def gap_figures(
+    source_points, source_faces, source_mass, target_points, target_faces, target_mass, size: float,
+    max_gap_limit: float | None = None,
+) -> dict:
     """Mean and largest gap between two surfaces, both ways, relative to ``size``.
 
     ``mean_gap = max(Σ_y A_y d(y, M) / Σ_y A_y, Σ_x A_x d(x, N) / Σ_x A_x) / size``
@@ -61,18 +68,32 @@ def gap_figures(source_points, source_faces, source_mass, target_points, target_
     the largest such distance, / size. Each side is measured on at most
     ``GAP_SAMPLES`` of its vertices (the 214K body: 1 s a side instead of
     16): enough to tell the same surface from another one.
+
+    With ``max_gap_limit``, ``FIRST_GAP_SAMPLES`` of those vertices a side
+    are measured first; when their largest gap already reaches the limit,
+    so does that of all the samples, and these figures are returned, with
+    ``rows_measured`` (surfaces far apart: the closest points of distant
+    vertices are the slow ones to find).
     """
-    gaps = []
-    for points, mass, other_points, other_faces in (
-        (target_points, target_mass, source_points, source_faces),
-        (source_points, source_mass, target_points, target_faces),
-    ):
-        rows = sampled_rows(points.shape[0])
-        distance = SurfaceIndex(other_points, other_faces).closest(points[rows]).distance
-        gaps.append((float(mass[rows] @ distance) / float(mass[rows].sum()), float(distance.max())))
-    mean_gap = max(gap[0] for gap in gaps)
-    max_gap = max(gap[1] for gap in gaps)
-    return {"mean_gap": round(mean_gap / size, 5), "max_gap": round(max_gap / size, 5)}
+    sides = [
+        (target_points, target_mass, SurfaceIndex(source_points, source_faces), sampled_rows(target_points.shape[0])),
+        (source_points, source_mass, SurfaceIndex(target_points, target_faces), sampled_rows(source_points.shape[0])),
+    ]
+
+    def measured(subsets) -> tuple[float, float]:
+        gaps = []
+        for (points, mass, index, _), rows in zip(sides, subsets):
+            distance = index.closest(points[rows]).distance
+            gaps.append((float(mass[rows] @ distance) / float(mass[rows].sum()), float(distance.max())))
+        return max(gap[0] for gap in gaps) / size, max(gap[1] for gap in gaps) / size
+
+    if max_gap_limit is not None:
+        first = [rows[np.linspace(0, rows.size - 1, min(rows.size, FIRST_GAP_SAMPLES)).astype(np.int64)] for *_, rows in sides]
+        mean_gap, max_gap = measured(first)
+        if max_gap >= max_gap_limit:
+            return {"mean_gap": round(mean_gap, 5), "max_gap": round(max_gap, 5), "rows_measured": int(first[0].size)}
+    mean_gap, max_gap = measured([rows for *_, rows in sides])
+    return {"mean_gap": round(mean_gap, 5), "max_gap": round(max_gap, 5)}
 
 
 def best_axis_rotation(source_points, source_faces, target_points, target_mass, seed: int = 0) -> tuple[np.ndarray, float]:

@@ -53,3 +53,25 @@ def test_a_mirror_image_or_another_pose_is_not_the_same_surface(bumpy):
     bent[:, 0] += 0.4 * vertices[:, 2] ** 2  # a bend: no rigid placement lays it on the source
     rotation, _ = common_placement(source, Shape(bent * 2.0, faces))
     assert rotation is None
+
+
+def test_gap_figures_with_a_limit_stop_early_only_where_all_samples_would_reach_it(monkeypatch):
+    """``max_gap_limit``: a first subset decides only when its largest gap reaches the limit (then so does the full set's)."""
+    from ib_addon import placement
+
+    monkeypatch.setattr(placement, "FIRST_GAP_SAMPLES", 50)
+    sphere = trimesh.creation.icosphere(4)
+    vertices, faces = np.asarray(sphere.vertices), np.asarray(sphere.faces)
+    mass = np.full(len(vertices), 1.0 / len(vertices))
+    near = vertices * 1.001
+    apart = vertices + np.array([3.0, 0.0, 0.0])
+    for other, limit in ((near, 0.1), (apart, 0.1), (apart, 10.0)):
+        full = placement.gap_figures(vertices, faces, mass, other, faces, mass, 1.0)
+        limited = placement.gap_figures(vertices, faces, mass, other, faces, mass, 1.0, limit)
+        if "rows_measured" in limited:
+            assert limited["rows_measured"] == 50 and limit <= limited["max_gap"] <= full["max_gap"]
+        else:
+            assert limited == full
+        assert (full["max_gap"] < limit) == (limited["max_gap"] < limit)
+    assert "rows_measured" in placement.gap_figures(vertices, faces, mass, apart, faces, mass, 1.0, 0.1)
+    assert "rows_measured" not in placement.gap_figures(vertices, faces, mass, near, faces, mass, 1.0, 0.1)
