@@ -91,7 +91,7 @@ def gap_figures(
         first = [rows[np.linspace(0, rows.size - 1, min(rows.size, FIRST_GAP_SAMPLES)).astype(np.int64)] for *_, rows in sides]
         mean_gap, max_gap = measured(first)
         if max_gap >= max_gap_limit:
-            return {"mean_gap": round(mean_gap, 5), "max_gap": round(max_gap, 5), "rows_measured": int(first[0].size)}
+            return {"mean_gap": round(mean_gap, 5), "max_gap": round(max_gap, 5), "rows_measured": int(max(rows.size for rows in first))}
     mean_gap, max_gap = measured([rows for *_, rows in sides])
     return {"mean_gap": round(mean_gap, 5), "max_gap": round(max_gap, 5)}
 
