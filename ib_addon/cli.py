@@ -104,7 +104,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
-    from .correspondence import ALIGNMENTS, AUTOMATIC_LANDMARK_VERTICES, BOTH_DIRECTIONS_VERTICES
+    from .correspondence import ALIGNMENTS, AUTOMATIC_LANDMARK_VERTICES, BOTH_DIRECTIONS_VERTICES, PROXY_ABOVE_VERTICES
 
     modes = ["auto", "identity", "spatial", "intrinsic"] + (["p2p"] if with_p2p else [])
     group = parser.add_argument_group("correspondence")
@@ -119,11 +119,17 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
     group.add_argument("--auto-landmarks", default="auto", choices=["auto", "on", "off"],
                        help="intrinsic map without --landmarks: pair the meshes' extremities (head, hands, feet) "
                             "through a first estimate and estimate again with them as landmarks, about twice the "
-                            f"time (auto, the default: up to {AUTOMATIC_LANDMARK_VERTICES // 1000}K vertices)")
+                            f"time (auto, the default: up to {AUTOMATIC_LANDMARK_VERTICES // 1000}K vertices, "
+                            "and on the proxies above)")
     group.add_argument("--both-directions", default="auto", choices=["auto", "on", "off"],
                        help="intrinsic map: also estimate it from the target to the source and use its inverse when "
                             "that keeps geodesic distances clearly better (catches swapped limbs), about twice the "
-                            f"time again (auto, the default: up to {BOTH_DIRECTIONS_VERTICES // 1000}K vertices)")
+                            f"time again (auto, the default: up to {BOTH_DIRECTIONS_VERTICES // 1000}K vertices, "
+                            "and on the proxies above)")
+    group.add_argument("--proxy", default="auto", choices=["auto", "on", "off"],
+                       help="intrinsic map: estimate it on coarse copies of the meshes (about 15K vertices, with the "
+                            "automatic landmarks and both directions) and refine it on the full meshes "
+                            f"(auto, the default: above {PROXY_ABOVE_VERTICES // 1000}K vertices)")
 
 
 def check_output_paths(*paths) -> None:
@@ -226,7 +232,7 @@ def estimate_for(args, source, target, k_source: int, k_target: int):
     p2p = io.load_p2p(args.p2p) if getattr(args, "p2p", None) else None
     if p2p is not None and args.map != "p2p":
         raise InputError("--p2p needs --map p2p")
-    options = IntrinsicOptions(automatic_landmarks=args.auto_landmarks, both_directions=args.both_directions)
+    options = IntrinsicOptions(automatic_landmarks=args.auto_landmarks, both_directions=args.both_directions, proxy=args.proxy)
     return estimate_map(
         source, target, k_source, k_target, args.map, p2p=p2p, landmarks=landmarks, align=args.align, refine=args.refine,
         options=options,

@@ -24,7 +24,7 @@ spatial, Π is the barycentric map), plus figures describing its quality.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
@@ -51,9 +51,10 @@ from .maps import (
 from .orientation import orientation_field, orientation_score, outward_faces, vertex_normals
 from .other_pieces import map_other_pieces
 from .placement import best_axis_rotation, centred, gap_figures, sampled_rows
+from .proxy import lift_point_map, proxy_mesh
 from .shape import Shape
 from .spectral_projection import refine_to_triangles
-from .zoomout import refine_at_size, zoomout
+from .zoomout import fit_map, refine_at_size, zoomout
 
 MAP_MODES = ("auto", "identity", "spatial", "intrinsic", "p2p")
 ALIGNMENTS = ("none", "rigid", "similarity")
@@ -143,6 +144,15 @@ class IntrinsicOptions:
             the rest body from a character of other proportions swapped its
             arms or legs in 4 of 12 cases, and the inverse of the other
             direction's map did not.
+        proxy: estimate the map on coarse proxies of the two largest pieces
+            (:func:`proxy_map`, about ``proxy_vertices`` vertices each, with
+            the automatic landmarks and both directions that apply at that
+            size) and refine it on the full meshes: ``"on"``, ``"off"``, or
+            ``"auto"`` (the default), on while either largest piece has more
+            than ``PROXY_ABOVE_VERTICES`` vertices. Measured in ``bench
+            speed`` and ``bench correspondence`` (docs/correspondence.md,
+            "Proxies for large meshes").
+        proxy_vertices: vertices of each proxy.
     """
 
     initial_size: int = 40
@@ -163,9 +173,11 @@ class IntrinsicOptions:
     pull_back_in_triangles: bool = True
     automatic_landmarks: str = "auto"
     both_directions: str = "auto"
+    proxy: str = "auto"
+    proxy_vertices: int = 15_000
 
 
-#: Values of the two auto/on/off options, ``automatic_landmarks`` and ``both_directions``.
+#: Values of the auto/on/off options: ``automatic_landmarks``, ``both_directions`` and ``proxy``.
 SWITCH_CHOICES = ("auto", "on", "off")
 
 #: ``automatic_landmarks="auto"`` estimates twice up to this many vertices on both largest pieces: while the
@@ -176,6 +188,13 @@ AUTOMATIC_LANDMARK_VERTICES = maps.THINNING_ABOVE_VERTICES
 #: ``both_directions="auto"`` also estimates the reverse map up to this many vertices on both largest pieces
 #: (it doubles the map's time again).
 BOTH_DIRECTIONS_VERTICES = AUTOMATIC_LANDMARK_VERTICES
+
+#: A piece of at most this many times ``IntrinsicOptions.proxy_vertices`` vertices is its own proxy.
+PROXY_KEEP_FACTOR = 2
+
+#: ``proxy="auto"`` estimates the map on proxies when either largest piece has more vertices than this:
+#: where the automatic landmarks and both directions stop (:func:`proxy_map`).
+PROXY_ABOVE_VERTICES = AUTOMATIC_LANDMARK_VERTICES
 
 #: Fewer paired extremities than this do not make a second estimate.
 MIN_AUTOMATIC_LANDMARKS = 3
@@ -805,6 +824,48 @@ def repair_reflections(
     return p2p, kept
 
 
+def zoomout_rows(
+    source: Shape, target: Shape, landmarks: np.ndarray, options: IntrinsicOptions
+) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray] | None, np.ndarray]:
+    """ZoomOut's samples: target rows (:func:`zoomout_samples`, landmarks among them), their weights, the
+    landmark pairs as (row position, source vertex), and the source candidates."""
+    rows = zoomout_samples(target, options.zoomout_samples, options.seed, landmarks[:, 1])
+    source_rows = zoomout_samples(source, options.zoomout_candidates, options.seed + 1, landmarks[:, 0])
+    # rows are drawn in proportion to area, so each stands for the same area
+    weights = np.ones(rows.size) if rows.size < target.vertex_count else target.mass
+    fixed = (np.searchsorted(rows, landmarks[:, 1]), landmarks[:, 0]) if landmarks.size else None
+    return rows, weights, fixed, source_rows
+
+
+def zoomed_point_map(
+    functional_map: np.ndarray, source: Shape, target: Shape, size: int, landmarks: np.ndarray,
+    options: IntrinsicOptions, samples: tuple, features: tuple[np.ndarray, np.ndarray] | None,
+    progress: ProgressCallback | None = None,
+) -> tuple[np.ndarray, int]:
+    """Steps 4 and 5 of the estimate (docs/correspondence.md) from a square map C.
+
+    ZoomOut from C to ``size`` on the samples (:func:`zoomout_rows`), the
+    point map of every target vertex (:func:`~ib_addon.maps.nearest_on_surface`,
+    landmarks fixed), then rounds of full-resolution refinement
+    (:func:`~ib_addon.zoomout.refine_at_size`). Returns the point map and
+    the number of refinement rounds.
+    """
+    rows, weights, fixed, source_rows = samples
+    phi_m, phi_n = source.spectrum(size).eigenvectors, target.spectrum(size).eigenvectors
+    refined, _ = zoomout(functional_map, phi_m, phi_n, size, options.zoomout_step, rows, weights, fixed, source_rows, features)
+    p2p = nearest_on_surface(phi_m @ refined.T, phi_n, source.patches, seeds=source_rows, query_cells=search_cells(target))
+    full_fixed = (landmarks[:, 1], landmarks[:, 0]) if landmarks.size else None
+    if full_fixed is not None:
+        p2p[full_fixed[0]] = full_fixed[1]
+    if progress:
+        progress("refinement", 0.8)
+    p2p, _, rounds = refine_at_size(
+        p2p, phi_m, phi_n, target.mass, options.refine_rounds, fixed=full_fixed, features=features,
+        patches=source.patches, target_cells=search_cells(target),
+    )
+    return p2p, rounds
+
+
 def intrinsic_active_map(
     source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions, progress: ProgressCallback | None = None
 ) -> tuple[np.ndarray, dict]:
@@ -815,14 +876,8 @@ def intrinsic_active_map(
     if progress:
         progress("descriptors", 0.1)
     candidates = intrinsic_candidates(source, target, size, landmarks, options, source_faces, target_faces)
-    rows = zoomout_samples(target, options.zoomout_samples, options.seed, landmarks[:, 1])
-    source_rows = zoomout_samples(source, options.zoomout_candidates, options.seed + 1, landmarks[:, 0])
-    # rows are drawn in proportion to area, so each stands for the same area
-    weights = np.ones(rows.size) if rows.size < target.vertex_count else target.mass
-    fixed = None
-    if landmarks.size:
-        position = np.searchsorted(rows, landmarks[:, 1])
-        fixed = (position, landmarks[:, 0])
+    samples = zoomout_rows(source, target, landmarks, options)
+    rows, weights, fixed, source_rows = samples
     phi_m = source.spectrum(size).eigenvectors
     phi_n = target.spectrum(size).eigenvectors
     features = landmark_features(source, target, size, landmarks, options.landmark_feature_weight)
@@ -843,17 +898,8 @@ def intrinsic_active_map(
     name, refined, _ = max(results, key=lambda r: (round(r[2]["orientation"], 1), r[2]["coverage"]))
     if progress:
         progress("zoomout", 0.6)
-    refined, _ = zoomout(refined, phi_m, phi_n, size, options.zoomout_step, rows, weights, fixed, source_rows, features)
-    p2p = nearest_on_surface(phi_m @ refined.T, phi_n, source.patches, seeds=source_rows, query_cells=cells)
+    p2p, rounds = zoomed_point_map(refined, source, target, size, landmarks, options, samples, features, progress)
     full_fixed = (landmarks[:, 1], landmarks[:, 0]) if landmarks.size else None
-    if full_fixed is not None:
-        p2p[full_fixed[0]] = full_fixed[1]
-    if progress:
-        progress("refinement", 0.8)
-    p2p, _, rounds = refine_at_size(
-        p2p, phi_m, phi_n, target.mass, options.refine_rounds, fixed=full_fixed, features=features,
-        patches=source.patches, target_cells=search_cells(target),
-    )
     p2p, repaired = repair_reflections(source, target, p2p, size, options, oriented, full_fixed, features, progress)
     quality = {**map_quality(source, target, p2p, oriented), "orientation_candidate": name,
                "refine_rounds": rounds, "reflections_repaired": repaired,
@@ -887,16 +933,24 @@ def intrinsic_map(
     pairs = np.zeros((0, 2), dtype=np.int64) if landmarks is None else validate_landmarks(
         landmarks, source.input_vertex_count, target.input_vertex_count
     )
-    for label, choice in (("automatic landmarks", options.automatic_landmarks), ("both directions", options.both_directions)):
+    switches = (("automatic landmarks", options.automatic_landmarks), ("both directions", options.both_directions),
+                ("proxy", options.proxy))
+    for label, choice in switches:
         if choice not in SWITCH_CHOICES:
             raise InputError(f"{label} must be one of {', '.join(SWITCH_CHOICES)}, got {choice!r}")
     main_source, source_keep = main_component(source)
     main_target, target_keep = main_component(target)
     local = local_landmarks(source, target, pairs, source_keep, target_keep)
     size = min(k_source, k_target, main_source.vertex_count - 1, main_target.vertex_count - 1)
-    both = switched_on(options.both_directions, main_source, main_target, BOTH_DIRECTIONS_VERTICES)
+    if uses_proxy(options, main_source, main_target):
+        p2p_main, quality = proxy_map(main_source, main_target, size, local, options, progress)
+        both = False
+    else:
+        p2p_main, quality = None, {}
+        both = switched_on(options.both_directions, main_source, main_target, BOTH_DIRECTIONS_VERTICES)
     forward_progress = progress if progress is None or not both else (lambda stage, f: progress(stage, 0.5 * f))
-    p2p_main, quality = one_way_map(main_source, main_target, size, local, options, forward_progress)
+    if p2p_main is None:
+        p2p_main, quality = one_way_map(main_source, main_target, size, local, options, forward_progress)
     if both:
         reverse_progress = None if progress is None else (lambda stage, f: progress(f"{stage} (reverse)", 0.5 + 0.5 * f))
         reverse, reverse_quality = one_way_map(main_target, main_source, size, local[:, ::-1], options, reverse_progress)
@@ -976,6 +1030,97 @@ def switched_on(choice: str, source: Shape, target: Shape, limit: int) -> bool:
     if choice == "auto":
         return max(source.vertex_count, target.vertex_count) <= limit
     return choice == "on"
+
+
+def uses_proxy(options: IntrinsicOptions, source: Shape, target: Shape) -> bool:
+    """Whether :func:`proxy_map` runs: ``options.proxy`` is ``"on"``, or ``"auto"`` and either piece has more than
+    ``PROXY_ABOVE_VERTICES`` vertices; never when neither piece has more vertices than a proxy would."""
+    larger = max(source.vertex_count, target.vertex_count)
+    if larger <= options.proxy_vertices:
+        return False
+    return options.proxy == "on" or (options.proxy == "auto" and larger > PROXY_ABOVE_VERTICES)
+
+
+def shape_proxy(shape: Shape, count: int) -> tuple[Shape, np.ndarray, np.ndarray]:
+    """The shape's proxy (:func:`proxy.proxy_mesh`, in the shape's unit-area coordinates) as a Shape, each
+    vertex's proxy vertex and the proxy's vertices; kept with the shape, so a source mapped onto several
+    targets builds its proxy (and the proxy's spectrum) once. A shape of at most ``PROXY_KEEP_FACTOR · count``
+    vertices is its own proxy (a 13K mesh mapped onto a 200K one is not coarsened)."""
+    if shape.vertex_count <= PROXY_KEEP_FACTOR * count:
+        return shape, np.arange(shape.vertex_count), shape.mesh.vertices
+
+    def build():
+        vertices, faces, cluster = proxy_mesh(shape.mesh.vertices, shape.mesh.faces, shape.graph, count)
+        return Shape(vertices, faces, weld=False), cluster, vertices
+
+    return shape.derive(("proxy", count), build)
+
+
+def proxy_landmarks(landmarks: np.ndarray, source_cluster: np.ndarray, target_cluster: np.ndarray) -> np.ndarray:
+    """Landmark pairs (active vertices) as pairs of proxy vertices; of pairs sharing a target proxy vertex the first is kept."""
+    if landmarks.size == 0:
+        return landmarks
+    pairs = np.stack([source_cluster[landmarks[:, 0]], target_cluster[landmarks[:, 1]]], axis=1)
+    _, first = np.unique(pairs[:, 1], return_index=True)
+    return pairs[np.sort(first)]
+
+
+def proxy_map(
+    source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions,
+    progress: ProgressCallback | None = None,
+) -> tuple[np.ndarray, dict]:
+    """Point map over active vertices of two connected shapes, estimated on proxies and refined on the shapes.
+
+    1. Both shapes are clustered to about ``options.proxy_vertices`` vertices
+       (:func:`shape_proxy`); the proxies get their own spectra (k = size).
+    2. :func:`intrinsic_map` runs between the proxies, with the automatic
+       landmarks and both directions as ``options`` sets them for that size,
+       and the landmarks carried to the proxies (:func:`proxy_landmarks`).
+    3. Each target vertex takes its cluster's match
+       (:func:`proxy.lift_point_map`); given landmarks are fixed.
+    4. That point map's C at ``options.selection_size`` (:func:`~ib_addon.zoomout.fit_map`
+       on ZoomOut's samples) goes on as a candidate of the estimate on the
+       shapes would: ZoomOut to ``size`` on the full shapes' spectra, the
+       point map of every vertex and the refinement rounds
+       (:func:`zoomed_point_map`).
+
+    On the stretched 214K pair of ``bench speed`` one estimate at full
+    resolution swapped parts of the hands (14 % of the vertices more than
+    5 % of the diagonal off), the proxies none (docs/correspondence.md).
+    Refining the lifted map directly, without step 4's ZoomOut, left it
+    coarser in the hands (mean error 0.0136 of the diagonal there, 0.0055
+    with it).
+    The figures of the proxies' estimate are under ``quality["proxy"]``.
+    """
+    source_proxy, source_cluster, source_proxy_vertices = shape_proxy(source, options.proxy_vertices)
+    target_proxy, target_cluster, target_proxy_vertices = shape_proxy(target, options.proxy_vertices)
+    proxy_size = min(size, source_proxy.vertex_count - 1, target_proxy.vertex_count - 1)
+    inner = None if progress is None else (lambda stage, f: progress(f"{stage} (proxy)", 0.8 * f))
+    estimate = intrinsic_map(
+        source_proxy, target_proxy, proxy_size, proxy_size, proxy_landmarks(landmarks, source_cluster, target_cluster),
+        replace(options, proxy="off", pull_back_in_triangles=False), inner,
+    )
+    lifted = lift_point_map(estimate.p2p, target_cluster, target_proxy_vertices, source.mesh.vertices, source_proxy_vertices)
+    if landmarks.size:
+        lifted[landmarks[:, 1]] = landmarks[:, 0]
+    if progress:
+        progress("zoomout", 0.82)
+    samples = zoomout_rows(source, target, landmarks, options)
+    rows, weights = samples[0], samples[1]
+    start = min(options.selection_size, size)
+    phi_m, phi_n = source.spectrum(size).eigenvectors, target.spectrum(size).eigenvectors
+    initial = fit_map(phi_n[rows, :start], weights, phi_m[lifted[rows], :start])
+    features = landmark_features(source, target, size, landmarks, options.landmark_feature_weight)
+    p2p, rounds = zoomed_point_map(initial, source, target, size, landmarks, options, samples, features)
+    inner_quality = {key: value for key, value in estimate.quality.items() if key != "candidates"}
+    quality = {
+        **map_quality(source, target, p2p), "refine_rounds": rounds,
+        "automatic_landmarks": inner_quality.get("automatic_landmarks", 0),
+        "proxy": {"vertices": [source_proxy.vertex_count, target_proxy.vertex_count], **inner_quality},
+    }
+    if "direction" in inner_quality:  # decided on the proxies
+        quality["direction"] = inner_quality["direction"]
+    return p2p, quality
 
 
 def automatic_landmarks(source: Shape, target: Shape, p2p: np.ndarray) -> np.ndarray:

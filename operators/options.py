@@ -25,6 +25,7 @@ class Options:
     landmark_prefix: str
     automatic_landmarks: str
     both_directions: str
+    proxy: str
     group_selection: str
     chosen_groups: tuple[str, ...]
     group_filter: str
@@ -71,6 +72,7 @@ def read_options(props) -> Options:
         landmark_prefix=props.landmark_prefix,
         automatic_landmarks=props.automatic_landmarks.lower(),
         both_directions=props.both_directions.lower(),
+        proxy=props.proxy.lower(),
         group_selection=props.group_selection,
         chosen_groups=tuple(item.name for item in props.group_list if item.use),
         group_filter=props.group_filter,
@@ -223,7 +225,7 @@ def map_options(pairs: list[tuple[int, int]], options: Options) -> dict:
 
     Landmarks go with every mode but identity, the alignment with spatial
     and automatic maps, the choices of automatic landmarks and of both
-    directions with intrinsic and automatic maps. An option this core's map estimation does not take
+    directions and of the proxies with intrinsic and automatic maps. An option this core's map estimation does not take
     is left out (its map modes are then the ones that do not use it).
     """
     extra = {}
@@ -233,6 +235,7 @@ def map_options(pairs: list[tuple[int, int]], options: Options) -> dict:
         extra["align"] = options.alignment
     if options.map_mode in ("intrinsic", "auto"):
         extra["options"] = IntrinsicOptions(
-            automatic_landmarks=options.automatic_landmarks, both_directions=options.both_directions
+            automatic_landmarks=options.automatic_landmarks, both_directions=options.both_directions,
+            proxy=options.proxy,
         )
     return {key: value for key, value in extra.items() if core_accepts(key)}

@@ -11,7 +11,7 @@ from bpy.props import (
     StringProperty,
 )
 
-from ..ib_addon.correspondence import AUTOMATIC_LANDMARK_VERTICES, BOTH_DIRECTIONS_VERTICES, MAP_MODES
+from ..ib_addon.correspondence import AUTOMATIC_LANDMARK_VERTICES, BOTH_DIRECTIONS_VERTICES, MAP_MODES, PROXY_ABOVE_VERTICES
 from ..ib_addon.settings import DEFAULT_GAMMA, DEFAULT_K, DEFAULT_MAX_SAMPLES, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO
 
 MAP_MODE_ITEMS = [
@@ -22,11 +22,12 @@ MAP_MODE_ITEMS = [
 ]
 
 
-def switch_property(name: str, description: str, limit: int, auto: str, on: str, off: str):
-    """An Auto/On/Off choice of the intrinsic map (default Auto: on for meshes up to ``limit`` vertices)."""
+def switch_property(name: str, description: str, limit: int, auto: str, on: str, off: str, above: bool = False):
+    """An Auto/On/Off choice of the intrinsic map (default Auto: on for meshes up to ``limit`` vertices, or above it)."""
+    reach = "above" if above else "up to"
     return EnumProperty(
         name=name,
-        items=[("AUTO", "Auto", f"On for meshes up to {limit // 1000}K vertices: {auto}"), ("ON", "On", on), ("OFF", "Off", off)],
+        items=[("AUTO", "Auto", f"On for meshes {reach} {limit // 1000}K vertices: {auto}"), ("ON", "On", on), ("OFF", "Off", off)],
         default="AUTO",
         description=description,
     )
@@ -156,6 +157,15 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         "on the surface clearly better (catches swapped limbs)",
         on="At any size (it doubles the intrinsic map's time again)",
         off="Only the map from the target onto the source",
+    )
+    proxy: switch_property(
+        "Proxies",
+        "The intrinsic map is estimated on coarse copies of the meshes (about 15K vertices), then refined on the meshes",
+        PROXY_ABOVE_VERTICES,
+        auto="the coarse copies get the automatic landmarks and both directions, which are too slow on the meshes",
+        on="Whenever a mesh has more vertices than a coarse copy",
+        off="The intrinsic map on the meshes themselves",
+        above=True,
     )
     landmark_name: StringProperty(
         name="Landmark Name",

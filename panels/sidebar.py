@@ -102,6 +102,7 @@ class VIEW3D_PT_ib_map(IBPanel, bpy.types.Panel):
         sub.active = props.map_mode in {'INTRINSIC', 'AUTO'}
         sub.prop(props, "automatic_landmarks")
         sub.prop(props, "both_directions")
+        sub.prop(props, "proxy")
         layout.prop(props, "use_landmarks")
         sub = layout.column()
         sub.active = props.use_landmarks

@@ -39,7 +39,7 @@ def test_defaults_follow_the_paper(run):
     assert (d["mesh_source"], d["coefficients"], d["group_selection"]) == ("BASE", "SPARSE", "ALL")
     assert d["map_mode"] in ("AUTO", "IDENTITY")
     assert d["output_rule"] == "HYBRID"
-    assert d["automatic_landmarks"] == "AUTO" and d["both_directions"] == "AUTO"
+    assert d["automatic_landmarks"] == "AUTO" and d["both_directions"] == "AUTO" and d["proxy"] == "AUTO"
 
 
 def test_output_rules_copy_through_the_identity_or_follow_the_paper(run):

@@ -1,6 +1,6 @@
 """Quality of the estimated correspondence on the bundled CC0 human.
 
-``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--strong-variants SEED ...] [--strong-poses NAME ...] [--strong-strength S] [--partial PARTS ...] [--no-reverse] [--quick] [--no-blender] [--subdivide LEVELS] [--cluster N] [--out FILE.json]``
+``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--strong-variants SEED ...] [--strong-poses NAME ...] [--strong-strength S] [--partial PARTS ...] [--no-reverse] [--quick] [--no-blender] [--subdivide LEVELS] [--cluster N] [--proxy auto|on|off] [--out FILE.json]``
 
 Body-part segments (the 163 skin-weight bones grouped into parts, each
 vertex to its dominant part) go from the rest body to each target through
@@ -88,7 +88,8 @@ from ..shape import Shape
 from ..transfer import transfer_groups
 from . import makehuman
 from .blender_baseline import data_transfer
-from .speed import cluster_centres, vertex_clusters
+from ..proxy import cluster_means
+from .speed import vertex_clusters
 from .variants import subject_variant
 
 #: Landmarks of the benchmark (names of :func:`makehuman.landmarks`).
@@ -176,8 +177,9 @@ def blender_available() -> bool:
 class Bench:
     """The rest body, its segments and landmarks, and the rows measured so far."""
 
-    def __init__(self, settings: Settings, use_blender: bool, subdivisions: int = 0, cluster: int = 0):
+    def __init__(self, settings: Settings, use_blender: bool, subdivisions: int = 0, cluster: int = 0, proxy: str = "auto"):
         self.body = makehuman.load_body()
+        self.proxy = proxy  # IntrinsicOptions.proxy of every intrinsic estimate
         self.subdivisions = subdivisions
         self.part_names, labels, segments = makehuman.body_part_segments(self.body)
         fine, fine_faces = self.subdivided_only(self.body.vertices)
@@ -220,7 +222,7 @@ class Bench:
         if self.clusters is None:
             return vertices, faces
         cluster, cluster_faces = self.clusters
-        return cluster_centres(vertices, cluster), cluster_faces
+        return cluster_means(vertices, cluster), cluster_faces
 
     def landmark_pairs(self, target_vertices: np.ndarray, posed: np.ndarray) -> np.ndarray:
         """Source landmark vertices and the target vertices nearest to their posed positions."""
@@ -247,7 +249,7 @@ class Bench:
             start = time.perf_counter()
             estimate = estimate_map(
                 self.source, target, self.settings.k, self.settings.target_k, mode, p2p=p2p, landmarks=pairs,
-                options=IntrinsicOptions(**choices),
+                options=IntrinsicOptions(**choices, proxy=self.proxy),
             )
             seconds = time.perf_counter() - start
             by_rule = self.by_rule(self.source, target, {**self.groups, **self.soft_groups}, estimate, labels,
@@ -283,12 +285,14 @@ class Bench:
         found = estimate.quality.get("automatic_landmarks", 0)
         inverse = estimate.quality.get("direction", {}).get("chosen") == "reverse"
         method = f"ours ({estimate.mode})" + (f" +{found} auto lm" if found else "") + (" inv" if inverse else "")
+        method += " proxy" if "proxy" in estimate.quality else ""
         method += "".join(f" {label}" for key, label in (("automatic_landmarks", "auto lm off"), ("both_directions", "one way"))
                           if choices.get(key) == "off")
         self.rows.append({
             "case": case, "method": method, "landmarks": count,
             "automatic": choices.get("automatic_landmarks", "auto"), "both_directions": choices.get("both_directions", "auto"),
             "automatic_landmarks": found, "direction": estimate.quality.get("direction"),
+            "proxy": estimate.quality.get("proxy", {}).get("vertices"),
             "target_vertices": int(vertex_count),
             "label_accuracy": by_rule[self.settings.output_rule]["label_accuracy"],
             "weight_error": by_rule[self.settings.output_rule]["weight_error"],
@@ -326,7 +330,7 @@ class Bench:
         for choices in ({}, {"both_directions": "off"}):
             start = time.perf_counter()
             estimate = estimate_map(
-                source, self.source, self.settings.k, self.settings.target_k, "intrinsic", options=IntrinsicOptions(**choices)
+                source, self.source, self.settings.k, self.settings.target_k, "intrinsic", options=IntrinsicOptions(**choices, proxy=self.proxy)
             )
             seconds = time.perf_counter() - start
             by_rule = self.by_rule(source, self.source, groups, estimate, self.labels, self.part_weights)
@@ -446,11 +450,13 @@ def main(argv=None) -> int:
     parser.add_argument("--cluster", type=int, default=0, metavar="VERTICES",
                         help="then vertex-cluster the rest body to about VERTICES vertices and every target by the "
                              "same clusters (after --subdivide 2, 110000: a mid-size pair); skips what --subdivide skips")
+    parser.add_argument("--proxy", default="auto", choices=["auto", "on", "off"],
+                        help="the intrinsic map's proxies (IntrinsicOptions.proxy; auto: above 60K vertices)")
     parser.add_argument("--k", type=int, default=Settings().k)
     parser.add_argument("--out", help="write the rows as JSON")
     args = parser.parse_args(argv)
     use_blender = not args.no_blender and blender_available()
-    bench = Bench(Settings(k=args.k), use_blender, args.subdivide, args.cluster)
+    bench = Bench(Settings(k=args.k), use_blender, args.subdivide, args.cluster, args.proxy)
     resized = bool(args.subdivide or args.cluster)
     poses = args.poses[:1] if args.quick else args.poses
     print(f"rest body: {bench.source.vertex_count} vertices, {len(bench.part_names)} parts; source spectrum {bench.source_spectrum_seconds:.1f} s")

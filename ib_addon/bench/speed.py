@@ -33,6 +33,7 @@ import time
 from pathlib import Path
 
 from ..output_rules import OUTPUT_RULES
+from ..proxy import cluster_means
 
 import numpy as np
 
@@ -79,18 +80,10 @@ def vertex_clusters(vertices: np.ndarray, faces: np.ndarray, target: int) -> tup
     return remap[label], remap[new[keep]]
 
 
-def cluster_centres(vertices: np.ndarray, cluster: np.ndarray) -> np.ndarray:
-    """The mean position of each cluster's vertices (``cluster`` from :func:`vertex_clusters`)."""
-    inside = cluster >= 0
-    counts = np.bincount(cluster[inside])
-    sums = [np.bincount(cluster[inside], weights=vertices[inside, i], minlength=counts.size) for i in range(3)]
-    return np.stack(sums, 1) / counts[:, None]
-
-
 def clustered(vertices: np.ndarray, faces: np.ndarray, target: int) -> tuple[np.ndarray, np.ndarray]:
     """The mesh vertex-clustered to about ``target`` vertices (:func:`vertex_clusters`)."""
     cluster, new_faces = vertex_clusters(vertices, faces, target)
-    return cluster_centres(vertices, cluster), new_faces
+    return cluster_means(vertices, cluster), new_faces
 
 
 def test_mesh(size: int, folder: Path) -> tuple[np.ndarray, np.ndarray]:

@@ -144,7 +144,7 @@ def scenario_operators() -> dict:
         "replace": s.replace_existing, "weight_mode": s.weight_mode, "color": s.use_color_attribute,
         "mesh_source": s.mesh_source, "coefficients": s.coefficients, "group_selection": s.group_selection,
         "output_rule": s.output_rule, "automatic_landmarks": s.automatic_landmarks,
-        "both_directions": s.both_directions,
+        "both_directions": s.both_directions, "proxy": s.proxy,
     }
 
     scenes.select(source, target)
