@@ -1045,11 +1045,15 @@ def shape_proxy(shape: Shape, count: int) -> tuple[Shape, np.ndarray, np.ndarray
     """The shape's proxy (:func:`proxy.proxy_mesh`, in the shape's unit-area coordinates) as a Shape, each
     vertex's proxy vertex and the proxy's vertices; kept with the shape, so a source mapped onto several
     targets builds its proxy (and the proxy's spectrum) once. A shape of at most ``PROXY_KEEP_FACTOR · count``
-    vertices is its own proxy (a 13K mesh mapped onto a 200K one is not coarsened)."""
-    if shape.vertex_count <= PROXY_KEEP_FACTOR * count:
-        return shape, np.arange(shape.vertex_count), shape.mesh.vertices
+    vertices is its own proxy (a 13K mesh mapped onto a 200K one is not coarsened): a copy over its active
+    vertices, so that the proxy's input vertices are the shape's active ones, with the spectrum it has."""
 
     def build():
+        if shape.vertex_count <= PROXY_KEEP_FACTOR * count:
+            copy = Shape(shape.mesh.vertices, shape.mesh.faces, weld=False)
+            if shape.spectrum_k and copy.vertex_count == shape.vertex_count:
+                copy.set_spectrum(shape.spectrum(shape.spectrum_k))
+            return copy, np.arange(shape.vertex_count), shape.mesh.vertices
         vertices, faces, cluster = proxy_mesh(shape.mesh.vertices, shape.mesh.faces, shape.graph, count)
         return Shape(vertices, faces, weld=False), cluster, vertices
 
@@ -1071,12 +1075,13 @@ def proxy_map(
 ) -> tuple[np.ndarray, dict]:
     """Point map over active vertices of two connected shapes, estimated on proxies and refined on the shapes.
 
-    1. Both shapes are clustered to about ``options.proxy_vertices`` vertices
-       (:func:`shape_proxy`); the proxies get their own spectra (k = size).
+    1. Both shapes are cut into about ``options.proxy_vertices`` cells along
+       the surface (:func:`shape_proxy`, :func:`proxy.proxy_mesh`); the
+       proxies get their own spectra (k = size).
     2. :func:`intrinsic_map` runs between the proxies, with the automatic
        landmarks and both directions as ``options`` sets them for that size,
        and the landmarks carried to the proxies (:func:`proxy_landmarks`).
-    3. Each target vertex takes its cluster's match
+    3. Each target vertex takes its cell's match
        (:func:`proxy.lift_point_map`); given landmarks are fixed.
     4. That point map's C at ``options.selection_size`` (:func:`~ib_addon.zoomout.fit_map`
        on ZoomOut's samples) goes on as a candidate of the estimate on the

@@ -115,10 +115,10 @@ def lift_point_map(
 
     ``p2p[v] = r(P[c(v)])``: target vertex v goes to the source vertex r
     nearest to the source proxy vertex that the proxy map P gives v's
-    cluster c(v). A target proxy vertex that P leaves out (-1: in no
+    cell c(v) (``target_cluster``). A target proxy vertex that P leaves out (-1: in no
     triangle of non-zero area) takes the match of the nearest one it gives.
-    Every vertex of a cluster starts at the same source vertex; refinement
-    on the full meshes spreads them out.
+    Every vertex of a cell starts at the same source vertex; ZoomOut and
+    refinement on the full meshes spread them out.
     """
     proxy_p2p = np.asarray(proxy_p2p, dtype=np.int64).copy()
     loose = proxy_p2p < 0

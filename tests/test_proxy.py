@@ -100,9 +100,16 @@ def test_the_proxies_apply_only_where_asked_and_where_a_mesh_is_larger_than_a_pr
 def test_a_shape_not_much_larger_than_a_proxy_is_its_own_proxy():
     from ib_addon.correspondence import PROXY_KEEP_FACTOR, shape_proxy
 
-    shape = Shape(*star())
+    points, faces = star()
+    # every vertex twice in the input, each triangle using one copy or the other: welded into one mesh
+    doubled = np.concatenate([points, points])
+    shape = Shape(doubled, np.where(np.arange(len(faces))[:, None] % 2 == 0, faces, faces + len(points)))
+    assert shape.input_vertex_count == 2 * shape.vertex_count
+    shape.spectrum(10)
     itself, cluster, vertices = shape_proxy(shape, shape.vertex_count // PROXY_KEEP_FACTOR)
-    assert itself is shape and np.array_equal(cluster, np.arange(shape.vertex_count))
+    assert itself.input_vertex_count == itself.vertex_count == shape.vertex_count  # its inputs are the active vertices
+    assert np.array_equal(cluster, np.arange(shape.vertex_count)) and np.allclose(itself.mesh.vertices, shape.mesh.vertices)
+    assert itself.spectrum_k == 10  # the spectrum it had, not a new one
     coarse, cluster, vertices = shape_proxy(shape, 600)
     assert coarse is not shape and coarse.vertex_count == vertices.shape[0] and cluster.shape == (shape.vertex_count,)
     assert shape_proxy(shape, 600)[0] is coarse  # kept with the shape
