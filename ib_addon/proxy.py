@@ -56,7 +56,7 @@ def grid_clusters(vertices: np.ndarray, faces: np.ndarray, count: int) -> tuple[
         used = np.unique(new[keep])
         if abs(used.size - count) <= COUNT_TOLERANCE * count:
             break
-        cell *= np.sqrt(used.size / count)
+        cell *= np.sqrt(max(used.size, 1) / count)  # no triangle left: the cells were far too large
     remap = np.full(label.max() + 1, -1, dtype=np.int64)
     remap[used] = np.arange(used.size)
     return remap[label], remap[new[keep]]
