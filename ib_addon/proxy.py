@@ -16,10 +16,10 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from .mesh import triangle_areas
+from .sampling import geodesic_cells
 
 #: Refinements of the grid's cell size before the count is taken as it is.
 CELL_STEPS = 8
@@ -96,10 +96,7 @@ def proxy_mesh(
     """
     cluster, _ = grid_clusters(vertices, faces, count)
     seeds = np.unique(cKDTree(vertices).query(cluster_means(vertices, cluster), k=1)[1])
-    _, _, nearest = dijkstra(graph, directed=False, indices=seeds, min_only=True, return_predecessors=True)
-    unreached = np.flatnonzero(nearest < 0)  # a piece without a seed: each of its vertices is a cell
-    nearest[unreached] = unreached
-    centres = np.union1d(seeds, unreached)
+    centres, nearest = geodesic_cells(graph, seeds)  # a piece without a seed: each of its vertices is a cell
     label = np.searchsorted(centres, nearest)
     return cluster_means(vertices, label), cell_triangles(label, faces), label
 

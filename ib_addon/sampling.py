@@ -46,10 +46,21 @@ def uniform_cells(graph: sp.spmatrix, count: int, seed: int = 0) -> tuple[np.nda
     """
     n = graph.shape[0]
     rows = np.sort(np.random.default_rng(seed).choice(n, size=min(count, n), replace=False))
-    _, _, nearest = dijkstra(graph, directed=False, indices=rows, min_only=True, return_predecessors=True)
+    return geodesic_cells(graph, rows)
+
+
+def geodesic_cells(graph: sp.spmatrix, seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For every vertex, the seed nearest to it along the edges (one multi-source Dijkstra).
+
+    Returns ``(centres, nearest)``: ``nearest[v]`` is the seed whose
+    geodesic Voronoi cell holds v; a vertex that no seed reaches (a piece
+    without a seed) is its own nearest and joins the seeds in the sorted
+    ``centres``.
+    """
+    _, _, nearest = dijkstra(graph, directed=False, indices=seeds, min_only=True, return_predecessors=True)
     unreached = np.flatnonzero(nearest < 0)
     nearest[unreached] = unreached
-    return np.union1d(rows, unreached), nearest.astype(np.int64)
+    return np.union1d(seeds, unreached), nearest.astype(np.int64)
 
 
 def sample_count(vertex_count: int, ratio: float, max_samples: int = 0) -> int:
