@@ -120,12 +120,12 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
                        help="intrinsic map without --landmarks: pair the meshes' extremities (head, hands, feet) "
                             "through a first estimate and estimate again with them as landmarks, about twice the "
                             f"time (auto, the default: up to {AUTOMATIC_LANDMARK_VERTICES // 1000}K vertices, "
-                            "and on the proxies above)")
+                            "and always on the proxies)")
     group.add_argument("--both-directions", default="auto", choices=["auto", "on", "off"],
                        help="intrinsic map: also estimate it from the target to the source and use its inverse when "
                             "that keeps geodesic distances clearly better (catches swapped limbs), about twice the "
                             f"time again (auto, the default: up to {BOTH_DIRECTIONS_VERTICES // 1000}K vertices, "
-                            "and on the proxies above)")
+                            "and always on the proxies)")
     group.add_argument("--proxy", default="auto", choices=["auto", "on", "off"],
                        help="intrinsic map: estimate it on coarse copies of the meshes (about 15K vertices, with the "
                             "automatic landmarks and both directions) and refine it on the full meshes "

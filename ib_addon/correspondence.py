@@ -149,9 +149,10 @@ class IntrinsicOptions:
             the automatic landmarks and both directions that apply at that
             size) and refine it on the full meshes: ``"on"``, ``"off"``, or
             ``"auto"`` (the default), on while either largest piece has more
-            than ``PROXY_ABOVE_VERTICES`` vertices. Measured in ``bench
-            speed`` and ``bench correspondence`` (docs/correspondence.md,
-            "Proxies for large meshes").
+            than twice ``proxy_vertices`` (``PROXY_ABOVE_VERTICES``, 30K by
+            default), the smallest size a proxy coarsens. Measured in
+            ``bench speed`` and ``bench correspondence``
+            (docs/correspondence.md, "Proxies for large meshes").
         proxy_vertices: vertices of each proxy.
     """
 
@@ -192,9 +193,11 @@ BOTH_DIRECTIONS_VERTICES = AUTOMATIC_LANDMARK_VERTICES
 #: A piece of at most this many times ``IntrinsicOptions.proxy_vertices`` vertices is its own proxy.
 PROXY_KEEP_FACTOR = 2
 
-#: ``proxy="auto"`` estimates the map on proxies when either largest piece has more vertices than this:
-#: where the automatic landmarks and both directions stop (:func:`proxy_map`).
-PROXY_ABOVE_VERTICES = AUTOMATIC_LANDMARK_VERTICES
+#: ``proxy="auto"`` estimates the map on proxies when either largest piece has more vertices than this: the
+#: smallest size a default proxy coarsens (:func:`proxy_map`). Measured at 35K and 53K in ``bench
+#: correspondence`` against four estimates at full resolution: the same label accuracy or better in about half
+#: the time, and on strong variants two maps that had gone wrong at 53K came out right (docs/correspondence.md).
+PROXY_ABOVE_VERTICES = PROXY_KEEP_FACTOR * IntrinsicOptions.proxy_vertices
 
 #: Fewer paired extremities than this do not make a second estimate.
 MIN_AUTOMATIC_LANDMARKS = 3
@@ -1033,12 +1036,13 @@ def switched_on(choice: str, source: Shape, target: Shape, limit: int) -> bool:
 
 
 def uses_proxy(options: IntrinsicOptions, source: Shape, target: Shape) -> bool:
-    """Whether :func:`proxy_map` runs: ``options.proxy`` is ``"on"``, or ``"auto"`` and either piece has more than
-    ``PROXY_ABOVE_VERTICES`` vertices; never when neither piece has more vertices than a proxy would."""
+    """Whether :func:`proxy_map` runs: ``options.proxy`` is ``"on"``, or ``"auto"`` and a proxy coarsens the larger
+    piece (more than ``PROXY_KEEP_FACTOR · options.proxy_vertices`` vertices: ``PROXY_ABOVE_VERTICES`` by
+    default); never when neither piece has more vertices than a proxy would."""
     larger = max(source.vertex_count, target.vertex_count)
     if larger <= options.proxy_vertices:
         return False
-    return options.proxy == "on" or (options.proxy == "auto" and larger > PROXY_ABOVE_VERTICES)
+    return options.proxy == "on" or (options.proxy == "auto" and larger > PROXY_KEEP_FACTOR * options.proxy_vertices)
 
 
 def shape_proxy(shape: Shape, count: int) -> tuple[Shape, np.ndarray, np.ndarray]:

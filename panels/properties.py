@@ -145,7 +145,7 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         "Without landmark groups, the intrinsic map finds landmarks of its own at the meshes' extremities",
         AUTOMATIC_LANDMARK_VERTICES,
         auto="pair the meshes' extremities (head, hands, feet) through a first intrinsic map, "
-        "then map again with them as landmarks",
+        "then map again with them as landmarks (always, on the coarse copies, where Proxies are used)",
         on="At any size (it doubles the intrinsic map's time)",
         off="One intrinsic map, without automatic landmarks",
     )
@@ -154,7 +154,7 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         "The intrinsic map is also estimated the other way round, and the better of the two is used",
         BOTH_DIRECTIONS_VERTICES,
         auto="also map the target onto the source and use the inverse of that map when it keeps distances "
-        "on the surface clearly better (catches swapped limbs)",
+        "on the surface clearly better (catches swapped limbs; always, on the coarse copies, where Proxies are used)",
         on="At any size (it doubles the intrinsic map's time again)",
         off="Only the map from the target onto the source",
     )
@@ -162,7 +162,8 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         "Proxies",
         "The intrinsic map is estimated on coarse copies of the meshes (about 15K vertices), then refined on the meshes",
         PROXY_ABOVE_VERTICES,
-        auto="the coarse copies get the automatic landmarks and both directions, which are too slow on the meshes",
+        auto="the coarse copies get the automatic landmarks and both directions, which are slow on the meshes, "
+        "in about half the time of four estimates on the meshes",
         on="Whenever a mesh has more vertices than a coarse copy",
         off="The intrinsic map on the meshes themselves",
         above=True,

@@ -89,7 +89,9 @@ def test_the_intrinsic_map_through_proxies_finds_the_curled_star():
 
 def test_the_proxies_apply_only_where_asked_and_where_a_mesh_is_larger_than_a_proxy():
     small, large = Shape(*star()), Shape(*star(bend=0.1))
-    assert not uses_proxy(IntrinsicOptions(), small, large)  # auto: above 60K vertices
+    assert not uses_proxy(IntrinsicOptions(), small, large)  # auto: above twice proxy_vertices (30K)
+    assert uses_proxy(IntrinsicOptions(proxy_vertices=1000), small, large)  # 2562 > 2 · 1000
+    assert not uses_proxy(IntrinsicOptions(proxy_vertices=1300), small, large)  # 2562 < 2 · 1300: its own proxy
     assert uses_proxy(IntrinsicOptions(proxy="on", proxy_vertices=600), small, large)
     assert not uses_proxy(IntrinsicOptions(proxy="on"), small, large)  # 2562 vertices: no coarser copy to make
     assert not uses_proxy(IntrinsicOptions(proxy="off", proxy_vertices=600), small, large)

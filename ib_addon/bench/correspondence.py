@@ -53,7 +53,9 @@ basis where it tears; ``ib_addon.output_rules``). Cases:
 ``--subdivide 2`` runs the posed and variant cases with the rest body and
 every target Loop-subdivided twice (214K vertices each, the same
 connectivity, so the truth is still the identity): the large-mesh path of
-the intrinsic map (docs/correspondence.md) on realistic pairs.
+the intrinsic map (docs/correspondence.md) on realistic pairs. The strong
+variants are then subdivided like the others instead of decimated, and
+their reverse cases run between the subdivided bodies.
 ``--cluster N`` then merges the rest body's vertices by a grid clustering
 to about N vertices (:func:`~ib_addon.bench.speed.vertex_clusters`) and
 every target by the same clusters, so the truth stays the identity
@@ -445,8 +447,8 @@ def main(argv=None) -> int:
     parser.add_argument("--no-blender", action="store_true", help="skip Blender's Data Transfer and the remeshed cases")
     parser.add_argument("--subdivide", type=int, default=0, metavar="LEVELS",
                         help="Loop-subdivide the rest body and every posed or variant target LEVELS times "
-                             "(2: 214K vertices; same connectivity, so the truth stays the identity); "
-                             "the notoes and remeshed cases are skipped")
+                             "(2: 214K vertices; same connectivity, so the truth stays the identity; the strong variants "
+                             "subdivided instead of decimated); the notoes, remeshed and partial cases are skipped")
     parser.add_argument("--cluster", type=int, default=0, metavar="VERTICES",
                         help="then vertex-cluster the rest body to about VERTICES vertices and every target by the "
                              "same clusters (after --subdivide 2, 110000: a mid-size pair); skips what --subdivide skips")
@@ -479,11 +481,15 @@ def main(argv=None) -> int:
     for seed in [] if args.quick else args.variants:
         other, _ = bench.subdivided(subject_variant(bench.body, seed=seed, pose="walking"))
         bench.run(f"variant {seed} walking", other, bench.faces, identity, "intrinsic", (5, 0), other)
-    for number, seed in enumerate([] if args.quick or resized else args.strong_variants):
+    for number, seed in enumerate([] if args.quick else args.strong_variants):
         pose = args.strong_poses[number % len(args.strong_poses)]
         other = subject_variant(bench.body, seed=seed, pose=pose, strength=args.strong_strength)
         name = f"strong variant {seed} {pose}"
-        if use_blender:
+        if resized:  # subdivided like the rest body instead of decimated, so the truth stays the identity
+            other, _ = bench.subdivided(other)
+            bench.run(name, other, bench.faces, identity, "intrinsic", (5, 0), other)
+            reverse.append((f"reverse: {name}", other, bench.faces, identity))
+        elif use_blender:
             from .remesh import remesh
 
             vertices, faces = remesh(other, bench.body.faces, "decimate", voxel_size=VOXEL_SIZE, ratio=DECIMATE_RATIO)
@@ -496,6 +502,8 @@ def main(argv=None) -> int:
         vertices, faces, kept = without_parts(posed_copies[poses[0]], bench.faces, bench.labels, spec.split("+"), bench.part_names)
         bench.run(f"partial {poses[0]} -{spec}", vertices, faces, kept, "intrinsic", (0,), posed_copies[poses[0]])
     if resized:
+        for case, vertices, faces, truth in [] if args.no_reverse else reverse:
+            bench.run_reverse(case, vertices, faces, truth)
         return finish(bench.rows, args.out)
     notoes_vertices, notoes_faces = makehuman.load_notoes()
     truth, _ = makehuman.ground_truth_p2p_to_body(notoes_vertices, bench.body)
