@@ -73,26 +73,34 @@ def gap_figures(
     are measured first; when their largest gap already reaches the limit,
     so does that of all the samples, and these figures are returned, with
     ``rows_measured`` (surfaces far apart: the closest points of distant
-    vertices are the slow ones to find).
+    vertices are the slow ones to find); otherwise the other samples are
+    measured and joined to them.
     """
     sides = [
         (target_points, target_mass, SurfaceIndex(source_points, source_faces), sampled_rows(target_points.shape[0])),
         (source_points, source_mass, SurfaceIndex(target_points, target_faces), sampled_rows(source_points.shape[0])),
     ]
 
-    def measured(subsets) -> tuple[float, float]:
-        gaps = []
-        for (points, mass, index, _), rows in zip(sides, subsets):
-            distance = index.closest(points[rows]).distance
-            gaps.append((float(mass[rows] @ distance) / float(mass[rows].sum()), float(distance.max())))
-        return max(gap[0] for gap in gaps) / size, max(gap[1] for gap in gaps) / size
+    def distances(subsets) -> list[np.ndarray]:
+        return [index.closest(points[rows]).distance for (points, _, index, _), rows in zip(sides, subsets)]
 
-    if max_gap_limit is not None:
-        first = [rows[np.linspace(0, rows.size - 1, min(rows.size, FIRST_GAP_SAMPLES)).astype(np.int64)] for *_, rows in sides]
-        mean_gap, max_gap = measured(first)
+    def figures(subsets, gaps) -> tuple[float, float]:
+        means = [float(mass[rows] @ gap) / float(mass[rows].sum()) for (_, mass, _, _), rows, gap in zip(sides, subsets, gaps)]
+        return max(means) / size, max(float(gap.max()) for gap in gaps) / size
+
+    subsets = [rows for *_, rows in sides]
+    if max_gap_limit is None:
+        gaps = distances(subsets)
+    else:
+        first = [rows[np.linspace(0, rows.size - 1, min(rows.size, FIRST_GAP_SAMPLES)).astype(np.int64)] for rows in subsets]
+        first_gaps = distances(first)
+        mean_gap, max_gap = figures(first, first_gaps)
         if max_gap >= max_gap_limit:
             return {"mean_gap": round(mean_gap, 5), "max_gap": round(max_gap, 5), "rows_measured": int(max(rows.size for rows in first))}
-    mean_gap, max_gap = measured([rows for *_, rows in sides])
+        rest = [np.setdiff1d(rows, done, assume_unique=True) for rows, done in zip(subsets, first)]
+        subsets = [np.concatenate([done, others]) for done, others in zip(first, rest)]
+        gaps = [np.concatenate([done, others]) for done, others in zip(first_gaps, distances(rest))]
+    mean_gap, max_gap = figures(subsets, gaps)
     return {"mean_gap": round(mean_gap, 5), "max_gap": round(max_gap, 5)}
 
 

@@ -62,8 +62,8 @@ def test_gap_figures_with_a_limit_stop_early_only_where_all_samples_would_reach_
     monkeypatch.setattr(placement, "FIRST_GAP_SAMPLES", 50)
     sphere = trimesh.creation.icosphere(4)
     vertices, faces = np.asarray(sphere.vertices), np.asarray(sphere.faces)
-    mass = np.full(len(vertices), 1.0 / len(vertices))
-    near = vertices * 1.001
+    mass = (2.0 + vertices[:, 0]) / np.sum(2.0 + vertices[:, 0])  # uneven, so the rows and masses must stay paired
+    near = vertices * (1.001 + 0.002 * vertices[:, 2:3])  # uneven gaps
     apart = vertices + np.array([3.0, 0.0, 0.0])
     for other, limit in ((near, 0.1), (apart, 0.1), (apart, 10.0)):
         full = placement.gap_figures(vertices, faces, mass, other, faces, mass, 1.0)
