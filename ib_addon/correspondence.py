@@ -1239,11 +1239,13 @@ def common_placement(source: Shape, target: Shape) -> tuple[np.ndarray | None, d
     """
     source_points, source_faces, source_mass = largest_surface(source, placed_coordinates(source))
     target_points, target_faces, target_mass = largest_surface(target, placed_coordinates(target))
-    rotation, score = best_axis_rotation(source_points, source_faces, target_points, target_mass)
+    index = SurfaceIndex(source_points, source_faces)
+    rotation, score = best_axis_rotation(source_points, source_faces, target_points, target_mass, source_index=index)
     if score >= PLACED_MEAN_GAP:
         return None, {"sampled_mean_gap": round(score, 5)}
     figures = gap_figures(
-        source_points, source_faces, source_mass, target_points @ rotation.T, target_faces, target_mass, 1.0, PLACED_MAX_GAP
+        source_points, source_faces, source_mass, target_points @ rotation.T, target_faces, target_mass, 1.0, PLACED_MAX_GAP,
+        source_index=index,
     )
     return (rotation if overlapping(figures, PLACED_MEAN_GAP, PLACED_MAX_GAP) else None), figures
 

@@ -59,7 +59,7 @@ FIRST_GAP_SAMPLES = 1000
 
 def gap_figures(
     source_points, source_faces, source_mass, target_points, target_faces, target_mass, size: float,
-    max_gap_limit: float | None = None,
+    max_gap_limit: float | None = None, source_index: SurfaceIndex | None = None,
 ) -> dict:
     """Mean and largest gap between two surfaces, both ways, relative to ``size``.
 
@@ -74,10 +74,13 @@ def gap_figures(
     so does that of all the samples, and these figures are returned, with
     ``rows_measured`` (surfaces far apart: the closest points of distant
     vertices are the slow ones to find); otherwise the other samples are
-    measured and joined to them.
+    measured and joined to them. ``source_index``: the source surface's
+    :class:`~ib_addon.alignment.SurfaceIndex`, when the caller has built it.
     """
+    if source_index is None:
+        source_index = SurfaceIndex(source_points, source_faces)
     sides = [
-        (target_points, target_mass, SurfaceIndex(source_points, source_faces), sampled_rows(target_points.shape[0])),
+        (target_points, target_mass, source_index, sampled_rows(target_points.shape[0])),
         (source_points, source_mass, SurfaceIndex(target_points, target_faces), sampled_rows(source_points.shape[0])),
     ]
 
@@ -104,14 +107,17 @@ def gap_figures(
     return {"mean_gap": round(mean_gap, 5), "max_gap": round(max_gap, 5)}
 
 
-def best_axis_rotation(source_points, source_faces, target_points, target_mass, seed: int = 0) -> tuple[np.ndarray, float]:
+def best_axis_rotation(
+    source_points, source_faces, target_points, target_mass, seed: int = 0, source_index: SurfaceIndex | None = None,
+) -> tuple[np.ndarray, float]:
     """The rotation R of :func:`axis_rotations` that brings ``target_points @ Rᵀ`` nearest the source surface.
 
     Each R is scored by the mass-weighted mean distance of
     ``ROTATION_SAMPLES`` target vertices (drawn with ``seed``; all when
     fewer) to their nearest source vertex; ties go to the earlier rotation.
     Returns R and, for it, the samples' mean distance to the source
-    *surface* (closest points on its triangles).
+    *surface* (closest points on its triangles; ``source_index``: that
+    surface's :class:`~ib_addon.alignment.SurfaceIndex`, when built already).
     """
     rows = np.arange(target_points.shape[0])
     if rows.size > ROTATION_SAMPLES:
@@ -121,5 +127,6 @@ def best_axis_rotation(source_points, source_faces, target_points, target_mass, 
     rotations = axis_rotations()
     scores = [float(weights @ tree.query(target_points[rows] @ r.T, k=1, workers=QUERY_WORKERS)[0]) for r in rotations]
     best = rotations[int(np.argmin(scores))]
-    gap = SurfaceIndex(source_points, source_faces).closest(target_points[rows] @ best.T).distance
+    index = SurfaceIndex(source_points, source_faces) if source_index is None else source_index
+    gap = index.closest(target_points[rows] @ best.T).distance
     return best, float(weights @ gap)
