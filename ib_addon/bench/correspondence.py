@@ -1,6 +1,6 @@
 """Quality of the estimated correspondence on the bundled CC0 human.
 
-``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--strong-variants SEED ...] [--strong-poses NAME ...] [--strong-strength S] [--partial PARTS ...] [--no-reverse] [--quick] [--no-blender] [--subdivide LEVELS] [--cluster N] [--proxy auto|on|off] [--out FILE.json]``
+``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--strong-variants SEED ...] [--strong-poses NAME ...] [--strong-strength S] [--partial PARTS ...] [--no-reverse] [--quick] [--no-blender] [--subdivide LEVELS] [--cluster N] [--mixed] [--proxy auto|on|off] [--out FILE.json]``
 
 Body-part segments (the 163 skin-weight bones grouped into parts, each
 vertex to its dominant part) go from the rest body to each target through
@@ -59,7 +59,11 @@ their reverse cases run between the subdivided bodies.
 ``--cluster N`` then merges the rest body's vertices by a grid clustering
 to about N vertices (:func:`~ib_addon.bench.speed.vertex_clusters`) and
 every target by the same clusters, so the truth stays the identity
-(``--subdivide 2 --cluster 110000``: a 110K pair).
+(``--subdivide 2 --cluster 110000``: a 110K pair). ``--mixed`` adds
+meshes of different sizes: the resized rest body onto the first pose and
+the strong variants at the bundled body's own 13K vertices (the first
+vertices of its subdivision, so the truth is known), and those variants
+back onto it, without landmarks.
 
 The mean geodesic error of the point map is measured on 500 target
 vertices (seeded) as the edge-graph distance on the unit-area rest body
@@ -82,7 +86,7 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from ..alignment import SurfaceIndex
-from ..correspondence import IntrinsicOptions, estimate_map
+from ..correspondence import PROXY_ABOVE_VERTICES, IntrinsicOptions, estimate_map
 from ..metrics import label_accuracy, relative_error
 from ..output_rules import OUTPUT_RULES
 from ..settings import Settings
@@ -225,6 +229,12 @@ class Bench:
             return vertices, faces
         cluster, cluster_faces = self.clusters
         return cluster_means(vertices, cluster), cluster_faces
+
+    def body_vertices_on_source(self) -> np.ndarray:
+        """Each vertex of the bundled body as a vertex of the (resized) rest body: Loop subdivision keeps the
+        body's vertices first, and ``--cluster`` merges each into its cluster."""
+        count = self.body.vertices.shape[0]
+        return np.arange(count) if self.clusters is None else self.clusters[0][:count]
 
     def landmark_pairs(self, target_vertices: np.ndarray, posed: np.ndarray) -> np.ndarray:
         """Source landmark vertices and the target vertices nearest to their posed positions."""
@@ -452,8 +462,13 @@ def main(argv=None) -> int:
     parser.add_argument("--cluster", type=int, default=0, metavar="VERTICES",
                         help="then vertex-cluster the rest body to about VERTICES vertices and every target by the "
                              "same clusters (after --subdivide 2, 110000: a mid-size pair); skips what --subdivide skips")
+    parser.add_argument("--mixed", action="store_true",
+                        help="with --subdivide: also map the resized rest body onto the first pose and the strong "
+                             "variants at the bundled body's own 13K vertices, and those variants back (meshes of "
+                             "different sizes; no landmarks)")
     parser.add_argument("--proxy", default="auto", choices=["auto", "on", "off"],
-                        help="the intrinsic map's proxies (IntrinsicOptions.proxy; auto: above 60K vertices)")
+                        help="the intrinsic map's proxies (IntrinsicOptions.proxy; auto: above "
+                             f"{PROXY_ABOVE_VERTICES // 1000}K vertices)")
     parser.add_argument("--k", type=int, default=Settings().k)
     parser.add_argument("--out", help="write the rows as JSON")
     args = parser.parse_args(argv)
@@ -501,6 +516,15 @@ def main(argv=None) -> int:
     for spec in [] if resized else args.partial:
         vertices, faces, kept = without_parts(posed_copies[poses[0]], bench.faces, bench.labels, spec.split("+"), bench.part_names)
         bench.run(f"partial {poses[0]} -{spec}", vertices, faces, kept, "intrinsic", (0,), posed_copies[poses[0]])
+    if resized and args.mixed:
+        truth = bench.body_vertices_on_source()
+        posed = posed_copies[poses[0]]
+        bench.run(f"13K posed {poses[0]}", posed, bench.body.faces, truth, "intrinsic", (0,))
+        for number, seed in enumerate(args.strong_variants):
+            pose = args.strong_poses[number % len(args.strong_poses)]
+            other = subject_variant(bench.body, seed=seed, pose=pose, strength=args.strong_strength)
+            bench.run(f"13K strong variant {seed} {pose}", other, bench.body.faces, truth, "intrinsic", (0,))
+            reverse.append((f"reverse: 13K strong variant {seed} {pose}", other, bench.body.faces, truth))
     if resized:
         for case, vertices, faces, truth in [] if args.no_reverse else reverse:
             bench.run_reverse(case, vertices, faces, truth)
