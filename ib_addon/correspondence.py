@@ -195,8 +195,9 @@ PROXY_KEEP_FACTOR = 2
 
 #: ``proxy="auto"`` estimates the map on proxies when either largest piece has more vertices than this: the
 #: smallest size a default proxy coarsens (:func:`proxy_map`). Measured at 35K and 53K in ``bench
-#: correspondence`` against four estimates at full resolution: the same label accuracy or better in about half
-#: the time, and on strong variants two maps that had gone wrong at 53K came out right (docs/correspondence.md).
+#: correspondence`` against four estimates at full resolution: label accuracy within 0.006 (at 53K within 0.0004
+#: or better) in 0.6 of the map's time, and the two maps of a strong variant that had gone wrong at 53K came out
+#: right (docs/correspondence.md, "From 30K").
 PROXY_ABOVE_VERTICES = PROXY_KEEP_FACTOR * IntrinsicOptions.proxy_vertices
 
 #: Fewer paired extremities than this do not make a second estimate.

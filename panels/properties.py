@@ -162,8 +162,8 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         "Proxies",
         "The intrinsic map is estimated on coarse copies of the meshes (about 15K vertices), then refined on the meshes",
         PROXY_ABOVE_VERTICES,
-        auto="the coarse copies get the automatic landmarks and both directions, which are slow on the meshes, "
-        "in about half the time of four estimates on the meshes",
+        auto="the coarse copies get the automatic landmarks and both directions, in about 0.6 of the time "
+        "these take on the meshes",
         on="Whenever a mesh has more vertices than a coarse copy",
         off="The intrinsic map on the meshes themselves",
         above=True,

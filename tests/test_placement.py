@@ -74,4 +74,9 @@ def test_gap_figures_with_a_limit_stop_early_only_where_all_samples_would_reach_
             assert limited == full
         assert (full["max_gap"] < limit) == (limited["max_gap"] < limit)
     assert "rows_measured" in placement.gap_figures(vertices, faces, mass, apart, faces, mass, 1.0, 0.1)
+    small = trimesh.creation.icosphere(1)  # 42 vertices: the first subset is all of them, nothing left to join
+    few, few_faces = np.asarray(small.vertices), np.asarray(small.faces)
+    few_mass = np.full(len(few), 1.0 / len(few))
+    assert placement.gap_figures(few, few_faces, few_mass, few * 1.01, few_faces, few_mass, 1.0, 0.1) == \
+        placement.gap_figures(few, few_faces, few_mass, few * 1.01, few_faces, few_mass, 1.0)
     assert "rows_measured" not in placement.gap_figures(vertices, faces, mass, near, faces, mass, 1.0, 0.1)
