@@ -496,10 +496,8 @@ def main(argv=None) -> int:
     for seed in [] if args.quick else args.variants:
         other, _ = bench.subdivided(subject_variant(bench.body, seed=seed, pose="walking"))
         bench.run(f"variant {seed} walking", other, bench.faces, identity, "intrinsic", (5, 0), other)
-    for number, seed in enumerate([] if args.quick else args.strong_variants):
-        pose = args.strong_poses[number % len(args.strong_poses)]
-        other = subject_variant(bench.body, seed=seed, pose=pose, strength=args.strong_strength)
-        name = f"strong variant {seed} {pose}"
+    strong = strong_variants(bench.body, args.strong_variants, args.strong_poses, args.strong_strength)
+    for name, other in [] if args.quick else strong:
         if resized:  # subdivided like the rest body instead of decimated, so the truth stays the identity
             other, _ = bench.subdivided(other)
             bench.run(name, other, bench.faces, identity, "intrinsic", (5, 0), other)
@@ -520,11 +518,9 @@ def main(argv=None) -> int:
         truth = bench.body_vertices_on_source()
         posed = posed_copies[poses[0]]
         bench.run(f"13K posed {poses[0]}", posed, bench.body.faces, truth, "intrinsic", (0,))
-        for number, seed in enumerate(args.strong_variants):
-            pose = args.strong_poses[number % len(args.strong_poses)]
-            other = subject_variant(bench.body, seed=seed, pose=pose, strength=args.strong_strength)
-            bench.run(f"13K strong variant {seed} {pose}", other, bench.body.faces, truth, "intrinsic", (0,))
-            reverse.append((f"reverse: 13K strong variant {seed} {pose}", other, bench.body.faces, truth))
+        for name, other in strong:
+            bench.run(f"13K {name}", other, bench.body.faces, truth, "intrinsic", (0,))
+            reverse.append((f"reverse: 13K {name}", other, bench.body.faces, truth))
     if resized:
         for case, vertices, faces, truth in [] if args.no_reverse else reverse:
             bench.run_reverse(case, vertices, faces, truth)
@@ -548,6 +544,13 @@ def main(argv=None) -> int:
     for case, vertices, faces, truth in [] if args.no_reverse else reverse:
         bench.run_reverse(case, vertices, faces, truth)
     return finish(bench.rows, args.out)
+
+
+def strong_variants(body, seeds, poses, strength: float) -> list[tuple[str, np.ndarray]]:
+    """Each strong variant's case name and vertices (the body's connectivity): seed i in pose ``poses[i mod len]``."""
+    chosen = [(seed, poses[number % len(poses)]) for number, seed in enumerate(seeds)]
+    return [(f"strong variant {seed} {pose}", subject_variant(body, seed=seed, pose=pose, strength=strength))
+            for seed, pose in chosen]
 
 
 def finish(rows: list[dict], out: str | None) -> int:
