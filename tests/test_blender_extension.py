@@ -45,13 +45,61 @@ def test_manifest_declares_what_blender_and_artists_need():
         assert path in excluded
 
 
+@pytest.mark.parametrize("line", build_extension.PYTHON_LINES, ids=lambda line: f"python{line.python}")
 @pytest.mark.parametrize("platform", ["windows-x64", "macos-arm64", "macos-x64", "linux-x64"])
-def test_every_platform_gets_one_scipy_and_trimesh_for_python_311(platform):
+def test_every_python_line_and_platform_gets_one_scipy_and_trimesh(platform, line):
     names = [w.rsplit("/", 1)[-1] for w in MANIFEST["wheels"]]
-    chosen = [n for n in names if platform in build_extension.platforms_of_wheel(n, MANIFEST["platforms"])]
+    chosen = [
+        n for n in names
+        if platform in build_extension.platforms_of_wheel(n, MANIFEST["platforms"]) and build_extension.wheel_serves_line(n, line)
+    ]
     assert sorted(n.split("-")[0] for n in chosen) == ["scipy", "trimesh"]
     scipy_wheel = next(n for n in chosen if n.startswith("scipy-"))
-    assert "-cp311-cp311-" in scipy_wheel
+    assert f"-{line.wheel_tag}-{line.wheel_tag}-" in scipy_wheel
+
+
+def test_python_lines_cover_blender_42_onwards_without_gaps_or_overlaps():
+    lines = build_extension.PYTHON_LINES
+    assert lines[0].blender_min == MANIFEST["blender_version_min"] == "4.2.0"
+    assert [line.python for line in lines] == ["3.11", "3.13"]
+    for earlier, later in zip(lines, lines[1:]):
+        assert earlier.blender_max == later.blender_min  # max is exclusive in Blender's manifest
+    assert lines[0].blender_max == "5.1.0" and lines[-1].blender_max is None
+    assert "blender_version_max" not in MANIFEST
+    assert len({line.label for line in lines}) == len(lines)
+
+
+def without_wheels(tmp_path, dropped: str, extra: str = ""):
+    """A copy of the checkout's manifest (and a package around it) with the wheels matching ``dropped`` left out."""
+    text = (REPO / "blender_manifest.toml").read_text()
+    kept = [line for line in text.splitlines(keepends=True) if dropped not in line]
+    if extra:
+        at = next(i for i, line in enumerate(kept) if line.startswith("wheels = ["))
+        kept.insert(at + 1, f'  "./wheels/{extra}",\n')
+    (tmp_path / "blender_manifest.toml").write_text("".join(kept))
+    (tmp_path / "__init__.py").write_text("")
+    return tmp_path
+
+
+def test_the_build_stops_naming_a_missing_wheel(tmp_path):
+    root = without_wheels(tmp_path, "scipy-1.18.1-cp313-cp313-macosx_10_15_x86_64.whl")
+    with pytest.raises(SystemExit) as stopped:
+        build_extension.build(tmp_path / "dist", ["linux-x64"], root=root, pythons=["3.11"])
+    message = str(stopped.value)
+    assert "no wheel of scipy for Python 3.13 on macos-x64" in message
+    assert "linux-x64" not in message and "3.11" not in message
+    assert not (tmp_path / "dist").exists() or not any((tmp_path / "dist").iterdir())
+
+
+def test_the_build_stops_on_a_wheel_for_no_supported_python(tmp_path):
+    root = without_wheels(tmp_path, "no such wheel", extra="scipy-1.15.3-cp312-cp312-win_amd64.whl")
+    with pytest.raises(SystemExit, match="scipy-1.15.3-cp312-cp312-win_amd64.whl serves no supported Python"):
+        build_extension.build(tmp_path / "dist", ["linux-x64"], root=root)
+
+
+def test_the_build_refuses_an_unsupported_python():
+    with pytest.raises(SystemExit, match="no Blender line runs Python 3.12; the supported Pythons are 3.11, 3.13"):
+        build_extension.python_line("3.12")
 
 
 def test_zip_validates_and_holds_only_the_package(installed):
