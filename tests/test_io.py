@@ -43,7 +43,7 @@ def test_group_files_must_hold_vectors(tmp_path):
 def test_obj_with_several_materials_keeps_one_vertex_per_v_line(tmp_path):
     # trimesh's reader copies the vertex list once per material; ours reads the v lines once
     mesh = trimesh.creation.icosphere(subdivisions=2)
-    lines = [f"v {x!r} {y!r} {z!r}" for x, y, z in mesh.vertices]
+    lines = [f"v {float(x)!r} {float(y)!r} {float(z)!r}" for x, y, z in mesh.vertices]
     for i, face in enumerate(mesh.faces):
         if i % 100 == 0:
             lines.append(f"usemtl material{(i // 100) % 3}")
