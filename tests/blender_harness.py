@@ -1,9 +1,10 @@
-"""Running the Blender scenarios (tests/blender_scenarios/run.py) in fresh processes.
+"""Running the Blender scenarios (tests/blender_scenarios/) in fresh processes.
 
-The extension zip for this machine's platform is built once per test session
-(wheels from ``~/.cache/ib-addon-wheels``, downloaded when missing) and
-installed into an isolated user-resources folder; each scenario then starts
-a new Python process with ``BLENDER_USER_RESOURCES`` pointing there.
+The extension zip for this machine's platform and the running Python's line
+(3.11: Blender 4.2 to 5.0; 3.13: Blender 5.1 and later) is built once per
+test session (wheels from ``~/.cache/ib-addon-wheels``, downloaded when
+missing) and installed into an isolated user-resources folder; each scenario
+then starts a new Python process with ``BLENDER_USER_RESOURCES`` pointing there.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 RUNNER = REPO / "tests" / "blender_scenarios" / "run.py"
+PYTHON_LINE_RUNNER = REPO / "tests" / "blender_scenarios" / "python_line.py"
 sys.path.insert(0, str(REPO / "tools"))
 
 import build_extension  # noqa: E402
@@ -36,11 +38,16 @@ def this_platform() -> str:
     return f"{system}-{machine}"
 
 
-def run_scenario(resources: Path, name: str, *args: str, timeout: float = 600) -> dict:
-    """Run one scenario and return its ``IB_RESULT`` payload."""
+def this_python() -> str:
+    """The running Python's ``major.minor``, the line whose zip the tests build."""
+    return f"{sys.version_info.major}.{sys.version_info.minor}"
+
+
+def run_scenario(resources: Path, name: str, *args: str, timeout: float = 600, runner: Path = RUNNER) -> dict:
+    """Run one scenario (of ``run.py`` unless ``runner`` says otherwise) and return its ``IB_RESULT`` payload."""
     env = dict(os.environ, BLENDER_USER_RESOURCES=str(resources))
     completed = subprocess.run(
-        [sys.executable, str(RUNNER), name, *args],
+        [sys.executable, str(runner), name, *args],
         cwd=resources.parent,
         env=env,
         capture_output=True,
@@ -64,7 +71,7 @@ def installed_extension(base: Path) -> Installed:
         data = json.loads(marker.read_text())
         return Installed(Path(data["zip"]), Path(data["resources"]), data["install"])
     root.mkdir(parents=True, exist_ok=True)
-    (zip_path,) = build_extension.build(root / "dist", [this_platform()])
+    (zip_path,) = build_extension.build(root / "dist", [this_platform()], pythons=[this_python()])
     resources = root / "user"
     resources.mkdir()
     install = run_scenario(resources, "install", str(zip_path))

@@ -121,7 +121,8 @@ def check_wheels(manifest: dict, lines=PYTHON_LINES) -> None:
     stray = stray_wheels(manifest["wheels"], lines)
     problems = [f"no wheel of {gap}" for gap in gaps] + [f"{w} serves no supported Python" for w in stray]
     if problems:
-        raise SystemExit(f"{MANIFEST}: " + "; ".join(problems) + ". Add the wheel(s) to `wheels` and build again.")
+        raise SystemExit(f"{MANIFEST}: " + "; ".join(problems) + ". Every supported (Python, platform) pair needs its wheel in `wheels`, and every wheel a supported Python "
+                         "(PYTHON_LINES in tools/build_extension.py).")
 
 
 def blender_ext_script() -> Path:
