@@ -45,9 +45,11 @@ def test_manifest_declares_what_blender_and_artists_need():
         assert path in excluded
 
 
-@pytest.mark.parametrize("line", build_extension.PYTHON_LINES, ids=lambda line: f"python{line.python}")
-@pytest.mark.parametrize("platform", ["windows-x64", "macos-arm64", "macos-x64", "linux-x64"])
-def test_every_python_line_and_platform_gets_one_scipy_and_trimesh(platform, line):
+PAIRS = [(line, platform) for line in build_extension.PYTHON_LINES for platform in line.platforms]
+
+
+@pytest.mark.parametrize(("line", "platform"), PAIRS, ids=[f"python{line.python}-{platform}" for line, platform in PAIRS])
+def test_every_python_line_and_platform_gets_one_scipy_and_trimesh(line, platform):
     names = [w.rsplit("/", 1)[-1] for w in MANIFEST["wheels"]]
     chosen = [
         n for n in names
@@ -65,6 +67,8 @@ def test_python_lines_cover_blender_42_onwards_without_gaps_or_overlaps():
     for earlier, later in zip(lines, lines[1:]):
         assert earlier.blender_max == later.blender_min  # max is exclusive in Blender's manifest
     assert lines[0].blender_max == "5.1.0" and lines[-1].blender_max is None
+    assert set(lines[0].platforms) == set(MANIFEST["platforms"])
+    assert set(lines[1].platforms) == set(MANIFEST["platforms"]) - {"macos-x64"}  # Blender 4.5 LTS: the last for Intel Macs
     assert "blender_version_max" not in MANIFEST
     assert len({line.label for line in lines}) == len(lines)
 
@@ -82,19 +86,25 @@ def without_wheels(tmp_path, dropped: str, extra: str = ""):
 
 
 def test_the_build_stops_naming_a_missing_wheel(tmp_path):
-    root = without_wheels(tmp_path, "scipy-1.18.1-cp313-cp313-macosx_10_15_x86_64.whl")
+    root = without_wheels(tmp_path, "scipy-1.18.1-cp313-cp313-macosx_12_0_arm64.whl")
     with pytest.raises(SystemExit) as stopped:
         build_extension.build(tmp_path / "dist", ["linux-x64"], root=root, pythons=["3.11"])
     message = str(stopped.value)
-    assert "no wheel of scipy for Python 3.13 on macos-x64" in message
+    assert "no wheel of scipy for Python 3.13 on macos-arm64" in message
     assert "linux-x64" not in message and "3.11" not in message
     assert not (tmp_path / "dist").exists() or not any((tmp_path / "dist").iterdir())
 
 
-def test_the_build_stops_on_a_wheel_for_no_supported_python(tmp_path):
-    root = without_wheels(tmp_path, "no such wheel", extra="scipy-1.15.3-cp312-cp312-win_amd64.whl")
-    with pytest.raises(SystemExit, match="scipy-1.15.3-cp312-cp312-win_amd64.whl serves no supported Python"):
+@pytest.mark.parametrize("wheel", ["scipy-1.15.3-cp312-cp312-win_amd64.whl", "scipy-1.18.1-cp313-cp313-macosx_10_15_x86_64.whl"])
+def test_the_build_stops_on_a_wheel_for_no_supported_python_and_platform(tmp_path, wheel):
+    root = without_wheels(tmp_path, "no such wheel", extra=wheel)
+    with pytest.raises(SystemExit, match=f"{wheel} serves no supported \\(Python, platform\\) pair"):
         build_extension.build(tmp_path / "dist", ["linux-x64"], root=root)
+
+
+def test_the_build_refuses_a_platform_blender_is_not_released_for(tmp_path):
+    with pytest.raises(SystemExit, match="Blender 5.1 and later is not released for macos-x64"):
+        build_extension.build(tmp_path / "dist", ["macos-x64"], pythons=["3.13"])
 
 
 def test_the_build_refuses_an_unsupported_python():

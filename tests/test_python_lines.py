@@ -58,7 +58,7 @@ def test_the_other_python_lines_blender_and_core_pass(line, tmp_path):
     python = line_interpreter(line)
     if not python.is_file():
         message = (
-            f"the Python {line.python} line (Blender {line.label.removeprefix('blender_')}) is NOT tested: "
+            f"the Python {line.python} line (Blender {line.releases}) is NOT tested: "
             f"no environment at {python}; `make setup313` makes one from a Python {line.python} "
             f"(`pyenv install {line.python}`, `uv python install {line.python}`, or PYTHON313=/path)"
         )

@@ -39,12 +39,19 @@ STAGING_IGNORE = (".git", ".venv*", "data", "dist", "build", "out", "wheels", "_
 
 @dataclass(frozen=True)
 class PythonLine:
-    """The Blender releases that run one Python (``blender_max`` excluded; None: no known end)."""
+    """The Blender releases that run one Python (``blender_max`` excluded; None: no known end),
+    and the platforms Blender is released for in that range."""
 
     python: str
     blender_min: str
     blender_max: str | None
     label: str
+    platforms: tuple[str, ...]
+
+    @property
+    def releases(self) -> str:
+        """The Blender releases in words, e.g. ``5.1 and later``."""
+        return self.label.removeprefix("blender_").replace("_", " ")
 
     @property
     def wheel_tag(self) -> str:
@@ -52,13 +59,17 @@ class PythonLine:
         return "cp" + self.python.replace(".", "")
 
 
+ALL_PLATFORMS = ("windows-x64", "macos-arm64", "macos-x64", "linux-x64")
+
 #: Blender 4.2 LTS, 4.5 LTS and 5.0 ship Python 3.11 with numpy 1.26; 5.1 and
 #: 5.2 LTS ship Python 3.13 with numpy 2.x. A Blender with another Python
 #: refuses both lines' wheels, so the 3.13 line has no known end yet
 #: (`make blender-releases` lists the releases the tests do not cover).
+#: Blender 4.5 LTS is the last release for Intel Macs (no bpy module for
+#: macOS x86_64 from 5.0 on), so the 3.13 line has no macos-x64 zip.
 PYTHON_LINES = (
-    PythonLine("3.11", "4.2.0", "5.1.0", "blender_4.2_to_5.0"),
-    PythonLine("3.13", "5.1.0", None, "blender_5.1_and_later"),
+    PythonLine("3.11", "4.2.0", "5.1.0", "blender_4.2_to_5.0", ALL_PLATFORMS),
+    PythonLine("3.13", "5.1.0", None, "blender_5.1_and_later", ("windows-x64", "macos-arm64", "linux-x64")),
 )
 
 
@@ -104,25 +115,33 @@ def missing_wheels(wheels: list[str], platforms: list[str], lines=PYTHON_LINES) 
     for distribution in compiled:
         own = [n for n in names if wheel_tags(n)[0] == distribution]
         for line in lines:
-            for platform in platforms:
+            for platform in (p for p in platforms if p in line.platforms):
                 if not any(wheel_serves_line(n, line) and platforms_of_wheel(n, [platform]) for n in own):
                     gaps.append(f"{distribution} for Python {line.python} on {platform}")
     return gaps
 
 
-def stray_wheels(wheels: list[str], lines=PYTHON_LINES) -> list[str]:
-    """Wheels that serve none of the supported Python lines (they would never be packed)."""
-    return [w for w in wheels if not any(wheel_serves_line(Path(w).name, line) for line in lines)]
+def stray_wheels(wheels: list[str], platforms: list[str], lines=PYTHON_LINES) -> list[str]:
+    """Wheels that serve no supported (Python, platform) pair (they would never be packed)."""
+    return [
+        w for w in wheels
+        if not any(
+            wheel_serves_line(Path(w).name, line) and platforms_of_wheel(Path(w).name, [p for p in platforms if p in line.platforms])
+            for line in lines
+        )
+    ]
 
 
 def check_wheels(manifest: dict, lines=PYTHON_LINES) -> None:
     """Stop with a clear message when the manifest's wheels do not cover every supported (Python, platform) pair."""
     gaps = missing_wheels(manifest["wheels"], manifest["platforms"], lines)
-    stray = stray_wheels(manifest["wheels"], lines)
-    problems = [f"no wheel of {gap}" for gap in gaps] + [f"{w} serves no supported Python" for w in stray]
+    stray = stray_wheels(manifest["wheels"], manifest["platforms"], lines)
+    problems = [f"no wheel of {gap}" for gap in gaps] + [f"{w} serves no supported (Python, platform) pair" for w in stray]
     if problems:
-        raise SystemExit(f"{MANIFEST}: " + "; ".join(problems) + ". Every supported (Python, platform) pair needs its wheel in `wheels`, and every wheel a supported Python "
-                         "(PYTHON_LINES in tools/build_extension.py).")
+        raise SystemExit(
+            f"{MANIFEST}: " + "; ".join(problems) + ". Every supported (Python, platform) pair "
+            "(PYTHON_LINES in tools/build_extension.py) needs its wheel in `wheels`, and every wheel must serve one."
+        )
 
 
 def blender_ext_script() -> Path:
@@ -241,16 +260,21 @@ def build(
     tags = [] if blender else ["--valid-tags", str(valid_tags_file(blender_ext_script()))]
     zips = []
     for line in lines:
+        line_platforms = [p for p in platforms if p in line.platforms]
+        if not line_platforms:
+            if pythons:
+                raise SystemExit(f"Blender {line.releases} is not released for {', '.join(platforms)}")
+            continue
         with tempfile.TemporaryDirectory(prefix="ib-extension-") as tmp:
             staging = Path(tmp) / "package"
-            stage(root, staging, platforms, wheel_cache(), line)
+            stage(root, staging, line_platforms, wheel_cache(), line)
             subprocess.run(command + ["validate", *tags, str(staging)], check=True)
             base = output_dir / f"{manifest['id']}-{manifest['version']}-{line.label}.zip"
             subprocess.run(
                 command + ["build", "--split-platforms", *tags, "--source-dir", str(staging), "--output-filepath", str(base)],
                 check=True,
             )
-        zips += [output_dir / zip_name(manifest, line, p) for p in platforms]
+        zips += [output_dir / zip_name(manifest, line, p) for p in line_platforms]
     missing = [z for z in zips if not z.is_file()]
     if missing:
         raise SystemExit(f"the build did not produce {missing}")
