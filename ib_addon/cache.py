@@ -104,7 +104,7 @@ def cached_spectrum(shape: Shape, k: int, cache_dir=None, method: str = "auto", 
     """
     folder = cache_folder(cache_dir)
     if folder is None:
-        spectrum = laplacian_spectrum(shape.stiffness, shape.mass, k, method=method, progress=progress)
+        spectrum = laplacian_spectrum(shape.stiffness, shape.mass, k, method=method, progress=progress, pieces=shape.pieces)
         shape.set_spectrum(spectrum)
         return spectrum, False
     key = spectrum_key(shape.mesh.vertices, shape.mesh.faces, k, select_method(shape.vertex_count, method, k))
@@ -112,7 +112,7 @@ def cached_spectrum(shape: Shape, k: int, cache_dir=None, method: str = "auto", 
     spectrum = load_spectrum(path, key, shape.vertex_count, k)
     hit = spectrum is not None
     if not hit:
-        spectrum = laplacian_spectrum(shape.stiffness, shape.mass, k, method=method, progress=progress)
+        spectrum = laplacian_spectrum(shape.stiffness, shape.mass, k, method=method, progress=progress, pieces=shape.pieces)
         try:
             save_spectrum(path, key, spectrum)
         except OSError as exc:

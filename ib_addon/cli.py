@@ -104,7 +104,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
-    from .correspondence import ALIGNMENTS, AUTOMATIC_LANDMARK_VERTICES, BOTH_DIRECTIONS_VERTICES, PROXY_ABOVE_VERTICES
+    from .correspondence import ALIGNMENTS, IntrinsicOptions
+
+    defaults = IntrinsicOptions()
 
     modes = ["auto", "identity", "spatial", "intrinsic"] + (["p2p"] if with_p2p else [])
     group = parser.add_argument_group("correspondence")
@@ -119,17 +121,17 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
     group.add_argument("--auto-landmarks", default="auto", choices=["auto", "on", "off"],
                        help="intrinsic map without --landmarks: pair the meshes' extremities (head, hands, feet) "
                             "through a first estimate and estimate again with them as landmarks, about twice the "
-                            f"time (auto, the default: up to {AUTOMATIC_LANDMARK_VERTICES // 1000}K vertices, "
+                            f"time (auto, the default: up to {defaults.automatic_landmark_vertices // 1000}K vertices, "
                             "and always on the proxies)")
     group.add_argument("--both-directions", default="auto", choices=["auto", "on", "off"],
                        help="intrinsic map: also estimate it from the target to the source and use its inverse when "
                             "that keeps geodesic distances clearly better (catches swapped limbs), about twice the "
-                            f"time again (auto, the default: up to {BOTH_DIRECTIONS_VERTICES // 1000}K vertices, "
+                            f"time again (auto, the default: up to {defaults.both_directions_vertices // 1000}K vertices, "
                             "and always on the proxies)")
     group.add_argument("--proxy", default="auto", choices=["auto", "on", "off"],
                        help="intrinsic map: estimate it on coarse copies of the meshes (about 15K vertices, with the "
                             "automatic landmarks and both directions) and refine it on the full meshes "
-                            f"(auto, the default: above {PROXY_ABOVE_VERTICES // 1000}K vertices)")
+                            f"(auto, the default: above {defaults.proxy_above_vertices // 1000}K vertices)")
 
 
 def check_output_paths(*paths) -> None:
@@ -215,7 +217,7 @@ def run_approximate(args) -> None:
 
 def load_landmarks_for(args, source, target):
     """The ``--landmarks`` pairs, checked against both meshes (None without the option)."""
-    from .landmarks import load_landmarks
+    from .correspondence.landmarks import load_landmarks
 
     if not args.landmarks:
         return None
@@ -226,17 +228,15 @@ def load_landmarks_for(args, source, target):
 
 def estimate_for(args, source, target, k_source: int, k_target: int):
     """The map estimate the command line asked for."""
-    from .correspondence import IntrinsicOptions, estimate_map
+    from .correspondence import IntrinsicOptions, MapOptions, map_for
 
     landmarks = load_landmarks_for(args, source, target)
     p2p = io.load_p2p(args.p2p) if getattr(args, "p2p", None) else None
     if p2p is not None and args.map != "p2p":
         raise InputError("--p2p needs --map p2p")
-    options = IntrinsicOptions(automatic_landmarks=args.auto_landmarks, both_directions=args.both_directions, proxy=args.proxy)
-    return estimate_map(
-        source, target, k_source, k_target, args.map, p2p=p2p, landmarks=landmarks, align=args.align, refine=args.refine,
-        options=options,
-    )
+    intrinsic = IntrinsicOptions(automatic_landmarks=args.auto_landmarks, both_directions=args.both_directions, proxy=args.proxy)
+    options = MapOptions(args.map, landmarks=landmarks, p2p=p2p, align=args.align, refine=args.refine, intrinsic=intrinsic)
+    return map_for(source, target, k_source, k_target, options)
 
 
 def run_transfer(args) -> None:
@@ -297,7 +297,7 @@ def run_match(args) -> None:
     if args.report:
         io.save_json(args.report, {
             "command": "match", "source": args.source, "target": args.target, "k": args.k,
-            "map": {"mode": estimate.mode, **estimate.quality}, "seconds": round(time.perf_counter() - start, 3),
+            "map": {"mode": estimate.mode, **estimate.quality.as_dict()}, "seconds": round(time.perf_counter() - start, 3),
         })
 
 

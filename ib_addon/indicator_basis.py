@@ -11,7 +11,6 @@ from .errors import InputError
 from .metrics import power_of_two_scales
 from .settings import DEFAULT_GAMMA, DEFAULT_MAX_SAMPLES, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO, DEFAULT_TAUS
 from .shape import Shape
-from .spectrum import piece_labels
 
 
 class IndicatorBasis:
@@ -159,6 +158,6 @@ class IndicatorBasis:
 def piece_indicators(shape: Shape, vertices: np.ndarray) -> sp.csc_matrix:
     """One indicator per connected piece among ``vertices`` (whole pieces): ``b_P(v) = 1`` on P, 0 elsewhere (n × pieces)."""
     vertices = np.asarray(vertices, dtype=np.int64)
-    _, column = np.unique(piece_labels(shape.stiffness)[vertices], return_inverse=True)
+    _, column = np.unique(shape.pieces.label[vertices], return_inverse=True)
     count = int(column.max()) + 1 if vertices.size else 0
     return sp.csc_matrix((np.ones(vertices.size), (vertices, column)), shape=(shape.vertex_count, count))

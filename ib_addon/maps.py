@@ -11,6 +11,7 @@ per row.
 from __future__ import annotations
 
 import copy
+import weakref
 
 import numpy as np
 import scipy.sparse as sp
@@ -240,6 +241,17 @@ class SurfacePatches:
                 moved.append(chosen)
             moving = np.concatenate(moved) if moved else np.zeros(0, dtype=np.int64)
         return current
+
+
+#: :func:`surface_patches` kept per shape, for as long as the shape lives.
+_PATCHES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def surface_patches(shape) -> SurfacePatches:
+    """The shape's surface in patches (:class:`SurfacePatches` of ``shape.graph``), built once per shape."""
+    if shape not in _PATCHES:
+        _PATCHES[shape] = SurfacePatches(shape.graph)
+    return _PATCHES[shape]
 
 
 def nearest_on_surface(

@@ -9,8 +9,8 @@ import scipy.sparse as sp
 
 from .errors import InputError
 from .laplacian import cotangent_stiffness, lumped_mass
-from .maps import SurfacePatches
 from .mesh import PreparedMesh, prepare_mesh
+from .pieces import Pieces, faces_within, mesh_pieces
 from .sampling import edge_graph, farthest_point_samples, mesh_edges, sample_count, uniform_cells
 from .spectrum import Spectrum, laplacian_spectrum
 
@@ -28,8 +28,11 @@ class Shape:
         self.mesh: PreparedMesh = prepare_mesh(vertices, faces, weld=weld)
         self.name = name
         self._spectrum: Spectrum | None = None
-        #: Results other modules derive from this shape alone (:meth:`derive`).
-        self.derived: dict = {}
+        #: The last indicator basis built on this shape, with the parameters it was built for
+        #: (kept by :func:`ib_addon.transfer.shape_basis`; dropped with the spectrum).
+        self.kept_basis: tuple[tuple, object] | None = None
+        #: :meth:`cells` kept per count.
+        self.cells_by_count: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     @classmethod
     def from_file(cls, path, *, weld: bool = True) -> "Shape":
@@ -82,14 +85,28 @@ class Shape:
         return edge_graph(self.mesh.vertices, self.mesh.faces, self.edges)
 
     @cached_property
-    def patches(self) -> SurfacePatches:
-        """The surface in patches (:class:`~ib_addon.maps.SurfacePatches`), for point-map searches on large meshes."""
-        return SurfacePatches(self.graph)
+    def pieces(self) -> Pieces:
+        """The connected pieces (:func:`~ib_addon.pieces.mesh_pieces`), labelled once."""
+        return mesh_pieces(self.mesh.faces, self.vertex_count)
+
+    @cached_property
+    def main_piece(self) -> tuple["Shape", np.ndarray]:
+        """The connected piece with the largest area as its own shape, and its vertices' indices in this one.
+
+        ``(self, all active vertices)`` when the shape is connected. Kept, so
+        the piece's spectrum (and reflection) are computed once per shape,
+        not once per map.
+        """
+        if self.pieces.count == 1:
+            return self, np.arange(self.vertex_count)
+        keep = self.pieces.largest(self.mass)
+        faces = faces_within(self.mesh.faces, keep, self.vertex_count)
+        return Shape(self.mesh.vertices[keep], faces, weld=False), keep
 
     def spectrum(self, k: int) -> Spectrum:
         """The first k eigenpairs; computed once, truncated for smaller k."""
         if self._spectrum is None or self._spectrum.k < k:
-            self._spectrum = laplacian_spectrum(self.stiffness, self.mass, k)
+            self._spectrum = laplacian_spectrum(self.stiffness, self.mass, k, pieces=self.pieces)
         return self._spectrum.truncated(k)
 
     @property
@@ -102,7 +119,7 @@ class Shape:
         if spectrum.eigenvectors.shape[0] != self.vertex_count:
             raise ValueError("the spectrum does not belong to this mesh")
         self._spectrum = spectrum
-        self.derived.pop("indicator basis", None)
+        self.kept_basis = None
 
     def farthest_point_samples(self, ratio: float, seed: int = 0, max_samples: int = 0, among=None) -> np.ndarray:
         """Geodesic farthest-point samples (active vertex indices): ``ratio`` of the vertices, at most ``max_samples`` (> 0).
@@ -118,15 +135,9 @@ class Shape:
 
     def cells(self, count: int) -> tuple[np.ndarray, np.ndarray]:
         """``count`` vertices drawn uniformly and each vertex's nearest of them (:func:`~ib_addon.sampling.uniform_cells`), kept."""
-        return self.derive(("cells", count), lambda: uniform_cells(self.graph, count))
-
-    def derive(self, key, compute):
-        """``compute()``, once per key: kept in ``derived`` (the largest piece
-        and the reflection in :mod:`ib_addon.correspondence`), so a shape
-        mapped more than once computes them once."""
-        if key not in self.derived:
-            self.derived[key] = compute()
-        return self.derived[key]
+        if count not in self.cells_by_count:
+            self.cells_by_count[count] = uniform_cells(self.graph, count)
+        return self.cells_by_count[count]
 
     def to_input(self, values: np.ndarray, fill: float = 0.0) -> np.ndarray:
         return self.mesh.to_input(values, fill)

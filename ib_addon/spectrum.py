@@ -8,10 +8,10 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from scipy.sparse.csgraph import connected_components
 
 from .eigensolvers import NotConverged, block_lanczos, interior_block_lanczos
 from .errors import InputError
+from .pieces import Pieces, connected_pieces
 
 #: Up to this many vertices ``method="auto"`` uses the dense generalised
 #: eigensolver, and interior-shift block Lanczos above: on the bundled human
@@ -98,12 +98,7 @@ def select_method(vertex_count: int, method: str = "auto", k: int = 1) -> str:
     return "interior-lanczos" if KRYLOV_ROOM * k <= vertex_count else "arpack"
 
 
-def piece_labels(stiffness: sp.spmatrix) -> np.ndarray:
-    """The connected piece of each vertex (connected components of W's sparsity graph)."""
-    return connected_components(stiffness, directed=False)[1]
-
-
-def spectral_vertices(stiffness: sp.spmatrix, mass: np.ndarray, k: int) -> np.ndarray | None:
+def spectral_vertices(stiffness: sp.spmatrix, mass: np.ndarray, k: int, pieces: Pieces | None = None) -> np.ndarray | None:
     """The vertices the spectrum is taken on, or None for all of them.
 
     W is block diagonal over the connected pieces, so its eigenpairs are
@@ -111,10 +106,12 @@ def spectral_vertices(stiffness: sp.spmatrix, mass: np.ndarray, k: int) -> np.nd
     ``Σ_{v∈P} a_v < SMALL_PIECE_SHARE · Σ_v a_v`` is left out (its rows of Φ
     are zero; the indicator basis gives it an atom of its own). All pieces
     are kept when none is small, when all are, and when the kept ones have
-    no more than k vertices.
+    no more than k vertices. ``pieces`` are the mesh's own
+    (:attr:`Shape.pieces`); without them W's sparsity graph gives them.
     """
-    labels = piece_labels(stiffness)
-    area = np.bincount(labels, weights=mass)
+    pieces = connected_pieces(stiffness) if pieces is None else pieces
+    labels = pieces.label
+    area = pieces.areas(mass)
     small = area < SMALL_PIECE_SHARE * area.sum()
     if not small.any() or small.all():
         return None
@@ -123,14 +120,15 @@ def spectral_vertices(stiffness: sp.spmatrix, mass: np.ndarray, k: int) -> np.nd
 
 
 def laplacian_spectrum(
-    stiffness: sp.spmatrix, mass: np.ndarray, k: int, method: str = "auto", progress=None
+    stiffness: sp.spmatrix, mass: np.ndarray, k: int, method: str = "auto", progress=None, pieces: Pieces | None = None
 ) -> Spectrum:
     """Solve ``W φ = λ A φ`` for the k smallest eigenvalues.
 
     On a mesh in several pieces, pieces with less than ``SMALL_PIECE_SHARE``
     of the area are left out (:func:`spectral_vertices`): the pencil is
     solved on the other pieces' vertices and the eigenvectors are zero on
-    the small ones (:meth:`Spectrum.left_out`).
+    the small ones (:meth:`Spectrum.left_out`); ``pieces``, when given,
+    are the mesh's connected pieces (:mod:`ib_addon.pieces`).
 
     Returns eigenvalues in increasing order (clipped at 0) and eigenvectors
     normalised so that ``Φᵀ A Φ = I``, with signs fixed by :func:`fix_signs`.
@@ -154,7 +152,7 @@ def laplacian_spectrum(
         raise InputError("k must be at least 1")
     if k >= n:
         raise InputError(f"k ({k}) must be smaller than the number of vertices ({n})")
-    kept = spectral_vertices(stiffness, mass, k)
+    kept = spectral_vertices(stiffness, mass, k, pieces)
     if kept is not None:
         part = laplacian_spectrum(sp.csr_matrix(stiffness)[kept][:, kept], mass[kept], k, method, progress)
         vectors = np.zeros((n, k), order="F")

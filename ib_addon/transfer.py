@@ -11,7 +11,16 @@ from typing import Callable, Mapping
 import numpy as np
 import scipy.sparse as sp
 
-from .correspondence import MapEstimate, active_p2p, estimate_map, map_warning, same_topology
+from .correspondence import (
+    MapEstimate,
+    MapOptions,
+    MapQuality,
+    active_p2p,
+    estimate_map,
+    map_for,
+    map_warning,
+    same_topology,
+)
 from .errors import InputError
 from .indicator_basis import IndicatorBasis
 from .maps import p2p_from_functional_map
@@ -32,6 +41,8 @@ class GroupResult:
     names: list[str]
     weights: np.ndarray
     report: dict = field(default_factory=dict)
+    #: The figures of the map a transfer went through (the report holds them as JSON too).
+    map_quality: MapQuality | None = None
 
     def as_dict(self) -> dict[str, np.ndarray]:
         return {name: self.weights[:, j] for j, name in enumerate(self.names)}
@@ -111,18 +122,18 @@ def basis_key(shape: Shape, k: int, settings: Settings) -> tuple:
 
 
 def kept_basis(shape: Shape, k: int, settings: Settings) -> IndicatorBasis | None:
-    """The basis :func:`shape_basis` keeps with the shape, if it was built for these settings."""
-    kept = shape.derived.get("indicator basis")
+    """The basis :func:`shape_basis` keeps with the shape (:attr:`Shape.kept_basis`), if it was built for these settings."""
+    kept = shape.kept_basis
     return kept[1] if kept is not None and kept[0] == basis_key(shape, k, settings) else None
 
 
 def shape_basis(shape: Shape, k: int, settings: Settings) -> IndicatorBasis:
     """The shape's indicator basis (Alg. 1) for these settings, kept with the shape.
 
-    One basis is kept per shape, the last one built (in ``shape.derived``),
-    so a script that sends groups from one source to many targets builds
-    the source's basis once, and trying other settings does not pile up
-    bases. :meth:`Shape.set_spectrum` drops it.
+    One basis is kept per shape, the last one built, so a script that
+    sends groups from one source to many targets builds the source's basis
+    once, and trying other settings does not pile up bases.
+    :meth:`Shape.set_spectrum` drops it.
     """
     shape.spectrum(k)
     basis = kept_basis(shape, k, settings)
@@ -130,7 +141,7 @@ def shape_basis(shape: Shape, k: int, settings: Settings) -> IndicatorBasis:
         basis = IndicatorBasis.build(
             shape, k, settings.taus, settings.gamma, settings.sample_ratio, settings.seed, max_samples=settings.max_samples,
         )
-        shape.derived["indicator basis"] = (basis_key(shape, k, settings), basis)
+        shape.kept_basis = (basis_key(shape, k, settings), basis)
     return basis
 
 
@@ -244,12 +255,15 @@ def transfer_groups(
     p2p: np.ndarray | None = None,
     progress: ProgressCallback | None = None,
     map_estimate: MapEstimate | None = None,
-    **map_options,
+    map_options: MapOptions | None = None,
+    **map_arguments,
 ) -> GroupResult:
     """Move groups from ``source`` to ``target`` through the indicator basis.
 
     Steps: spectra of both shapes (k_M, k_N); the functional map C by
-    ``map_mode`` (or a given ``map_estimate``); the basis on the source
+    ``map_mode`` and ``map_arguments`` (:func:`~ib_addon.correspondence.estimate_map`), or
+    as one :class:`~ib_addon.correspondence.MapOptions` record (``map_options``, whose mode then
+    wins), or a given ``map_estimate``; the basis on the source
     (Alg. 1) and its coefficients (eq. 8/9); the basis on the target through
     C (eq. 11–12); the target groups ``g = I^N α`` (eq. 13), combined with
     the point map's pull-back by ``settings.output_rule``
@@ -262,6 +276,8 @@ def transfer_groups(
     basis.
     """
     names, values = group_matrix(groups, source.input_vertex_count)
+    if map_options is not None:
+        map_mode = map_options.mode
     k_source, k_target = settings.k, settings.target_k
     check_k(source, k_source, "source")
     check_k(target, k_target, "target")
@@ -272,8 +288,10 @@ def transfer_groups(
         if map_estimate is None and not pulls_back_through_known_map(source, target, settings, map_mode):
             target.spectrum(k_target)
     with clock.stage("map"):
-        if map_estimate is None:
-            map_estimate = estimate_map(source, target, k_source, k_target, map_mode, p2p=p2p, **map_options)
+        if map_estimate is None and map_options is not None:
+            map_estimate = map_for(source, target, k_source, k_target, map_options)
+        elif map_estimate is None:
+            map_estimate = estimate_map(source, target, k_source, k_target, map_mode, p2p=p2p, **map_arguments)
     with clock.stage("basis"):
         basis = shape_basis(source, k_source, settings)
     with clock.stage("coefficients"):
@@ -301,7 +319,7 @@ def transfer_groups(
         "basis_size": basis.size,
         "samples": int(basis.samples.size),
         "piece_atoms": basis.piece_atoms,
-        "map": {"mode": map_estimate.mode, **map_estimate.quality},
+        "map": {"mode": map_estimate.mode, **map_estimate.quality.as_dict()},
         "output_rule": settings.output_rule,
         "seconds": clock.seconds,
         "groups": {
@@ -317,4 +335,4 @@ def transfer_groups(
             names, source.from_input(values), weights, "on the target", source.spectrum(k_source).left_out()
         )] if w
     ]
-    return GroupResult(names, weights, report)
+    return GroupResult(names, weights, report, map_estimate.quality)

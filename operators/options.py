@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import fnmatch
-import inspect
 import json
 from dataclasses import dataclass
 
+import numpy as np
 
-from ..ib_addon import InputError, Settings, estimate_map
-from ..ib_addon.correspondence import IntrinsicOptions
-from ..ib_addon.landmarks import landmarks_from_groups
+from ..ib_addon import InputError, Settings
+from ..ib_addon.correspondence import IntrinsicOptions, MapOptions
+from ..ib_addon.correspondence.landmarks import landmarks_from_groups
 from ..ib_addon.settings import DEFAULT_TAUS
 
 
@@ -215,27 +215,19 @@ def landmark_pairs(source, target, read_groups, options: Options) -> tuple[list[
     return [(int(a), int(b)) for a, b in pairs], sorted(names)
 
 
-def core_accepts(option: str) -> bool:
-    """Whether this core's map estimation takes the keyword ``option``."""
-    return option in inspect.signature(estimate_map).parameters
-
-
-def map_options(pairs: list[tuple[int, int]], options: Options) -> dict:
-    """Keyword arguments of ``transfer_groups`` for the map.
+def map_options(pairs: list[tuple[int, int]], options: Options) -> MapOptions:
+    """The core's map options for one target.
 
     Landmarks go with every mode but identity, the alignment with spatial
     and automatic maps, the choices of automatic landmarks and of both
-    directions and of the proxies with intrinsic and automatic maps. An option this core's map estimation does not take
-    is left out (its map modes are then the ones that do not use it).
+    directions and of the proxies with intrinsic and automatic maps.
     """
-    extra = {}
-    if pairs and options.map_mode != "identity":
-        extra["landmarks"] = pairs
-    if options.alignment != "none" and options.map_mode in ("spatial", "auto"):
-        extra["align"] = options.alignment
+    landmarks = np.asarray(pairs, dtype=np.int64) if pairs and options.map_mode != "identity" else None
+    align = options.alignment if options.map_mode in ("spatial", "auto") else "none"
+    intrinsic = IntrinsicOptions()
     if options.map_mode in ("intrinsic", "auto"):
-        extra["options"] = IntrinsicOptions(
+        intrinsic = IntrinsicOptions(
             automatic_landmarks=options.automatic_landmarks, both_directions=options.both_directions,
             proxy=options.proxy,
         )
-    return {key: value for key, value in extra.items() if core_accepts(key)}
+    return MapOptions(options.map_mode, landmarks=landmarks, align=align, intrinsic=intrinsic)

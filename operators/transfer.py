@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import bpy
 
 from ..ib_addon import InputError, transfer_groups
+from ..ib_addon.correspondence import MapOptions
 from . import cache
 from .bridge import MeshData, check_mesh_object, read_groups, read_mesh
 from .common import basis_words, object_again, shaped_output, write_result
@@ -17,7 +18,7 @@ from .options import Options, check_outputs, group_names, landmark_pairs, map_op
 @dataclass
 class TargetInput:
     mesh: MeshData
-    map_options: dict
+    map_options: MapOptions
     landmarks: list[str]
 
 
@@ -46,14 +47,13 @@ class TransferPlan(Plan):
                     cache.shape_for(target.mesh),
                     self.groups,
                     self.options.settings,
-                    map_mode=self.options.map_mode,
                     progress=target_progress,
-                    **target.map_options,
+                    map_options=target.map_options,
                 )
             except InputError as error:  # say which target, when there are several
                 raise InputError(f"{name!r}: {error}" if count > 1 else str(error)) from None
             weights, colors = shaped_output(result.weights, self.options)
-            results.append((result.report, weights, colors))
+            results.append((result.report, result.map_quality, weights, colors))
         return results
 
     def apply(self, context, outcome):
@@ -61,14 +61,14 @@ class TransferPlan(Plan):
         for obj in objects:
             check_outputs(obj, self.outputs, self.options)
         lines, reports = [], {}
-        for obj, target, (report, weights, colors) in zip(objects, self.targets, outcome):
+        for obj, target, (report, quality, weights, colors) in zip(objects, self.targets, outcome):
             write_result(obj, self.names, self.outputs, weights, colors, self.options)
             seconds = sum(report["seconds"].values())
-            automatic = report["map"].get("automatic_landmarks", 0)
+            automatic = quality.found_landmarks
             how = f", {len(target.landmarks)} landmark(s)" if target.landmarks else (
                 f", {automatic} automatic landmark(s)" if automatic else ""
             )
-            if report["map"].get("direction", {}).get("chosen") == "reverse":
+            if quality.reversed:
                 how += ", the inverse of the reverse map"
             lines.append(
                 f"Transferred {len(self.names)} group(s) from {self.source.object_name!r} to {obj.name!r} "
@@ -112,10 +112,10 @@ class OBJECT_OT_ib_transfer_groups(JobOperator, bpy.types.Operator):
         target_inputs = []
         for obj in targets:
             pairs, landmark_names = landmark_pairs(source, obj, read_groups, options)
-            extra = map_options(pairs, options)
-            target_inputs.append(
-                TargetInput(read_mesh(obj, depsgraph, options.use_evaluated), extra, landmark_names if "landmarks" in extra else [])
-            )
+            chosen = map_options(pairs, options)
+            target_inputs.append(TargetInput(
+                read_mesh(obj, depsgraph, options.use_evaluated), chosen, landmark_names if chosen.landmarks is not None else [],
+            ))
         return TransferPlan(source_mesh, target_inputs, names, outputs, read_groups(source, names), options)
 
 

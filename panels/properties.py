@@ -11,7 +11,10 @@ from bpy.props import (
     StringProperty,
 )
 
-from ..ib_addon.correspondence import AUTOMATIC_LANDMARK_VERTICES, BOTH_DIRECTIONS_VERTICES, MAP_MODES, PROXY_ABOVE_VERTICES
+from ..ib_addon.correspondence import MAP_MODES, IntrinsicOptions
+
+#: The core's defaults, whose size thresholds the Auto choices name.
+MAP_DEFAULTS = IntrinsicOptions()
 from ..ib_addon.settings import DEFAULT_GAMMA, DEFAULT_K, DEFAULT_MAX_SAMPLES, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO
 
 MAP_MODE_ITEMS = [
@@ -143,7 +146,7 @@ class IB_PG_settings(bpy.types.PropertyGroup):
     automatic_landmarks: switch_property(
         "Automatic Landmarks",
         "Without landmark groups, the intrinsic map finds landmarks of its own at the meshes' extremities",
-        AUTOMATIC_LANDMARK_VERTICES,
+        MAP_DEFAULTS.automatic_landmark_vertices,
         auto="pair the meshes' extremities (head, hands, feet) through a first intrinsic map, "
         "then map again with them as landmarks (always, on the coarse copies, where Proxies are used)",
         on="At any size (it doubles the intrinsic map's time)",
@@ -152,7 +155,7 @@ class IB_PG_settings(bpy.types.PropertyGroup):
     both_directions: switch_property(
         "Both Directions",
         "The intrinsic map is also estimated the other way round, and the better of the two is used",
-        BOTH_DIRECTIONS_VERTICES,
+        MAP_DEFAULTS.both_directions_vertices,
         auto="also map the target onto the source and use the inverse of that map when it keeps distances "
         "on the surface clearly better (catches swapped limbs; always, on the coarse copies, where Proxies are used)",
         on="At any size (it doubles the intrinsic map's time again)",
@@ -161,7 +164,7 @@ class IB_PG_settings(bpy.types.PropertyGroup):
     proxy: switch_property(
         "Proxies",
         "The intrinsic map is estimated on coarse copies of the meshes (about 15K vertices), then refined on the meshes",
-        PROXY_ABOVE_VERTICES,
+        MAP_DEFAULTS.proxy_above_vertices,
         auto="the coarse copies get the automatic landmarks and both directions, in about 0.6 of the time "
         "these take on the meshes",
         on="Whenever a mesh has more vertices than a coarse copy",

@@ -8,7 +8,7 @@ from scipy.spatial import cKDTree
 
 from ib_addon import InputError, Shape, estimate_map
 from ib_addon.correspondence import IntrinsicOptions
-from ib_addon.directions import better_direction, geodesic_distortion, inverted_map
+from ib_addon.correspondence.directions import better_direction, geodesic_distortion, inverted_map
 from shapes import star
 
 
@@ -67,11 +67,11 @@ def test_a_map_that_swaps_two_arms_distorts_more_and_loses_to_the_inverse_of_a_g
     identity, swapped = np.arange(source.vertex_count), swapped_arms(vertices)
     assert geodesic_distortion(source, target, swapped) > 1.5 * geodesic_distortion(source, target, identity)
     chosen, figures = better_direction(source, target, swapped, identity)
-    assert figures["chosen"] == "reverse" and np.array_equal(chosen, identity)
-    assert figures["distortion"]["reverse"] < figures["distortion"]["forward"]
+    assert figures.chosen == "reverse" and np.array_equal(chosen, identity)
+    assert figures.distortion["reverse"] < figures.distortion["forward"]
     # a good forward map stays, whatever the reverse one
     chosen, figures = better_direction(source, target, identity, swapped)
-    assert figures["chosen"] == "forward" and np.array_equal(chosen, identity)
+    assert figures.chosen == "forward" and np.array_equal(chosen, identity)
 
 
 def test_near_ties_keep_the_forward_map_and_landmarks_hold_in_the_inverse():
@@ -82,29 +82,27 @@ def test_near_ties_keep_the_forward_map_and_landmarks_hold_in_the_inverse():
     shifted = identity.copy()
     shifted[:5] = shifted[5:10]  # a few vertices off: a distortion within the margin of the identity's
     chosen, figures = better_direction(source, target, shifted, identity)
-    assert figures["chosen"] == "forward" and np.array_equal(chosen, shifted)
+    assert figures.chosen == "forward" and np.array_equal(chosen, shifted)
     pins = (np.array([0, 1]), np.array([40, 41]))  # target vertices 0 and 1 pinned to source 40 and 41
     chosen, figures = better_direction(source, target, swapped_arms(vertices), identity, fixed=pins)
-    assert figures["chosen"] == "reverse" and chosen[0] == 40 and chosen[1] == 41
+    assert figures.chosen == "reverse" and chosen[0] == 40 and chosen[1] == 41
 
 
-def test_the_intrinsic_map_reports_both_directions_and_can_skip_them(monkeypatch):
-    from ib_addon import correspondence
-
+def test_the_intrinsic_map_reports_both_directions_and_can_skip_them():
     vertices, faces = star()
     curled, _ = star(bend=0.1)
     source, target = Shape(vertices, faces), Shape(curled, faces)
     default = estimate_map(source, target, 30, 30, "intrinsic")
-    direction = default.quality["direction"]
-    assert direction["chosen"] in ("forward", "reverse") and set(direction["distortion"]) == {"forward", "reverse"}
+    direction = default.quality.direction
+    assert direction.chosen in ("forward", "reverse") and set(direction.distortion) == {"forward", "reverse"}
     assert np.mean(np.linalg.norm(vertices[default.p2p] - vertices, axis=1) < 0.3) > 0.95
     off = estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(both_directions="off"))
-    assert "direction" not in off.quality
-    if direction["chosen"] == "forward":
+    assert off.quality.direction is None
+    if direction.chosen == "forward":
         assert np.array_equal(off.p2p, default.p2p)
-    monkeypatch.setattr(correspondence, "BOTH_DIRECTIONS_VERTICES", 1000)  # the star has 2562 vertices
-    assert "direction" not in estimate_map(source, target, 30, 30, "intrinsic").quality
+    small = IntrinsicOptions(both_directions_vertices=1000)  # the star has 2562 vertices
+    assert estimate_map(source, target, 30, 30, "intrinsic", options=small).quality.direction is None
     on = estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(both_directions="on"))
-    assert "direction" in on.quality
+    assert on.quality.direction is not None
     with pytest.raises(InputError, match="both directions must be one of auto, on, off"):
         estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(both_directions="sometimes"))

@@ -6,7 +6,7 @@ import pytest
 
 from ib_addon import InputError, Shape
 from ib_addon.correspondence import IntrinsicOptions, estimate_map
-from ib_addon.extremities import average_geodesic_distance, extremities, paired_extremities
+from ib_addon.correspondence.extremities import average_geodesic_distance, extremities, paired_extremities
 from shapes import ARMS, arm_tips, star
 
 def test_the_tips_of_a_star_are_its_extremities():
@@ -71,25 +71,23 @@ def test_the_intrinsic_map_pins_the_extremities_it_finds():
     errors = {}
     for choice in ("on", "off"):
         estimate = estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(automatic_landmarks=choice))
-        assert estimate.quality["automatic_landmarks"] == (6 if choice == "on" else 0)
+        assert estimate.quality.automatic_landmarks == (6 if choice == "on" else 0)
         errors[choice] = np.linalg.norm(vertices[estimate.p2p] - vertices[order], axis=1)  # target i is source order[i]
         assert np.mean(errors[choice] < 0.3) > 0.95
     assert errors["on"][tips].sum() < errors["off"][tips].sum()
     default = estimate_map(source, target, 30, 30, "intrinsic")  # "auto": on at this size
-    assert default.quality["automatic_landmarks"] == 6 and np.array_equal(default.p2p, estimate_map(
+    assert default.quality.automatic_landmarks == 6 and np.array_equal(default.p2p, estimate_map(
         source, target, 30, 30, "intrinsic", options=IntrinsicOptions(automatic_landmarks="on")).p2p)
 
 
-def test_automatic_landmarks_wait_above_the_size_limit_unless_asked_for(monkeypatch):
-    from ib_addon import correspondence
-
+def test_automatic_landmarks_wait_above_the_size_limit_unless_asked_for():
     vertices, faces = star()
     curled, _ = star(bend=0.1)
     source, target = Shape(vertices, faces), Shape(curled, faces)
-    monkeypatch.setattr(correspondence, "AUTOMATIC_LANDMARK_VERTICES", 1000)  # the star has 2562 vertices
-    assert estimate_map(source, target, 30, 30, "intrinsic").quality["automatic_landmarks"] == 0
+    small = IntrinsicOptions(automatic_landmark_vertices=1000)  # the star has 2562 vertices
+    assert estimate_map(source, target, 30, 30, "intrinsic", options=small).quality.automatic_landmarks == 0
     on = estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(automatic_landmarks="on"))
-    assert on.quality["automatic_landmarks"] == 6
+    assert on.quality.automatic_landmarks == 6
 
 
 def test_given_landmarks_turn_the_automatic_ones_off():
@@ -99,6 +97,6 @@ def test_given_landmarks_turn_the_automatic_ones_off():
     tips = arm_tips(vertices)
     given = np.stack([tips[:3], tips[:3]], axis=1)
     estimate = estimate_map(source, target, 30, 30, "intrinsic", landmarks=given, options=IntrinsicOptions(automatic_landmarks="on"))
-    assert estimate.quality["landmarks"] == 3 and estimate.quality["automatic_landmarks"] == 0
+    assert estimate.quality.landmarks == 3 and estimate.quality.automatic_landmarks == 0
     with pytest.raises(InputError, match="automatic landmarks must be one of auto, on, off"):
         estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(automatic_landmarks="always"))

@@ -5,7 +5,7 @@ import trimesh
 
 from ib_addon import IndicatorBasis, Shape
 from ib_addon.alignment import similarity_transform
-from ib_addon.other_pieces import map_other_pieces
+from ib_addon.correspondence.other_pieces import map_other_pieces
 from ib_addon.settings import Settings
 from ib_addon.spectrum import SMALL_PIECE_SHARE, laplacian_spectrum, spectral_vertices
 from ib_addon.transfer import approximate_groups, transfer_groups
@@ -130,7 +130,7 @@ def test_other_pieces_follow_the_body_onto_their_own_piece():
 
 
 def test_the_pull_back_in_triangles_is_refined_on_the_largest_pieces():
-    from ib_addon.correspondence import triangle_pull_back
+    from ib_addon.correspondence.intrinsic import triangle_pull_back
 
     vertices, faces, n_body = body_and_beads(2)
     shape = Shape(vertices, faces)
@@ -149,7 +149,7 @@ def test_auto_mode_judges_the_overlap_on_the_largest_pieces():
     source = Shape(vertices, faces)
     for target_vertices in (finer.vertices, finer.vertices * 100.0 + [0.0, 0.0, 250.0]):  # as placed; in other units, moved
         estimate = estimate_map(source, Shape(target_vertices, finer.faces), 20, 20, "auto")
-        assert estimate.mode == "spatial", estimate.quality.get("auto")
+        assert estimate.mode == "spatial", estimate.quality.auto
 
 
 def test_a_group_only_on_a_piece_the_target_lacks_is_named_in_its_own_warning():
@@ -182,3 +182,23 @@ def test_the_spectrum_cache_keeps_the_left_out_pieces(tmp_path):
     assert not hit and hit_again
     assert np.array_equal(again.left_out(), np.arange(n_body, vertices.shape[0]))
     assert np.array_equal(again.eigenvectors, first.eigenvectors)
+
+
+def test_the_pieces_are_labelled_once_and_the_largest_by_area_is_kept():
+    from ib_addon.pieces import faces_within, mesh_pieces
+
+    vertices, faces, n_body = body_and_beads(2)
+    shape = Shape(vertices, faces)
+    pieces = mesh_pieces(shape.mesh.faces, shape.vertex_count)
+    assert pieces.count == 3 and np.array_equal(pieces.label, shape.pieces.label)
+    assert shape.pieces is shape.pieces  # labelled once
+    assert np.array_equal(pieces.largest(shape.mass), np.arange(n_body))
+    assert np.isclose(pieces.areas(shape.mass).sum(), shape.mass.sum())
+    # the largest piece by area, not by vertex count: weigh the beads up
+    heavy = shape.mass.copy()
+    heavy[n_body:] *= 1e4
+    assert np.all(pieces.largest(heavy) >= n_body)
+    kept = faces_within(shape.mesh.faces, np.arange(n_body), shape.vertex_count)
+    assert kept.max() < n_body and kept.shape[0] == np.count_nonzero(np.all(shape.mesh.faces < n_body, axis=1))
+    piece, keep = shape.main_piece
+    assert piece.vertex_count == n_body and np.array_equal(keep, np.arange(n_body)) and shape.main_piece[0] is piece

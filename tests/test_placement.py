@@ -5,7 +5,7 @@ import trimesh
 
 from ib_addon import Shape
 from ib_addon.correspondence import common_placement, estimate_map
-from ib_addon.placement import axis_rotations
+from ib_addon.correspondence.placement import axis_rotations
 from shapes import star
 
 Y_UP = np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]])  # z up → y up: a proper axis rotation
@@ -32,10 +32,10 @@ def test_a_remeshed_copy_in_other_units_moved_and_turned_is_mapped_spatially(bum
     source, target = Shape(vertices, faces), Shape(moved, fine_faces)
     estimate = estimate_map(source, target, 20, 20, "auto")
     assert estimate.mode == "spatial"
-    auto = estimate.quality["auto"]
-    assert auto["reason"] == "surfaces overlap at unit area about their centroids"
-    assert np.array_equal(np.array(auto["rotation"]), Y_UP.T.astype(int)) and auto["mean_gap"] < 1e-3  # turned back
-    assert auto["as_placed"]["mean_gap"] > 0.1
+    auto = estimate.quality.auto
+    assert auto.reason == "surfaces overlap at unit area about their centroids"
+    assert np.array_equal(np.array(auto.rotation), Y_UP.T.astype(int)) and auto.gaps.mean_gap < 1e-3  # turned back
+    assert auto.as_placed.mean_gap > 0.1
     n = len(vertices)
     assert np.mean(estimate.p2p[:n] == np.arange(n)) > 0.99  # the old vertices find themselves
 
@@ -45,7 +45,7 @@ def test_a_mirror_image_or_another_pose_is_not_the_same_surface(bumpy):
     points, star_faces = star(lengths=[2.5, 0.4, 1.2, 0.2, 1.8, 0.8])
     mirrored = Shape(points * np.array([-1.0, 1.0, 1.0]) * 3.0, star_faces[:, ::-1])
     rotation, figures = common_placement(Shape(points, star_faces), mirrored)
-    assert rotation is None and figures["sampled_mean_gap"] > 0.01
+    assert rotation is None and figures.sampled_mean_gap > 0.01
     assert estimate_map(Shape(points, star_faces), mirrored, 20, 20, "auto").mode == "intrinsic"
     vertices, faces = bumpy
     source = Shape(vertices, faces)
@@ -57,7 +57,7 @@ def test_a_mirror_image_or_another_pose_is_not_the_same_surface(bumpy):
 
 def test_gap_figures_with_a_limit_stop_early_only_where_all_samples_would_reach_it(monkeypatch):
     """``max_gap_limit``: a first subset decides only when its largest gap reaches the limit (then so does the full set's)."""
-    from ib_addon import placement
+    from ib_addon.correspondence import placement
 
     monkeypatch.setattr(placement, "FIRST_GAP_SAMPLES", 50)
     sphere = trimesh.creation.icosphere(4)
@@ -68,15 +68,15 @@ def test_gap_figures_with_a_limit_stop_early_only_where_all_samples_would_reach_
     for other, limit in ((near, 0.1), (apart, 0.1), (apart, 10.0)):
         full = placement.gap_figures(vertices, faces, mass, other, faces, mass, 1.0)
         limited = placement.gap_figures(vertices, faces, mass, other, faces, mass, 1.0, limit)
-        if "rows_measured" in limited:
-            assert limited["rows_measured"] == 50 and limit <= limited["max_gap"] <= full["max_gap"]
+        if limited.rows_measured is not None:
+            assert limited.rows_measured == 50 and limit <= limited.max_gap <= full.max_gap
         else:
             assert limited == full
-        assert (full["max_gap"] < limit) == (limited["max_gap"] < limit)
-    assert "rows_measured" in placement.gap_figures(vertices, faces, mass, apart, faces, mass, 1.0, 0.1)
+        assert (full.max_gap < limit) == (limited.max_gap < limit)
+    assert placement.gap_figures(vertices, faces, mass, apart, faces, mass, 1.0, 0.1).rows_measured is not None
     small = trimesh.creation.icosphere(1)  # 42 vertices: the first subset is all of them, nothing left to join
     few, few_faces = np.asarray(small.vertices), np.asarray(small.faces)
     few_mass = np.full(len(few), 1.0 / len(few))
     assert placement.gap_figures(few, few_faces, few_mass, few * 1.01, few_faces, few_mass, 1.0, 0.1) == \
         placement.gap_figures(few, few_faces, few_mass, few * 1.01, few_faces, few_mass, 1.0)
-    assert "rows_measured" not in placement.gap_figures(vertices, faces, mass, near, faces, mass, 1.0, 0.1)
+    assert placement.gap_figures(vertices, faces, mass, near, faces, mass, 1.0, 0.1).rows_measured is None

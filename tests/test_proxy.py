@@ -5,7 +5,8 @@ import pytest
 import trimesh
 
 from ib_addon import InputError, Shape
-from ib_addon.correspondence import IntrinsicOptions, estimate_map, uses_proxy
+from ib_addon.correspondence import IntrinsicOptions, estimate_map
+from ib_addon.correspondence.proxies import uses_proxy
 from ib_addon.proxy import grid_clusters, lift_point_map, proxy_mesh
 from shapes import star
 
@@ -78,12 +79,12 @@ def test_the_intrinsic_map_through_proxies_finds_the_curled_star():
         estimate = estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(proxy=choice, proxy_vertices=600))
         errors[choice] = np.linalg.norm(vertices[estimate.p2p] - vertices[order], axis=1)  # target i is source order[i]
         assert np.mean(errors[choice] < 0.3) > 0.95
-    assert "proxy" not in estimate.quality
+    assert estimate.quality.proxy is None
     through = estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(proxy="on", proxy_vertices=600))
-    proxies = through.quality["proxy"]
-    assert all(abs(n - 600) <= 30 for n in proxies["vertices"])
-    assert proxies["automatic_landmarks"] == 6  # the full estimate ran on the proxies
-    assert "direction" in proxies
+    proxies = through.quality.proxy
+    assert all(abs(n - 600) <= 30 for n in proxies.vertices)
+    assert proxies.estimate.automatic_landmarks == 6  # the full estimate ran on the proxies
+    assert proxies.estimate.direction is not None
     assert np.median(errors["on"]) < 2 * np.median(errors["off"]) + 0.02
 
 
@@ -100,7 +101,7 @@ def test_the_proxies_apply_only_where_asked_and_where_a_mesh_is_larger_than_a_pr
 
 
 def test_a_shape_not_much_larger_than_a_proxy_is_its_own_proxy():
-    from ib_addon.correspondence import PROXY_KEEP_FACTOR, shape_proxy
+    from ib_addon.correspondence.proxies import PROXY_KEEP_FACTOR, shape_proxy
 
     points, faces = star()
     # every vertex twice in the input, each triangle using one copy or the other: welded into one mesh

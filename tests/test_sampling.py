@@ -8,6 +8,9 @@ from scipy.sparse.csgraph import dijkstra
 
 from ib_addon import sampling
 from ib_addon.sampling import NeighbourTable, edge_graph, farthest_point_samples, mesh_edges
+from ib_addon.shape import Shape
+
+from map_shapes import lumpy_sphere
 
 
 def reference_fps(graph, count, seed=0):
@@ -99,3 +102,25 @@ def test_mesh_edges_lists_each_edge_once_in_lexicographic_order():
     graph = edge_graph(mesh.vertices, faces)
     assert graph.nnz == 2 * edges.shape[0]
     assert np.array_equal(mesh_edges(np.zeros((0, 3), dtype=np.int64)), np.zeros((0, 2), dtype=np.int64))
+
+
+def test_uniform_cells_give_each_vertex_its_nearest_drawn_vertex():
+    from ib_addon.sampling import uniform_cells
+
+    shape = Shape(*lumpy_sphere(3))
+    rows, nearest = uniform_cells(shape.graph, 60, seed=4)
+    assert rows.size == 60 and np.all(np.diff(rows) > 0)
+    distances = dijkstra(shape.graph, directed=False, indices=rows)  # 60 × n
+    own = distances[np.searchsorted(rows, nearest), np.arange(shape.vertex_count)]
+    assert np.all(np.isin(nearest, rows)) and np.allclose(own, distances.min(axis=0))
+    assert shape.cells(60) is shape.cells(60)  # kept with the shape
+    # a piece no drawn vertex reaches: its vertices are rows of their own
+    big, small = trimesh.creation.icosphere(3), trimesh.creation.icosphere(1)
+    mesh = trimesh.util.concatenate([big, trimesh.Trimesh(small.vertices + 5, small.faces)])
+    two = Shape(mesh.vertices, mesh.faces)
+    from scipy.sparse.csgraph import connected_components
+
+    _, piece = connected_components(two.graph, directed=False)
+    for seed in range(5):
+        rows, nearest = uniform_cells(two.graph, 3, seed=seed)
+        assert np.all(np.isin(nearest, rows)) and np.array_equal(piece[nearest], piece)

@@ -294,24 +294,25 @@ class Bench:
     def record(self, case: str, estimate, count: int, choices: dict, vertex_count: int, by_rule: dict,
                geodesic: float, seconds: float, spectrum_seconds: float) -> None:
         """Add (and print) the row of one estimate; ``choices`` are the IntrinsicOptions it ran with."""
-        found = estimate.quality.get("automatic_landmarks", 0)
-        inverse = estimate.quality.get("direction", {}).get("chosen") == "reverse"
+        quality = estimate.quality
+        found = quality.found_landmarks
+        inverse = quality.reversed
         method = f"ours ({estimate.mode})" + (f" +{found} auto lm" if found else "") + (" inv" if inverse else "")
-        method += " proxy" if "proxy" in estimate.quality else ""
+        method += " proxy" if quality.proxy is not None else ""
         method += "".join(f" {label}" for key, label in (("automatic_landmarks", "auto lm off"), ("both_directions", "one way"))
                           if choices.get(key) == "off")
         self.rows.append({
             "case": case, "method": method, "landmarks": count,
             "automatic": choices.get("automatic_landmarks", "auto"), "both_directions": choices.get("both_directions", "auto"),
-            "automatic_landmarks": found, "direction": estimate.quality.get("direction"),
-            "proxy": estimate.quality.get("proxy", {}).get("vertices"),
+            "automatic_landmarks": found, "direction": None if quality.direction is None else quality.direction.as_dict(),
+            "proxy": None if quality.proxy is None else list(quality.proxy.vertices),
             "target_vertices": int(vertex_count),
             "label_accuracy": by_rule[self.settings.output_rule]["label_accuracy"],
             "weight_error": by_rule[self.settings.output_rule]["weight_error"],
             "by_rule": by_rule,
             "geodesic_error": geodesic,
             "map_seconds": seconds, "spectrum_seconds": spectrum_seconds,
-            "quality": {k: v for k, v in estimate.quality.items() if k in ("coverage", "orientation", "stretch", "mean_gap")},
+            "quality": {k: v for k, v in quality.as_dict().items() if k in ("coverage", "orientation", "stretch", "mean_gap")},
         })
         self.print_row(self.rows[-1])
 

@@ -12,7 +12,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
-from .sampling import farthest_point_samples
+from ..sampling import farthest_point_samples
 
 #: Farthest-point samples whose distances make the average geodesic distance.
 AGD_SOURCES = 24

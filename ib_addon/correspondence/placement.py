@@ -14,7 +14,8 @@ from itertools import permutations, product
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .alignment import QUERY_WORKERS, SurfaceIndex
+from ..alignment import QUERY_WORKERS, SurfaceIndex
+from .estimate import GapFigures
 
 #: Target vertices (drawn with a fixed seed) that score each rotation; the best is then checked on all.
 ROTATION_SAMPLES = 1000
@@ -99,12 +100,12 @@ def gap_figures(
         first_gaps = distances(first)
         mean_gap, max_gap = figures(first, first_gaps)
         if max_gap >= max_gap_limit:
-            return {"mean_gap": round(mean_gap, 5), "max_gap": round(max_gap, 5), "rows_measured": int(max(rows.size for rows in first))}
+            return GapFigures(round(mean_gap, 5), round(max_gap, 5), rows_measured=int(max(rows.size for rows in first)))
         rest = [np.setdiff1d(rows, done, assume_unique=True) for rows, done in zip(subsets, first)]
         subsets = [np.concatenate([done, others]) for done, others in zip(first, rest)]
         gaps = [np.concatenate([done, others]) for done, others in zip(first_gaps, distances(rest))]
     mean_gap, max_gap = figures(subsets, gaps)
-    return {"mean_gap": round(mean_gap, 5), "max_gap": round(max_gap, 5)}
+    return GapFigures(round(mean_gap, 5), round(max_gap, 5))
 
 
 def best_axis_rotation(

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .alignment import QUERY_WORKERS, similarity_transform
+from ..alignment import QUERY_WORKERS, similarity_transform
 
 #: Body vertices nearest each piece vertex that the piece's transform is fitted to.
 ANCHORS_PER_VERTEX = 8

@@ -11,11 +11,13 @@ forward one unless the other distorts clearly less (``DIRECTION_MARGIN``).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
-from .sampling import farthest_point_samples
-from .shape import Shape
+from ..sampling import farthest_point_samples
+from ..shape import Shape
 
 #: Geodesic distortion is measured from this many farthest-point samples of the target.
 DISTORTION_SOURCES = 32
@@ -73,7 +75,20 @@ def geodesic_distortion(source: Shape, target: Shape, p2p: np.ndarray, count: in
     return geodesic_distortions(source, target, [p2p], count, seed)[0]
 
 
-def better_direction(source: Shape, target: Shape, forward: np.ndarray, reverse: np.ndarray, fixed=None) -> tuple[np.ndarray, dict]:
+@dataclass(frozen=True)
+class DirectionChoice:
+    """Which direction's map was kept (``"forward"`` or ``"reverse"``) and the two maps' distortions."""
+
+    chosen: str
+    distortion: dict[str, float]
+
+    def as_dict(self) -> dict:
+        return {"chosen": self.chosen, "distortion": dict(self.distortion)}
+
+
+def better_direction(
+    source: Shape, target: Shape, forward: np.ndarray, reverse: np.ndarray, fixed=None
+) -> tuple[np.ndarray, DirectionChoice]:
     """The forward map (target → source) or the inverse of the reverse one (source → target), by distortion.
 
     ``fixed`` (target vertices, source vertices), if given, are landmark
@@ -88,5 +103,5 @@ def better_direction(source: Shape, target: Shape, forward: np.ndarray, reverse:
         inverse[fixed[0]] = fixed[1]
     scores = dict(zip(("forward", "reverse"), geodesic_distortions(source, target, [forward, inverse])))
     chosen = "reverse" if scores["reverse"] < (1.0 - DIRECTION_MARGIN) * scores["forward"] else "forward"
-    figures = {"chosen": chosen, "distortion": {name: round(value, 5) for name, value in scores.items()}}
+    figures = DirectionChoice(chosen, {name: round(value, 5) for name, value in scores.items()})
     return (inverse if chosen == "reverse" else forward), figures

@@ -1,4 +1,4 @@
-"""Landmarks: pairs of corresponding vertices given by the user.
+"""Landmarks: pairs of corresponding vertices, given by the user or found at the shapes' extremities.
 
 Text format: one pair per line, ``source_index target_index`` (0-based input
 vertex indices, separated by spaces, tabs or a comma); blank lines and text
@@ -8,12 +8,15 @@ names start with a prefix and match by name (:func:`landmarks_from_groups`).
 
 from __future__ import annotations
 
+import weakref
 from pathlib import Path
 from typing import Mapping
 
 import numpy as np
 
-from .errors import InputError
+from ..errors import InputError
+from ..shape import Shape
+from .extremities import extremities, paired_extremities
 
 #: Default prefix of the vertex groups that mark landmarks.
 LANDMARK_PREFIX = "landmark"
@@ -114,3 +117,55 @@ def validate_landmarks(landmarks, source_count: int, target_count: int) -> np.nd
     if np.any(counts > 1):
         raise InputError(f"target vertex {int(targets[counts > 1][0])} has more than one landmark")
     return pairs
+
+
+# --------------------------------------------------------------------------
+# landmarks inside the estimate
+# --------------------------------------------------------------------------
+
+#: Fewer paired extremities than this do not make a second estimate.
+MIN_AUTOMATIC_LANDMARKS = 3
+
+
+#: :func:`shape_extremities` kept per shape.
+_EXTREMITIES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def shape_extremities(shape) -> tuple[np.ndarray, float]:
+    """The shape's extremities and their radius (:func:`.extremities.extremities` of its edge graph), found once per shape."""
+    if shape not in _EXTREMITIES:
+        _EXTREMITIES[shape] = extremities(shape.graph)
+    return _EXTREMITIES[shape]
+
+
+def automatic_landmarks(source: Shape, target: Shape, p2p: np.ndarray) -> np.ndarray:
+    """Landmark pairs (source, target) of two connected shapes: their extremities that ``p2p`` puts together.
+
+    Each shape's extremities (:func:`extremities.extremities`: the local
+    maxima of the average geodesic distance, a body's head top, hands and
+    feet) are found from its own geometry; a first point map pairs them
+    (:func:`extremities.paired_extremities`), and only pairs it agrees
+    with are kept. With them as landmarks a second estimate pins the
+    tips, which a map between bodies of different proportions lets slide.
+    Measured in ``bench correspondence`` (docs/correspondence.md).
+    """
+    source_tips, radius = shape_extremities(source)
+    target_tips, _ = shape_extremities(target)
+    return paired_extremities(source.graph, source_tips, target_tips, p2p, radius)
+
+
+def local_landmarks(source: Shape, target: Shape, pairs: np.ndarray, source_keep: np.ndarray, target_keep: np.ndarray) -> np.ndarray:
+    """Landmark pairs as vertex indices of the main pieces; pairs on loose vertices or other pieces are an error."""
+    if pairs.size == 0:
+        return pairs
+    result = []
+    for side, shape, keep, column in (("source", source, source_keep, 0), ("target", target, target_keep, 1)):
+        active = shape.mesh.active_of_input[pairs[:, column]]
+        renumber = np.full(shape.vertex_count, -1, dtype=np.int64)
+        renumber[keep] = np.arange(keep.size)
+        local = np.where(active >= 0, renumber[np.maximum(active, 0)], -1)
+        if np.any(local < 0):
+            bad = int(pairs[np.flatnonzero(local < 0)[0], column])
+            raise InputError(f"landmark {side} vertex {bad} is not on the mesh's largest connected piece")
+        result.append(local)
+    return np.stack(result, axis=1)

@@ -1,0 +1,150 @@
+"""A map between two shapes: the functional map C and the point map behind it.
+
+Modes:
+
+- ``identity``: same vertex count and order (shape keys, posed copies).
+- ``p2p``: a given point map, ``p2p[target_vertex] = source_vertex``.
+- ``spatial``: the surfaces overlap in space (retopology, LODs, remesh,
+  decimation): each target vertex goes to the closest point of the source
+  surface, optionally after a rigid or similarity alignment (ICP).
+- ``intrinsic``: other pose and/or other character: a descriptor-based map
+  refined by ZoomOut, with optional landmark pairs, on each shape's largest
+  piece; the other pieces follow it.
+- ``auto``: identity when the topology matches, spatial when the surfaces
+  overlap closely (as placed, or at unit area about their centroids under
+  an axis rotation: :func:`.spatial.common_placement`), intrinsic otherwise.
+
+Every mode ends with a point map over the target's input vertices and the
+functional map ``C = Φ_Nᵀ A_N Π Φ_M`` (k_N × k_M) of that point map (for
+spatial, Π is the barycentric map), plus typed figures describing its
+quality (:class:`MapQuality`).
+
+The modules, in the order of the pipeline:
+
+- :mod:`.estimate`: the records handed on (:class:`MapEstimate`, :class:`MapQuality`);
+- :mod:`.options`: map modes and the intrinsic estimate's options;
+- :mod:`.known`: the identity and a given point map;
+- :mod:`.placement`, :mod:`.spatial`: surfaces that overlap, and their closest points;
+- :mod:`.descriptors_start`, :mod:`.refinement`: the intrinsic estimate's start and its ZoomOut;
+- :mod:`.orientation`, :mod:`.reflections`: orientation, and parts mapped as their mirror image;
+- :mod:`.extremities`, :mod:`.landmarks`: given and automatic landmark pairs;
+- :mod:`.directions`: the map estimated both ways;
+- :mod:`.proxies`: coarse stand-ins for large meshes;
+- :mod:`.other_pieces`, :mod:`.intrinsic`: the whole intrinsic map;
+- :mod:`.quality`: figures without ground truth, and the warnings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ..errors import InputError
+from ..shape import Shape
+from .estimate import (
+    AlignmentFigures,
+    AutoChoice,
+    GapFigures,
+    MapEstimate,
+    MapQuality,
+    PointMapFigures,
+    ProgressCallback,
+    ProxyFigures,
+)
+from .intrinsic import intrinsic_map
+from .known import active_p2p, input_p2p, map_from_p2p, same_topology
+from .options import (
+    ALIGNMENTS,
+    AUTOMATIC_LANDMARK_VERTICES,
+    BOTH_DIRECTIONS_VERTICES,
+    MAP_MODES,
+    PROXY_ABOVE_VERTICES,
+    PROXY_KEEP_FACTOR,
+    SWITCH_CHOICES,
+    IntrinsicOptions,
+    MapOptions,
+)
+from .quality import COLLAPSED_COVERAGE, SPATIAL_GAP_WARNING, TORN_WARNING, map_quality, map_warning, torn_share
+from .spatial import common_placement, spatial_map, surfaces_overlap
+
+__all__ = [
+    "ALIGNMENTS", "AUTOMATIC_LANDMARK_VERTICES", "BOTH_DIRECTIONS_VERTICES", "COLLAPSED_COVERAGE", "MAP_MODES",
+    "PROXY_ABOVE_VERTICES", "PROXY_KEEP_FACTOR", "SPATIAL_GAP_WARNING", "SWITCH_CHOICES", "TORN_WARNING",
+    "AlignmentFigures", "AutoChoice", "GapFigures", "IntrinsicOptions", "MapEstimate", "MapOptions", "MapQuality",
+    "PointMapFigures", "map_for",
+    "ProgressCallback", "ProxyFigures", "active_p2p", "common_placement", "estimate_map", "input_p2p", "intrinsic_map",
+    "map_from_p2p", "map_quality", "map_warning", "same_topology", "spatial_map", "surfaces_overlap", "torn_share",
+]
+
+
+def estimate_map(
+    source: Shape,
+    target: Shape,
+    k_source: int,
+    k_target: int,
+    mode: str = "identity",
+    p2p: np.ndarray | None = None,
+    *,
+    landmarks: np.ndarray | None = None,
+    align: str = "none",
+    refine: bool = False,
+    options: IntrinsicOptions = IntrinsicOptions(),
+    progress: ProgressCallback | None = None,
+) -> MapEstimate:
+    """The functional map for a transfer, by ``mode`` (see module docstring).
+
+    ``landmarks``: (source, target) input vertex pairs for the intrinsic
+    mode (in auto they make an intrinsic run use them); ``align``: ICP
+    before the spatial mode; ``refine``: ZoomOut iterations after it.
+    """
+    if mode not in MAP_MODES:
+        raise InputError(f"unknown map mode {mode!r}; choose one of {', '.join(MAP_MODES)}")
+    if mode == "identity":
+        if source.input_vertex_count != target.input_vertex_count:
+            raise InputError(
+                "the identity map needs meshes with the same vertex count "
+                f"(source {source.input_vertex_count}, target {target.input_vertex_count})"
+            )
+        estimate = map_from_p2p(source, target, np.arange(target.input_vertex_count), k_source, k_target, "identity")
+        return estimate
+    if mode == "p2p":
+        if p2p is None:
+            raise InputError("map mode p2p needs a point map (--p2p FILE.npy)")
+        return map_from_p2p(source, target, p2p, k_source, k_target, "p2p")
+    if mode == "spatial":
+        return spatial_map(source, target, k_source, k_target, align, refine)
+    if mode == "intrinsic":
+        return intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
+    # auto
+    if same_topology(source, target):
+        estimate = map_from_p2p(source, target, np.arange(target.input_vertex_count), k_source, k_target, "identity")
+        estimate.quality = replace(estimate.quality, auto=AutoChoice("same topology"))
+        return estimate
+    overlap, figures = surfaces_overlap(source, target)
+    if overlap:
+        estimate = spatial_map(source, target, k_source, k_target, align, refine)
+        estimate.quality = replace(estimate.quality, auto=AutoChoice("surfaces overlap", figures))
+        return estimate
+    rotation, placed = common_placement(source, target)
+    if rotation is not None:
+        estimate = spatial_map(source, target, k_source, k_target, align, refine, placement=rotation)
+        estimate.quality = replace(estimate.quality, auto=AutoChoice(
+            "surfaces overlap at unit area about their centroids", placed,
+            rotation=tuple(map(tuple, rotation.astype(int).tolist())), as_placed=figures,
+        ))
+        return estimate
+    estimate = intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
+    estimate.quality = replace(estimate.quality, auto=AutoChoice("surfaces apart", figures, placed=placed))
+    return estimate
+
+
+def map_for(
+    source: Shape, target: Shape, k_source: int, k_target: int, options: MapOptions,
+    progress: ProgressCallback | None = None,
+) -> MapEstimate:
+    """The map a face asked for in one :class:`MapOptions` record (:func:`estimate_map`)."""
+    return estimate_map(
+        source, target, k_source, k_target, options.mode, options.p2p, landmarks=options.landmarks,
+        align=options.align, refine=options.refine, options=options.intrinsic, progress=progress,
+    )

@@ -1,0 +1,94 @@
+"""From a small functional map to a point map of every vertex: ZoomOut on samples, then full-resolution rounds."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import maps
+from ..descriptors import biharmonic_distances, normalise_columns
+from ..maps import nearest_on_surface, surface_patches
+from ..shape import Shape
+from ..zoomout import refine_at_size, zoomout
+from .estimate import ProgressCallback
+from .options import IntrinsicOptions
+
+
+def search_cells(shape: Shape) -> tuple[np.ndarray, np.ndarray] | None:
+    """On a shape of more than ``maps.THINNING_ABOVE_VERTICES`` vertices, ``maps.THINNED_VERTICES``
+    drawn uniformly and each vertex's nearest of them (:meth:`Shape.cells`):
+    point-map searches and refinement rounds start from them
+    (:func:`~ib_addon.maps.nearest_on_surface`, :func:`~ib_addon.zoomout.refine_at_size`). None below."""
+    return shape.cells(maps.THINNED_VERTICES) if shape.vertex_count > maps.THINNING_ABOVE_VERTICES else None
+
+
+def zoomout_samples(shape: Shape, count: int, seed: int, keep: np.ndarray) -> np.ndarray:
+    """Vertices used inside ZoomOut: all, or ``count`` drawn in proportion to area (seeded), plus ``keep``."""
+    n = shape.vertex_count
+    if n <= count:
+        return np.arange(n)
+    rng = np.random.default_rng(seed)
+    rows = rng.choice(n, size=count, replace=False, p=shape.mass / shape.mass.sum())
+    return np.union1d(rows, keep)
+
+
+def zoomout_rows(
+    source: Shape, target: Shape, landmarks: np.ndarray, options: IntrinsicOptions
+) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray] | None, np.ndarray]:
+    """ZoomOut's samples: target rows (:func:`zoomout_samples`, landmarks among them), their weights, the
+    landmark pairs as (row position, source vertex), and the source candidates."""
+    rows = zoomout_samples(target, options.zoomout_samples, options.seed, landmarks[:, 1])
+    source_rows = zoomout_samples(source, options.zoomout_candidates, options.seed + 1, landmarks[:, 0])
+    # rows are drawn in proportion to area, so each stands for the same area
+    weights = np.ones(rows.size) if rows.size < target.vertex_count else target.mass
+    fixed = (np.searchsorted(rows, landmarks[:, 1]), landmarks[:, 0]) if landmarks.size else None
+    return rows, weights, fixed, source_rows
+
+
+def landmark_features(source: Shape, target: Shape, size: int, landmarks: np.ndarray, weight: float):
+    """Biharmonic distances to the landmarks on both shapes, scaled for the nearest-neighbour steps.
+
+    Each column is normalised by its mass-weighted norm on its own shape
+    (so a shape meshed or scaled differently compares) and multiplied by
+    ``weight · sqrt(size / L)``: a spectral embedding row of size k has
+    length about √k on a unit-area shape, so ``weight = 1`` gives the L
+    distances about the same say as the spectral part. None without
+    landmarks or weight.
+    """
+    if landmarks.size == 0 or weight <= 0:
+        return None
+    scale = weight * np.sqrt(size / landmarks.shape[0])
+    pair = []
+    for shape, column in ((source, 0), (target, 1)):
+        spectrum = shape.spectrum(size)
+        distances = biharmonic_distances(spectrum.eigenvalues, spectrum.eigenvectors, landmarks[:, column])
+        pair.append(scale * normalise_columns(distances, shape.mass))
+    return tuple(pair)
+
+
+def zoomed_point_map(
+    functional_map: np.ndarray, source: Shape, target: Shape, size: int, landmarks: np.ndarray,
+    options: IntrinsicOptions, samples: tuple, features: tuple[np.ndarray, np.ndarray] | None,
+    progress: ProgressCallback | None = None,
+) -> tuple[np.ndarray, int]:
+    """Steps 4 and 5 of the estimate (docs/correspondence.md) from a square map C.
+
+    ZoomOut from C to ``size`` on the samples (:func:`zoomout_rows`), the
+    point map of every target vertex (:func:`~ib_addon.maps.nearest_on_surface`,
+    landmarks fixed), then rounds of full-resolution refinement
+    (:func:`~ib_addon.zoomout.refine_at_size`). Returns the point map and
+    the number of refinement rounds.
+    """
+    rows, weights, fixed, source_rows = samples
+    phi_m, phi_n = source.spectrum(size).eigenvectors, target.spectrum(size).eigenvectors
+    refined, _ = zoomout(functional_map, phi_m, phi_n, size, options.zoomout_step, rows, weights, fixed, source_rows, features)
+    p2p = nearest_on_surface(phi_m @ refined.T, phi_n, surface_patches(source), seeds=source_rows, query_cells=search_cells(target))
+    full_fixed = (landmarks[:, 1], landmarks[:, 0]) if landmarks.size else None
+    if full_fixed is not None:
+        p2p[full_fixed[0]] = full_fixed[1]
+    if progress:
+        progress("refinement", 0.8)
+    p2p, _, rounds = refine_at_size(
+        p2p, phi_m, phi_n, target.mass, options.refine_rounds, fixed=full_fixed, features=features,
+        patches=surface_patches(source), target_cells=search_cells(target),
+    )
+    return p2p, rounds

@@ -1,0 +1,102 @@
+"""The intrinsic map (ib_addon.correspondence.intrinsic): bent and re-indexed shapes, symmetry, several pieces."""
+
+import numpy as np
+import trimesh
+
+from ib_addon import maps
+from ib_addon.alignment import SurfaceIndex
+from ib_addon.correspondence import IntrinsicOptions, estimate_map, map_quality
+from ib_addon.maps import SurfacePatches
+from ib_addon.shape import Shape
+
+from map_shapes import bend, geodesic_error, lumpy_sphere, permuted
+
+
+def test_intrinsic_map_on_thinned_searches_matches_the_full_one(monkeypatch):
+    """Above ``THINNING_ABOVE_VERTICES`` vertices the map's searches and rounds run on samples (docs/correspondence.md)."""
+    vertices, faces = lumpy_sphere(4)
+    new_vertices, new_faces, order = permuted(bend(vertices), faces)
+    monkeypatch.setattr(maps, "PATCH_VERTICES", 120)
+    monkeypatch.setattr(maps, "EXHAUSTIVE_PAIRS", 10)
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    full = estimate_map(source, target, 40, 40, "intrinsic")
+    monkeypatch.setattr(maps, "THINNED_VERTICES", 600)
+    monkeypatch.setattr(maps, "THINNING_ABOVE_VERTICES", 1200)  # 2562 vertices: the large-mesh path
+    calls = []
+    original = SurfacePatches.descend
+    monkeypatch.setattr(SurfacePatches, "descend", lambda *a, **k: calls.append(1) or original(*a, **k))
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    thinned = estimate_map(source, target, 40, 40, "intrinsic")
+    assert calls and 600 in target.cells_by_count
+    assert geodesic_error(source, thinned.p2p, order) < 1.2 * geodesic_error(source, full.p2p, order) + 0.005
+
+def test_intrinsic_recovers_a_bent_reindexed_shape():
+    vertices, faces = lumpy_sphere(3)
+    new_vertices, new_faces, order = permuted(bend(vertices), faces)
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    estimate = estimate_map(source, target, 40, 40, "intrinsic")
+    assert estimate.mode == "intrinsic"
+    assert geodesic_error(source, estimate.p2p, order) < 0.08  # a random map: about 0.5
+    assert estimate.quality.orientation > 0.8
+    # the pull-back of the output rules: barycentric points in the triangles around each matched vertex
+    pull_back = estimate.pull_back.tocsr()
+    assert pull_back.shape == (target.vertex_count, source.vertex_count)
+    assert np.allclose(pull_back.sum(axis=1), 1.0) and pull_back.data.min() >= 0
+    ring = source.edges
+    near = set(map(tuple, ring)) | {(b, a) for a, b in ring}
+    matched = estimate.p2p  # no loose vertices here: input and active indices agree
+    for y in range(0, target.vertex_count, 37):
+        corners = pull_back.indices[pull_back.indptr[y] : pull_back.indptr[y + 1]]
+        assert all(c == matched[y] or (c, matched[y]) in near for c in corners)
+
+def test_intrinsic_with_the_patch_search_matches_the_exhaustive_one(monkeypatch):
+    vertices, faces = lumpy_sphere(4)  # 2562 vertices: the 1000 jump vertices are a sample
+    new_vertices, new_faces, order = permuted(bend(vertices), faces)
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    exhaustive = estimate_map(source, target, 40, 40, "intrinsic")
+    monkeypatch.setattr(maps, "PATCH_VERTICES", 120)
+    monkeypatch.setattr(maps, "EXHAUSTIVE_PAIRS", 10)
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    local = estimate_map(source, target, 40, 40, "intrinsic")
+    assert geodesic_error(source, local.p2p, order) < 1.2 * geodesic_error(source, exhaustive.p2p, order) + 0.005
+
+def test_intrinsic_keeps_left_and_right_on_a_mirror_symmetric_shape():
+    vertices, faces = lumpy_sphere(3, mirror_symmetric=True)
+    new_vertices, new_faces, order = permuted(bend(vertices, 4.0), faces, seed=4)
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    estimate = estimate_map(source, target, 40, 40, "intrinsic")
+    mirror = SurfaceIndex(vertices, faces).closest(vertices * [-1, 1, 1]).nearest_corner(faces)
+    assert estimate.quality.orientation_candidate == "preserving"
+    assert geodesic_error(source, estimate.p2p, order) < 0.5 * geodesic_error(source, estimate.p2p, mirror[order])
+
+def test_landmarks_rule_out_the_flip_without_the_orientation_term():
+    vertices, faces = lumpy_sphere(3, mirror_symmetric=True)
+    new_vertices, new_faces, order = permuted(bend(vertices, 4.0), faces, seed=5)
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    inverse = np.argsort(order)
+    picks = [int(np.argmax(vertices[:, 0] + 0.3 * vertices[:, 1])), int(np.argmax(vertices[:, 0] - 0.5 * vertices[:, 2])),
+             int(np.argmin(vertices[:, 1]))]
+    pairs = np.array([[p, inverse[p]] for p in picks])
+    options = IntrinsicOptions(weights=(1e-1, 1e-3, 1.0, 0.0))
+    estimate = estimate_map(source, target, 40, 40, "intrinsic", landmarks=pairs, options=options)
+    mirror = SurfaceIndex(vertices, faces).closest(vertices * [-1, 1, 1]).nearest_corner(faces)
+    assert geodesic_error(source, estimate.p2p, order) < 0.5 * geodesic_error(source, estimate.p2p, mirror[order])
+    assert np.array_equal(estimate.p2p[pairs[:, 1]], pairs[:, 0])
+
+def test_several_components_get_a_map_for_every_vertex():
+    vertices, faces = lumpy_sphere(3)
+    island = trimesh.creation.icosphere(1)
+    all_vertices = np.concatenate([vertices, island.vertices * 0.05 + [0, 3.0, 0]])
+    all_faces = np.concatenate([faces, island.faces + len(vertices)])
+    source = Shape(vertices, faces)
+    target = Shape(bend(all_vertices), all_faces)
+    estimate = estimate_map(source, target, 40, 40, "intrinsic")
+    assert estimate.p2p.shape == (len(all_vertices),) and estimate.p2p.min() >= 0
+    quality = map_quality(source, target, source.mesh.active_of_input[estimate.p2p])
+    assert 0 <= quality.coverage <= 1
+    # the largest piece is kept with its spectrum: a second map reuses both and gives the same answer
+    piece, keep = target.main_piece
+    assert piece is not target and keep.size == len(vertices) and target.main_piece[0] is piece
+    assert source.main_piece[0] is source  # connected: the shape itself
+    again = estimate_map(source, target, 40, 40, "intrinsic")
+    assert np.array_equal(again.p2p, estimate.p2p)
