@@ -217,10 +217,13 @@ def pull_back_and_trust(
 def active_point_map(source: Shape, target: Shape, estimate: MapEstimate, k_source: int, k_target: int) -> np.ndarray:
     """The estimate's point map over active vertices (each target vertex's source vertex).
 
-    Its own p2p when it has one, else the source vertex of the largest
-    weight in each row of its pull-back, else the point map read from C
-    (:func:`maps.p2p_from_functional_map`).
+    Its own point map when it has one (already over active vertices), else
+    its p2p over input vertices (a given estimate's, checked here), else the
+    source vertex of the largest weight in each row of its pull-back, else
+    the point map read from C (:func:`maps.p2p_from_functional_map`).
     """
+    if estimate.point_map is not None:
+        return estimate.point_map
     if estimate.p2p is not None:
         return active_p2p(source, target, estimate.p2p)
     if estimate.pull_back is not None:

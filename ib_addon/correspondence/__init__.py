@@ -53,7 +53,7 @@ from .estimate import (
     ProxyFigures,
 )
 from .intrinsic import intrinsic_map
-from .known import active_p2p, input_p2p, map_from_p2p, same_topology
+from .known import active_p2p, input_p2p, map_from_p2p, same_topology, with_input_indices
 from .options import (
     ALIGNMENTS,
     AUTOMATIC_LANDMARK_VERTICES,
@@ -97,7 +97,32 @@ def estimate_map(
     ``landmarks``: (source, target) input vertex pairs for the intrinsic
     mode (in auto they make an intrinsic run use them); ``align``: ICP
     before the spatial mode; ``refine``: ZoomOut iterations after it.
+    Inside, the map lives on active vertices (:attr:`MapEstimate.point_map`);
+    here, where it leaves, it is also given over input vertices
+    (:attr:`MapEstimate.p2p`), once.
     """
+    estimate = chosen_estimate(
+        source, target, k_source, k_target, mode, p2p, landmarks=landmarks, align=align, refine=refine,
+        options=options, progress=progress,
+    )
+    return with_input_indices(source, target, estimate)
+
+
+def chosen_estimate(
+    source: Shape,
+    target: Shape,
+    k_source: int,
+    k_target: int,
+    mode: str = "identity",
+    p2p: np.ndarray | None = None,
+    *,
+    landmarks: np.ndarray | None = None,
+    align: str = "none",
+    refine: bool = False,
+    options: IntrinsicOptions = IntrinsicOptions(),
+    progress: ProgressCallback | None = None,
+) -> MapEstimate:
+    """:func:`estimate_map` over active vertices: the method ``mode`` names, or the one ``auto`` picks."""
     if mode not in MAP_MODES:
         raise InputError(f"unknown map mode {mode!r}; choose one of {', '.join(MAP_MODES)}")
     if mode == "identity":

@@ -179,8 +179,12 @@ class MapQuality:
 class MapEstimate:
     """A functional map C (k_N × k_M) and how it was obtained.
 
-    ``p2p`` is the point map over *input* vertices when one is known,
-    ``mode`` the method that ran and ``quality`` figures describing it.
+    ``point_map`` is the point map in the map's own index space, when one
+    is known: each active target vertex's active source vertex. ``p2p``
+    is the same map over *input* vertices (each target input vertex's
+    source input vertex, -1 for a loose one), converted once where the
+    estimate leaves the map layer (:func:`~ib_addon.correspondence.estimate_map`).
+    ``mode`` is the method that ran and ``quality`` figures describing it.
     ``pull_back``, when the map is finer than vertex to vertex (a spatial
     map's barycentric Π), is that Π over active vertices (n_N × n_M).
 
@@ -196,6 +200,7 @@ class MapEstimate:
     p2p: np.ndarray | None = None
     quality: MapQuality = MapQuality()
     pull_back: sp.csr_matrix | None = None
+    point_map: np.ndarray | None = None
 
     @property
     def functional_map(self) -> np.ndarray:

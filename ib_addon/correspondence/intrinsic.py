@@ -26,7 +26,6 @@ from ..zoomout import zoomout
 from .descriptors_start import intrinsic_candidates
 from .directions import better_direction
 from .estimate import MapEstimate, MapQuality, ProgressCallback
-from .known import input_p2p
 from .landmarks import MIN_AUTOMATIC_LANDMARKS, automatic_landmarks, local_landmarks, validate_landmarks
 from .options import SWITCH_CHOICES, IntrinsicOptions, switched_on
 from .orientation import outward_faces
@@ -168,7 +167,7 @@ def intrinsic_map(
     pull_back = None
     if options.pull_back_in_triangles:
         pull_back = triangle_pull_back(source, target, p2p, k_source, k_target, functional_map)
-    return MapEstimate(functional_map, "intrinsic", p2p=input_p2p(source, target, p2p), quality=quality, pull_back=pull_back)
+    return MapEstimate(functional_map, "intrinsic", point_map=p2p, quality=quality, pull_back=pull_back)
 
 
 def triangle_pull_back(

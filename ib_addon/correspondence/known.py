@@ -30,6 +30,13 @@ def active_p2p(
     return mapped
 
 
+def with_input_indices(source: Shape, target: Shape, estimate: MapEstimate) -> MapEstimate:
+    """The estimate with its point map also over input vertices (:func:`input_p2p`), when it has one and not yet that."""
+    if estimate.p2p is None and estimate.point_map is not None:
+        estimate.p2p = input_p2p(source, target, estimate.point_map)
+    return estimate
+
+
 def input_p2p(source: Shape, target: Shape, active: np.ndarray) -> np.ndarray:
     """A point map over active vertices spread to the target's *input* vertices.
 
@@ -60,7 +67,7 @@ def map_from_p2p(source: Shape, target: Shape, p2p_input: np.ndarray, k_source: 
         phi_n = target.spectrum(k_target).eigenvectors
         return functional_map_from_p2p(phi_n, target.mass, phi_m, mapped)
 
-    return MapEstimate(build, mode, p2p=np.asarray(p2p_input, dtype=np.int64))
+    return MapEstimate(build, mode, p2p=np.asarray(p2p_input, dtype=np.int64), point_map=mapped)
 
 
 def same_topology(source: Shape, target: Shape) -> bool:

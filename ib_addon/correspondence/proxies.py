@@ -100,7 +100,7 @@ def proxy_map(
         source_proxy, target_proxy, proxy_size, proxy_size, proxy_landmarks(landmarks, source_cluster, target_cluster),
         replace(options, proxy="off", pull_back_in_triangles=False), inner,
     )
-    lifted = lift_point_map(estimate.p2p, target_cluster, target_proxy_vertices, source.mesh.vertices, source_proxy_vertices)
+    lifted = lift_point_map(estimate.point_map, target_cluster, target_proxy_vertices, source.mesh.vertices, source_proxy_vertices)
     if landmarks.size:
         lifted[landmarks[:, 1]] = landmarks[:, 0]
     if progress:

@@ -76,30 +76,24 @@ def map_warning(estimate: MapEstimate, source: Shape, target: Shape) -> str | No
             f"the target lies on average {gap:.3g} × √(source area) from the source surface: "
             "the spatial map is likely wrong (try the intrinsic map, or an alignment)"
         )
-    if estimate.p2p is None or estimate.mode == "identity":
+    if estimate.point_map is None or estimate.mode == "identity":
         return None
-    p2p = np.asarray(estimate.p2p, dtype=np.int64)
-    active = p2p[target.mesh.active_of_input >= 0]
-    active = source.mesh.active_of_input[active[active >= 0]]
-    active = active[active >= 0]
-    if active.size == 0:
+    mapped = np.asarray(estimate.point_map, dtype=np.int64)
+    if mapped.size == 0:
         return None
-    reached = coverage(active, source.mass)
+    reached = coverage(mapped, source.mass)
     possible = min(1.0, target.vertex_count / source.vertex_count)
     if reached < COLLAPSED_COVERAGE * possible:
         return (
             f"the {estimate.mode} map reaches only {100 * reached:.1f} % of the source surface: "
             "the transferred groups are likely wrong (try another map mode, or landmarks)"
         )
-    chosen = target.from_input(p2p)
-    mapped = source.mesh.active_of_input[np.maximum(chosen, 0)]
-    if np.all(chosen >= 0) and np.all(mapped >= 0):
-        torn = torn_share(source, target, mapped)
-        if torn > TORN_WARNING:
-            return (
-                f"the {estimate.mode} map sends neighbouring vertices far apart on {100 * torn:.0f} % of the target's edges: "
-                "it is torn, and the groups are likely wrong where it tears (check the point map, or add landmarks)"
-            )
+    torn = torn_share(source, target, mapped)
+    if torn > TORN_WARNING:
+        return (
+            f"the {estimate.mode} map sends neighbouring vertices far apart on {100 * torn:.0f} % of the target's edges: "
+            "it is torn, and the groups are likely wrong where it tears (check the point map, or add landmarks)"
+        )
     return None
 
 

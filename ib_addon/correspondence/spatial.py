@@ -17,7 +17,6 @@ from ..maps import barycentric_matrix, functional_map_from_matrix, functional_ma
 from ..shape import Shape
 from ..zoomout import refine_at_size
 from .estimate import AlignmentFigures, GapFigures, MapEstimate, MapQuality
-from .known import input_p2p
 from .options import ALIGNMENTS
 from .placement import best_axis_rotation, centred, gap_figures, sampled_rows
 from .quality import map_quality
@@ -185,6 +184,6 @@ def spatial_map(
         ),
     )
     return MapEstimate(
-        functional_map, "spatial", p2p=input_p2p(source, target, p2p), quality=quality,
+        functional_map, "spatial", point_map=p2p, quality=quality,
         pull_back=None if refine else pull_back,
     )
