@@ -15,7 +15,7 @@ $(VENV)/.installed: pyproject.toml
 	touch $@
 
 demo: setup
-	$(PY) -m ib_addon.bench.demo --out out/demo
+	$(PY) -m bench.demo --out out/demo
 
 test: setup
 	$(PY) -m pytest -q

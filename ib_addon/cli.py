@@ -97,8 +97,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_map_arguments(match, with_p2p=False)
     match.add_argument("--k", type=int, default=DEFAULT_K, help=f"eigenpairs on each mesh (default {DEFAULT_K})")
 
-    bench = commands.add_parser("bench", help="run a benchmark: python -m ib_addon bench NAME [args]")
-    bench.add_argument("name", help="benchmark module in ib_addon.bench (e.g. correspondence)")
+    bench = commands.add_parser("bench", help="run a benchmark of the checkout: python -m bench NAME [args]")
+    bench.add_argument("name", help="benchmark module in the repository's bench/ folder (e.g. correspondence)")
     bench.add_argument("args", nargs=argparse.REMAINDER, help="arguments of the benchmark")
     return parser
 
@@ -302,15 +302,23 @@ def run_match(args) -> None:
 
 
 def run_bench(args) -> int:
-    """``bench NAME [args]``: import ``ib_addon.bench.NAME`` and call its ``main(args)``."""
+    """``bench NAME [args]``: import ``bench.NAME`` (the repository's ``bench/`` folder) and call its ``main(args)``.
+
+    The benchmarks are not part of the package: they run from a checkout,
+    where ``python -m bench NAME`` does the same.
+    """
     import importlib
 
     if not args.name.isidentifier():
         raise InputError(f"unknown benchmark {args.name!r}")
     try:
-        module = importlib.import_module(f"{__package__}.bench.{args.name}")
+        module = importlib.import_module(f"bench.{args.name}")
     except ModuleNotFoundError as exc:
-        if exc.name in (f"{__package__}.bench.{args.name}", f"{__package__}.bench"):
+        if exc.name == "bench":
+            raise InputError(
+                "the benchmarks live in the repository's bench/ folder: run this from a checkout of the repository"
+            ) from None
+        if exc.name == f"bench.{args.name}":
             raise InputError(f"unknown benchmark {args.name!r}") from None
         raise
     if not callable(getattr(module, "main", None)):

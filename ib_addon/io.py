@@ -48,7 +48,7 @@ def load_mesh(path) -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
-def read_obj(path) -> tuple[np.ndarray, np.ndarray]:
+def read_obj(path, *, fan: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Vertices (``v`` lines, in file order) and triangles (``f`` lines, fan-triangulated) of a Wavefront OBJ.
 
     A face corner ``i``, ``i/t``, ``i//n`` or ``i/t/n`` names vertex i
@@ -60,7 +60,9 @@ def read_obj(path) -> tuple[np.ndarray, np.ndarray]:
     same arrays: a quad ``(0, 1, 2, 3)`` as ``(0, 1, 2)`` and
     ``(2, 3, 0)``, a larger polygon as the fan ``(0, j, j + 1)``; in file
     order, except in a file of quads only, whose first triangles come
-    before all the second ones.
+    before all the second ones. With ``fan``, every polygon is the fan
+    ``(0, j, j + 1)`` in file order, quads too (``(0, 1, 2)``, ``(0, 2, 3)``):
+    the triangulation the bundled MakeHuman data was measured with.
     """
     try:
         text = Path(path).read_text(encoding="utf-8", errors="replace")
@@ -100,10 +102,11 @@ def read_obj(path) -> tuple[np.ndarray, np.ndarray]:
     step = np.arange(polygon.size) - np.repeat(np.cumsum(per_polygon) - per_polygon, per_polygon)
     base = first[polygon]
     local = np.stack([np.zeros_like(step), step + 1, step + 2], axis=1)
-    second_of_quad = (lengths[polygon] == 4) & (step == 1)
-    local[second_of_quad] = [2, 3, 0]
+    if not fan:
+        second_of_quad = (lengths[polygon] == 4) & (step == 1)
+        local[second_of_quad] = [2, 3, 0]
     faces = corners[base[:, None] + local]
-    if lengths.size and np.all(lengths == 4):  # trimesh stacks a quad-only file's first triangles before the second ones
+    if not fan and lengths.size and np.all(lengths == 4):  # trimesh stacks a quad-only file's first triangles before the second ones
         faces = np.concatenate([faces[0::2], faces[1::2]])
     if faces.size and (faces.min() < 0 or faces.max() >= vertices.shape[0]):
         raise InputError(f"the mesh {path} has a face corner that names no vertex (OBJ indices start at 1)")

@@ -11,7 +11,7 @@ Three rules (``Settings.output_rule``):
   trust ``w`` in the point map (:func:`map_trust`): the pull-back where the
   map is locally continuous, the indicator basis where it tears.
 
-Measured side by side in ``python -m ib_addon bench correspondence``
+Measured side by side in ``python -m bench correspondence``
 (docs/correspondence.md).
 """
 

@@ -50,16 +50,35 @@ def grid_clusters(vertices: np.ndarray, faces: np.ndarray, count: int) -> tuple[
     """
     cell = float(np.sqrt(triangle_areas(vertices, faces).sum() / count))
     for _ in range(CELL_STEPS):
-        label = grid_labels(vertices, cell)
-        new = label[faces]
-        keep = (new[:, 0] != new[:, 1]) & (new[:, 1] != new[:, 2]) & (new[:, 0] != new[:, 2])
-        used = np.unique(new[keep])
-        if abs(used.size - count) <= COUNT_TOLERANCE * count:
+        clusters = cell_clusters(vertices, faces, cell)
+        if abs(clusters.count - count) <= COUNT_TOLERANCE * count:
             break
-        cell *= np.sqrt(max(used.size, 1) / count)  # no triangle left: the cells were far too large
-    remap = np.full(label.max() + 1, -1, dtype=np.int64)
-    remap[used] = np.arange(used.size)
-    return remap[label], remap[new[keep]]
+        cell *= np.sqrt(max(clusters.count, 1) / count)  # no triangle left: the cells were far too large
+    return clusters.numbered()
+
+
+class CellClusters:
+    """The clusters of one grid side: each vertex's cell, the triangles' cells, and the cells in a triangle
+    whose three corners fall in three different cells (the ``count`` clusters kept)."""
+
+    def __init__(self, label: np.ndarray, corners: np.ndarray, kept: np.ndarray):
+        self.label, self.corners, self.kept = label, corners, kept
+        self.used = np.unique(corners[kept])
+        self.count = int(self.used.size)
+
+    def numbered(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each vertex's cluster (numbered from 0, -1 for a cell in no remaining triangle) and the triangles between clusters."""
+        remap = np.full(self.label.max() + 1, -1, dtype=np.int64)
+        remap[self.used] = np.arange(self.used.size)
+        return remap[self.label], remap[self.corners[self.kept]]
+
+
+def cell_clusters(vertices: np.ndarray, faces: np.ndarray, cell: float) -> CellClusters:
+    """Vertex clustering on the cubic grid of side ``cell`` (:func:`grid_labels`)."""
+    label = grid_labels(vertices, cell)
+    corners = label[faces]
+    kept = (corners[:, 0] != corners[:, 1]) & (corners[:, 1] != corners[:, 2]) & (corners[:, 0] != corners[:, 2])
+    return CellClusters(label, corners, kept)
 
 
 def cluster_means(vertices: np.ndarray, cluster: np.ndarray) -> np.ndarray:

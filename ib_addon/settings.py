@@ -16,7 +16,7 @@ DEFAULT_SAMPLE_RATIO = 0.05
 #: vertices 5 % of them crowd ever more centres into each atom's width,
 #: and atoms overlap ever more, so coding costs grow faster than their
 #: number; at 53K vertices and k = 100 the cap costs 0.003 of transfer
-#: error (``python -m ib_addon bench sample_cap``, docs/parameters.md).
+#: error (``python -m bench sample_cap``, docs/parameters.md).
 DEFAULT_MAX_SAMPLES = 2000
 DEFAULT_RHO = 0.75
 DEFAULT_K = 100

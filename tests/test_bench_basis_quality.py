@@ -3,7 +3,7 @@
 import numpy as np
 
 from ib_addon import Shape
-from ib_addon.bench import basis_quality
+from bench import basis_quality
 
 
 def test_rows_measure_both_bases_and_the_bar_reads_them(bumpy):

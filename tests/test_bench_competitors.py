@@ -7,8 +7,8 @@ import scipy.sparse as sp
 import trimesh
 
 from ib_addon import InputError, Shape
-from ib_addon.bench import competitors as comp
-from ib_addon.bench.regions import random_regions
+from bench import competitors as comp
+from bench.regions import random_regions
 from ib_addon.coding import least_squares_coefficients, sparse_coefficients
 from ib_addon.maps import functional_map_from_p2p
 

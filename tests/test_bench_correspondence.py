@@ -1,6 +1,6 @@
 """The correspondence benchmark's bar: worst label accuracy per case family and landmark count."""
 
-from ib_addon.bench.correspondence import summary
+from bench.correspondence import summary
 
 
 def row(case, accuracy, landmarks=0, method="ours (intrinsic)"):
@@ -20,8 +20,8 @@ def test_other_subjects_are_judged_apart_from_the_poses():
 def test_the_subdivided_bench_keeps_the_body_vertices_and_their_parts():
     import numpy as np
 
-    from ib_addon.bench import makehuman
-    from ib_addon.bench.correspondence import Bench
+    from bench import makehuman
+    from bench.correspondence import Bench
     from ib_addon.settings import Settings
 
     bench = Bench(Settings(k=10), use_blender=False, subdivisions=1)
@@ -43,8 +43,8 @@ def test_the_subdivided_bench_keeps_the_body_vertices_and_their_parts():
 def test_the_clustered_bench_merges_every_pose_by_the_rest_bodys_clusters():
     import numpy as np
 
-    from ib_addon.bench import makehuman
-    from ib_addon.bench.correspondence import Bench
+    from bench import makehuman
+    from bench.correspondence import Bench
     from ib_addon.settings import Settings
 
     bench = Bench(Settings(k=10), use_blender=False, cluster=4000)

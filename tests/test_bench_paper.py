@@ -7,7 +7,7 @@ import pytest
 import trimesh
 
 from ib_addon import InputError
-from ib_addon.bench import paper
+from bench import paper
 from ib_addon.cli import main as cli_main
 
 SMALL = paper.Protocol(

@@ -1,6 +1,6 @@
 import re
 
-from ib_addon.bench import pieces
+from bench import pieces
 
 
 def test_pieces_bench_codes_and_moves_the_base_mesh_with_its_helpers(capsys):

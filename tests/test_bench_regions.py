@@ -5,7 +5,7 @@ import pytest
 from scipy.sparse.csgraph import dijkstra
 
 from ib_addon import InputError, Shape
-from ib_addon.bench.regions import geodesic_balls, random_regions
+from bench.regions import geodesic_balls, random_regions
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,6 @@
 import re
 
-from ib_addon.bench import sample_cap
+from bench import sample_cap
 
 
 def test_sample_cap_table_has_one_row_per_count(tmp_path, capsys):

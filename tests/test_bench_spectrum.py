@@ -5,7 +5,7 @@ import re
 import numpy as np
 import trimesh
 
-from ib_addon.bench import spectrum as bench
+from bench import spectrum as bench
 from ib_addon.laplacian import cotangent_stiffness, lumped_mass
 from ib_addon.mesh import prepare_mesh
 from ib_addon.spectrum import laplacian_spectrum

@@ -182,3 +182,24 @@ def test_a_missing_dependency_is_named_not_a_traceback(files, tmp_path):
     assert result.returncode == 2, result.stderr
     assert "the Python module 'trimesh' is missing" in result.stderr and "Traceback" not in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1 and not out.exists()
+
+
+def test_the_benchmarks_run_from_the_repository_and_are_named_as_there(tmp_path):
+    """``python -m ib_addon bench`` and ``python -m bench`` reach the repository's bench/ folder; elsewhere the
+    command says where the benchmarks are."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    for command in (["-m", "ib_addon", "bench", "nothing_here"], ["-m", "bench", "nothing_here"]):
+        done = subprocess.run([sys.executable, *command], cwd=root, capture_output=True, text=True, timeout=120)
+        assert done.returncode == 2 and "unknown benchmark 'nothing_here'" in done.stderr
+    # the package alone, without the checkout around it: the command says where the benchmarks are
+    import shutil
+
+    shutil.copytree(root / "ib_addon", tmp_path / "alone" / "ib_addon", ignore=shutil.ignore_patterns("__pycache__"))
+    outside = subprocess.run([sys.executable, "-m", "ib_addon", "bench", "speed"], cwd=tmp_path / "alone",
+                             capture_output=True, text=True, timeout=120)
+    assert outside.returncode == 2
+    assert "the benchmarks live in the repository's bench/ folder" in outside.stderr

@@ -4,8 +4,8 @@ import numpy as np
 import trimesh
 
 from ib_addon import Settings
-from ib_addon.bench.blender_baseline import data_transfer
-from ib_addon.bench.demo import report_markdown
+from bench.blender_baseline import data_transfer
+from bench.demo import report_markdown
 
 
 def test_data_transfer_copies_weights_between_coincident_meshes():

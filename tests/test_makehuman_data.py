@@ -1,4 +1,4 @@
-"""Tests of the MakeHuman test/benchmark data module (ib_addon.bench)."""
+"""Tests of the MakeHuman test/benchmark data module (bench.makehuman)."""
 
 import subprocess
 import sys
@@ -8,7 +8,7 @@ import pytest
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from ib_addon.bench import makehuman as mh
+from bench import makehuman as mh
 
 
 @pytest.fixture(scope="module")
@@ -263,7 +263,7 @@ def test_notoes_alignment(body):
 
 def test_remeshed_copies():
     pytest.importorskip("bpy")
-    from ib_addon.bench import remesh
+    from bench import remesh
 
     body = mh.load_body()
     posed = mh.pose_body(body, mh.POSES["sitting"])
@@ -311,7 +311,7 @@ def test_collection_on_disk(tmp_path):
 
 def test_importing_does_not_need_blender():
     code = (
-        "import sys, ib_addon.bench.makehuman, ib_addon.bench.remesh; "
+        "import sys, bench.makehuman, bench.remesh; "
         "sys.exit('bpy' in sys.modules)"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=mh.DATA_DIR.parents[1])

@@ -1,8 +1,8 @@
 import numpy as np
 
-from ib_addon.bench import makehuman as mh
-from ib_addon.bench.render import y_up_to_z_up
-from ib_addon.bench.variants import reshaped_body, subject_factors, subject_variant
+from bench import makehuman as mh
+from bench.render import y_up_to_z_up
+from bench.variants import reshaped_body, subject_factors, subject_variant
 
 
 def edge_ratios(body, vertices):

@@ -4,7 +4,7 @@ On the bundled body and posed copies with the identity map (so only the
 basis and the coefficients vary), each run transfers the body-part segments
 and reports the label accuracy, the mean transfer error (eq. 15) and the
 seconds of the basis and coefficient stages. Run with
-``python -m ib_addon.bench.parameters [--poses walking sitting] [--out FILE.json]``.
+``python -m bench.parameters [--poses walking sitting] [--out FILE.json]``.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .. import Settings, Shape, label_accuracy, relative_error, transfer_groups
+from ib_addon import Settings, Shape, label_accuracy, relative_error, transfer_groups
 from . import makehuman
 
 #: Values tried for each parameter, the others at their defaults.
@@ -70,7 +70,7 @@ def run_sweep(poses: list[str], sweep: dict = SWEEP) -> list[dict]:
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m ib_addon bench parameters", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m bench parameters", description=__doc__)
     parser.add_argument("--poses", nargs="+", default=["walking", "sitting"])
     parser.add_argument("--out", help="write the rows as JSON")
     args = parser.parse_args(argv)

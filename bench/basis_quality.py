@@ -1,7 +1,7 @@
-"""The indicator basis' quality bar: ``python -m ib_addon bench basis_quality``.
+"""The indicator basis' quality bar: ``python -m bench basis_quality``.
 
 On the bundled human at rest (source) and a posed copy (target, identity
-ground truth), over R random geodesic balls (:mod:`ib_addon.bench.regions`),
+ground truth), over R random geodesic balls (:mod:`bench.regions`),
 at each k: the approximation error (eq. 14) and the transfer error (eq. 15)
 of the indicator basis (eq. 9, the default coefficients, and eq. 8) and of
 the standard eigenbasis (**std**), with the ground-truth functional map
@@ -19,13 +19,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import OneLineParser
-from ..correspondence import active_p2p
-from ..indicator_basis import IndicatorBasis
-from ..maps import functional_map_from_p2p
-from ..metrics import relative_error
-from ..settings import DEFAULT_RHO
-from ..shape import Shape
+from ib_addon.cli import OneLineParser
+from ib_addon.correspondence import active_p2p
+from ib_addon.indicator_basis import IndicatorBasis
+from ib_addon.maps import functional_map_from_p2p
+from ib_addon.metrics import relative_error
+from ib_addon.settings import DEFAULT_RHO
+from ib_addon.shape import Shape
 from . import competitors as comp
 from .regions import random_regions
 
@@ -77,7 +77,7 @@ def markdown(rows: list[dict]) -> str:
 def main(argv=None) -> int:
     from . import makehuman
 
-    parser = OneLineParser(prog="python -m ib_addon bench basis_quality", description=__doc__.split("\n\n")[0])
+    parser = OneLineParser(prog="python -m bench basis_quality", description=__doc__.split("\n\n")[0])
     parser.add_argument("--pose", default=DEFAULT_POSE, choices=list(makehuman.POSES), help="target pose (default %(default)s)")
     parser.add_argument("--regions", type=int, default=100)
     parser.add_argument("--dims", type=int, nargs="+", default=list(DIMS))

@@ -1,4 +1,4 @@
-"""``python -m ib_addon bench sample_cap``: what capping the number of centres costs in accuracy.
+"""``python -m bench sample_cap``: what capping the number of centres costs in accuracy.
 
 On the human subdivided to about 53K vertices (source) and the same mesh
 stretched and bent (target, identity map, the meshes of ``bench speed``),
@@ -19,17 +19,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..indicator_basis import IndicatorBasis
-from ..maps import functional_map_from_p2p
-from ..metrics import relative_error
-from ..settings import DEFAULT_SAMPLE_RATIO
-from ..shape import Shape
+from ib_addon.indicator_basis import IndicatorBasis
+from ib_addon.maps import functional_map_from_p2p
+from ib_addon.metrics import relative_error
+from ib_addon.settings import DEFAULT_SAMPLE_RATIO
+from ib_addon.shape import Shape
 from .regions import random_regions
 from .speed import deformed, test_mesh
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ib_addon bench sample_cap", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m bench sample_cap", description=__doc__.split("\n\n")[0])
     parser.add_argument("--size", type=int, default=53514, help="vertices (about; default %(default)s)")
     parser.add_argument("--k", type=int, default=100)
     parser.add_argument("--counts", type=int, nargs="+", default=[0, 2000, 1000, 670], help="centres; 0: 5 %% of the vertices")

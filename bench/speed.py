@@ -1,4 +1,4 @@
-"""``python -m ib_addon bench speed``: seconds per stage and peak memory against mesh size.
+"""``python -m bench speed``: seconds per stage and peak memory against mesh size.
 
 Meshes: the bundled human body (first 13380 vertices of
 ``data/makehuman/base.obj``), a vertex-clustered copy of about 7K vertices,
@@ -32,12 +32,14 @@ import tempfile
 import time
 from pathlib import Path
 
-from ..output_rules import OUTPUT_RULES
-from ..proxy import cluster_means
+from ib_addon.output_rules import OUTPUT_RULES
+from ib_addon.proxy import cell_clusters, cluster_means
 
 import numpy as np
 
-DATA = Path(__file__).resolve().parents[2] / "data" / "makehuman" / "base.obj"
+from .paths import MAKEHUMAN_DATA, REPOSITORY
+
+DATA = MAKEHUMAN_DATA / "base.obj"
 BODY_VERTICES = 13380
 DEFAULT_SIZES = (7000, 13380, 53514, 214050)
 #: The eigsh baseline runs up to this size (it needs minutes and gigabytes beyond).
@@ -47,7 +49,7 @@ GROUPS = 24
 
 def body_mesh() -> tuple[np.ndarray, np.ndarray]:
     """The closed body: first 13380 vertices and the faces using only them."""
-    from ..io import load_mesh
+    from ib_addon.io import load_mesh
 
     vertices, faces = load_mesh(DATA)
     faces = faces[np.all(faces < BODY_VERTICES, axis=1)]
@@ -55,7 +57,8 @@ def body_mesh() -> tuple[np.ndarray, np.ndarray]:
 
 
 def vertex_clusters(vertices: np.ndarray, faces: np.ndarray, target: int) -> tuple[np.ndarray, np.ndarray]:
-    """Vertex clustering on a cubic grid (cell size by bisection) to about ``target`` vertices.
+    """Vertex clustering on a cubic grid (:func:`ib_addon.proxy.cell_clusters`) to about ``target`` vertices,
+    the cell size found by bisection (40 halvings of [10⁻⁴, 1] times the longest extent).
 
     Returns each vertex's cluster (numbered from 0, -1 for a vertex whose
     cluster is in no remaining triangle) and the triangles between clusters
@@ -64,20 +67,12 @@ def vertex_clusters(vertices: np.ndarray, faces: np.ndarray, target: int) -> tup
     low, high = 1e-4, 1.0
     extent = float(np.ptp(vertices, axis=0).max())
     for _ in range(40):
-        cell = 0.5 * (low + high) * extent
-        keys = np.floor((vertices - vertices.min(0)) / cell).astype(np.int64)
-        _, label = np.unique(keys, axis=0, return_inverse=True)
-        label = label.ravel()
-        new = label[faces]
-        keep = (new[:, 0] != new[:, 1]) & (new[:, 1] != new[:, 2]) & (new[:, 0] != new[:, 2])
-        used = np.unique(new[keep])
-        if used.size > target:
+        clusters = cell_clusters(vertices, faces, 0.5 * (low + high) * extent)
+        if clusters.count > target:
             low = 0.5 * (low + high)
         else:
             high = 0.5 * (low + high)
-    remap = np.full(label.max() + 1, -1)
-    remap[used] = np.arange(used.size)
-    return remap[label], remap[new[keep]]
+    return clusters.numbered()
 
 
 def clustered(vertices: np.ndarray, faces: np.ndarray, target: int) -> tuple[np.ndarray, np.ndarray]:
@@ -147,11 +142,11 @@ def worker_pipeline(
     size: int, folder: Path, k: int, repeats: int, out: Path, map_mode: str = "identity", exhaustive: bool = False,
     output_rule: str = "ib",
 ) -> None:
-    from .. import maps
-    from ..settings import Settings
-    from ..shape import Shape
-    from ..spectrum import laplacian_spectrum, select_method
-    from ..transfer import transfer_groups
+    from ib_addon import maps
+    from ib_addon.settings import Settings
+    from ib_addon.shape import Shape
+    from ib_addon.spectrum import laplacian_spectrum, select_method
+    from ib_addon.transfer import transfer_groups
 
     if exhaustive:  # the point maps' nearest-neighbour searches over every vertex, for comparison
         maps.EXHAUSTIVE_PAIRS = float("inf")
@@ -198,8 +193,8 @@ def worker_baseline(size: int, folder: Path, k: int, out: Path) -> None:
     import scipy.sparse as sp
     import scipy.sparse.linalg as spla
 
-    from ..shape import Shape
-    from ..spectrum import SHIFT
+    from ib_addon.shape import Shape
+    from ib_addon.spectrum import SHIFT
 
     vertices, faces = test_mesh(size, folder)
     shape = Shape(vertices, faces)
@@ -220,7 +215,7 @@ def principal_angles_degrees(basis_a: np.ndarray, basis_b: np.ndarray, mass: np.
 
 
 def compare(size: int, folder: Path, k: int, ours: Path, base: Path) -> dict:
-    from ..shape import Shape
+    from ib_addon.shape import Shape
 
     vertices, faces = test_mesh(size, folder)
     mass = Shape(vertices, faces).mass
@@ -244,15 +239,15 @@ def compare(size: int, folder: Path, k: int, ours: Path, base: Path) -> dict:
 def run_worker(kind: str, size: int, folder: Path, k: int, repeats: int, map_mode: str = "identity", exhaustive: bool = False,
                output_rule: str = "ib") -> dict:
     out = folder / f"{kind}-{size}.json"
-    command = [sys.executable, "-m", "ib_addon", "bench", "speed", "--worker", kind, "--sizes", str(size),
+    command = [sys.executable, "-m", "bench", "speed", "--worker", kind, "--sizes", str(size),
                "--k", str(k), "--repeats", str(repeats), "--folder", str(folder), "--map", map_mode,
                "--output-rule", output_rule] + (["--exhaustive"] if exhaustive else [])
-    subprocess.run(command, check=True, cwd=Path(__file__).resolve().parents[2])
+    subprocess.run(command, check=True, cwd=REPOSITORY)
     return json.loads(out.read_text())
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ib_addon bench speed", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m bench speed", description=__doc__.split("\n\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=list(DEFAULT_SIZES), help="vertex counts (about)")
     parser.add_argument("--k", type=int, default=100)
     parser.add_argument("--repeats", type=int, default=3, help="repeats below 20K vertices (1 above)")

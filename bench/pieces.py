@@ -1,4 +1,4 @@
-"""``python -m ib_addon bench pieces``: meshes in several pieces, the MakeHuman base mesh with its helpers.
+"""``python -m bench pieces``: meshes in several pieces, the MakeHuman base mesh with its helpers.
 
 ``base.obj`` holds the body and 153 helper pieces (eyes, eyelashes, teeth,
 tongue, joint cubes, clothes proxies), all with skin weights. Cases:
@@ -31,9 +31,9 @@ import time
 
 import numpy as np
 
-from ..settings import Settings
-from ..shape import Shape
-from ..transfer import approximate_groups, transfer_groups
+from ib_addon.settings import Settings
+from ib_addon.shape import Shape
+from ib_addon.transfer import approximate_groups, transfer_groups
 from . import makehuman as mh
 
 #: The face character's pieces besides the body (names of ``basemesh_vertex_groups.json``).
@@ -197,7 +197,7 @@ def run_body_to_face(pose: str, rules) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ib_addon bench pieces", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m bench pieces", description=__doc__.split("\n")[0])
     parser.add_argument("--pose", default="walking", choices=sorted(mh.POSES))
     parser.add_argument("--rules", nargs="+", default=["ib", "hybrid"], choices=["ib", "hybrid", "pointmap"])
     parser.add_argument("--quick", action="store_true", help="skip the retopologised case (intrinsic map)")

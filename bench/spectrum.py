@@ -1,4 +1,4 @@
-"""``python -m ib_addon bench spectrum``: the k-eigenpair spectrum on large meshes against plain eigsh.
+"""``python -m bench spectrum``: the k-eigenpair spectrum on large meshes against plain eigsh.
 
 For each mesh size (the human of ``bench speed``: 53K, 214K, 856K vertices)
 and each solver, a fresh subprocess prepares the shape, then times
@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .paths import REPOSITORY
 from .speed import peak_megabytes, principal_angles_degrees, test_mesh
 
 DEFAULT_SIZES = (53514, 214050)
@@ -38,8 +39,8 @@ def worker(size: int, folder: Path, k: int, solver: str) -> None:
     import scipy.sparse as sp
     import scipy.sparse.linalg as spla
 
-    from ..shape import Shape
-    from ..spectrum import SHIFT, laplacian_spectrum
+    from ib_addon.shape import Shape
+    from ib_addon.spectrum import SHIFT, laplacian_spectrum
 
     vertices, faces = test_mesh(size, folder)
     shape = Shape(vertices, faces)
@@ -73,14 +74,14 @@ def agreement(ours: Path, base: Path, k: int) -> dict:
 
 
 def run(size: int, folder: Path, k: int, solver: str) -> dict:
-    command = [sys.executable, "-m", "ib_addon", "bench", "spectrum", "--worker", solver, "--sizes", str(size),
+    command = [sys.executable, "-m", "bench", "spectrum", "--worker", solver, "--sizes", str(size),
                "--k", str(k), "--folder", str(folder)]
-    subprocess.run(command, check=True, cwd=Path(__file__).resolve().parents[2])
+    subprocess.run(command, check=True, cwd=REPOSITORY)
     return json.loads((folder / f"{solver}-{size}.json").read_text())
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ib_addon bench spectrum", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m bench spectrum", description=__doc__.split("\n\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=list(DEFAULT_SIZES), help="vertex counts (about)")
     parser.add_argument("--k", type=int, default=100)
     parser.add_argument("--solvers", nargs="+", choices=SOLVERS, default=list(SOLVERS),

@@ -13,7 +13,7 @@ identity: every notoes vertex coincides with a body vertex (measured distance
 to the body surface: mean 1.9e-17 m, max 1.2e-16 m); only the connectivity
 differs (toes removed, feet re-triangulated).
 
-Run ``python -m ib_addon.bench.makehuman --out DIR`` to write the collection
+Run ``python -m bench.makehuman --out DIR`` to write the collection
 described in :data:`COLLECTION_README`.
 """
 
@@ -30,7 +30,12 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-DATA_DIR = Path(__file__).resolve().parents[2] / "data" / "makehuman"
+from ib_addon import io
+from ib_addon.alignment import closest_points_on_triangles
+
+from .paths import MAKEHUMAN_DATA
+
+DATA_DIR = MAKEHUMAN_DATA
 N_BODY_VERTICES = 13380
 DECIMETRE = 0.1
 
@@ -41,26 +46,10 @@ DECIMETRE = 0.1
 
 
 def read_obj(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """Read the ``v`` and ``f`` lines of an OBJ file, keeping vertex order.
-
-    Polygons are fan-triangulated (a quad ``a b c d`` gives ``a b c`` and
-    ``a c d``); texture/normal indices (``f a/b/c``) are ignored.
-    Returns ``(vertices (n, 3) float64, triangles (m, 3) int64)``, 0-based.
-    """
-    vertices, triangles = [], []
-    with open(path, encoding="utf-8") as handle:
-        for line in handle:
-            if line.startswith("v "):
-                vertices.append([float(x) for x in line.split()[1:4]])
-            elif line.startswith("f "):
-                polygon = [int(token.split("/")[0]) for token in line.split()[1:]]
-                n = len(vertices)
-                polygon = [i - 1 if i > 0 else n + i for i in polygon]
-                triangles.extend(
-                    (polygon[0], polygon[k], polygon[k + 1])
-                    for k in range(1, len(polygon) - 1)
-                )
-    return np.asarray(vertices, dtype=np.float64), np.asarray(triangles, dtype=np.int64)
+    """The ``v`` and ``f`` lines of an OBJ file, vertex order kept, polygons as fans
+    (:func:`ib_addon.io.read_obj` with ``fan=True``, the triangulation the bundled data was measured with).
+    Returns ``(vertices (n, 3) float64, triangles (m, 3) int64)``, 0-based."""
+    return io.read_obj(path, fan=True)
 
 
 def write_obj(path: str | Path, vertices: np.ndarray, faces: np.ndarray) -> None:
@@ -477,35 +466,10 @@ def landmarks(body: Body | None = None) -> dict[str, int]:
 
 
 def _closest_on_triangles(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Closest point to ``p[i]`` on triangle ``(a[i], b[i], c[i])``, row-wise.
-
-    Voronoi-region test of Ericson, *Real-Time Collision Detection*, 5.1.5,
-    vectorised: regions are written from lowest to highest precedence.
-    """
-    ab, ac = b - a, c - a
-    ap, bp, cp = p - a, p - b, p - c
-
-    def dot(u, v):
-        return np.einsum("ij,ij->i", u, v)
-
-    d1, d2 = dot(ab, ap), dot(ac, ap)
-    d3, d4 = dot(ab, bp), dot(ac, bp)
-    d5, d6 = dot(ab, cp), dot(ac, cp)
-    va, vb, vc = d3 * d6 - d5 * d4, d5 * d2 - d1 * d6, d1 * d4 - d3 * d2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        denom = va + vb + vc
-        out = a + ab * (vb / denom)[:, None] + ac * (vc / denom)[:, None]
-        regions = [
-            ((va <= 0) & (d4 >= d3) & (d5 >= d6), b, c - b, (d4 - d3) / ((d4 - d3) + (d5 - d6))),
-            ((vb <= 0) & (d2 >= 0) & (d6 <= 0), a, ac, d2 / (d2 - d6)),
-            ((d6 >= 0) & (d5 <= d6), c, ac, np.zeros_like(d1)),
-            ((vc <= 0) & (d1 >= 0) & (d3 <= 0), a, ab, d1 / (d1 - d3)),
-            ((d3 >= 0) & (d4 <= d3), b, ab, np.zeros_like(d1)),
-            ((d1 <= 0) & (d2 <= 0), a, ab, np.zeros_like(d1)),
-        ]
-        for mask, origin, edge, t in regions:
-            out[mask] = origin[mask] + edge[mask] * t[mask, None]
-    return out
+    """Closest point to ``p[i]`` on triangle ``(a[i], b[i], c[i])``, row-wise: the barycentric weights of
+    :func:`ib_addon.alignment.closest_points_on_triangles` applied to the corners."""
+    weights = closest_points_on_triangles(p, a, b, c)
+    return weights[:, :1] * a + weights[:, 1:2] * b + weights[:, 2:] * c
 
 
 def _candidate_pairs(
@@ -724,7 +688,7 @@ def write_collection(
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Command line: ``python -m ib_addon.bench.makehuman --out DIR``."""
+    """Command line: ``python -m bench.makehuman --out DIR``."""
     parser = argparse.ArgumentParser(description="Write the MakeHuman test collection.")
     parser.add_argument("--out", required=True, help="output directory")
     parser.add_argument("--remesh-pose", default=REMESH_POSE, choices=list(POSES))

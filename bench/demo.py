@@ -1,6 +1,6 @@
 """The demo: body-part groups from the bundled human to a posed and a posed-and-remeshed copy.
 
-``python -m ib_addon.bench.demo --out out/demo`` (what ``make demo`` runs)
+``python -m bench.demo --out out/demo`` (what ``make demo`` runs)
 
 1. loads the CC0 MakeHuman body and its 19 body-part segments (each vertex
    to its dominant skinning bone's part);
@@ -28,12 +28,12 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .. import Settings, Shape, label_accuracy, transfer_groups
-from ..correspondence import estimate_map
+from ib_addon import Settings, Shape, label_accuracy, transfer_groups
+from ib_addon.correspondence import estimate_map
 from . import makehuman
 from .blender_baseline import data_transfer, write_vertex_groups
 from .remesh import remeshed_copy
-from ..colors import group_palette, segment_colors
+from ib_addon.colors import group_palette, segment_colors
 from .render import mesh_object, render_row, y_up_to_z_up
 
 POSE = "walking"
@@ -173,7 +173,7 @@ def run(out: Path, settings: Settings, map_mode: str, use_landmarks: bool, rende
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m ib_addon.bench.demo", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m bench.demo", description=__doc__.split("\n")[0])
     parser.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     parser.add_argument("--map", default="intrinsic", help="map mode for our transfer (default intrinsic)")
     parser.add_argument("--no-landmarks", action="store_true", help="run without the five landmark pairs")

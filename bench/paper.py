@@ -1,12 +1,12 @@
-"""The evaluation of the paper's Section 5: ``python -m ib_addon bench paper``.
+"""The evaluation of the paper's Section 5: ``python -m bench paper``.
 
 Protocol (Section 5.3–5.4): N random pairs (M, N) of shapes with a known
 point map (a folder of meshes sharing connectivity: the identity; or a
 list of pairs with their point maps); on the source M of each pair, R
-random region indicators (:mod:`ib_addon.bench.regions`); for each basis
+random region indicators (:mod:`bench.regions`); for each basis
 dimension k, the ground-truth functional map ``C = Φ_Nᵀ A_N Π Φ_M`` (k × k;
 2k × 2k for **std2**) and, for every competitor of
-:mod:`ib_addon.bench.competitors` and the indicator basis,
+:mod:`bench.competitors` and the indicator basis,
 
 - Table 1: the approximation error on M, eq. 14;
 - Table 2: the transfer error on N against ``f ∘ π``, eq. 15;
@@ -38,15 +38,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import OneLineParser
-from ..correspondence import active_p2p
-from ..errors import InputError
-from ..indicator_basis import IndicatorBasis
-from ..io import load_mesh, load_p2p
-from ..maps import functional_map_from_p2p
-from ..metrics import relative_error
-from ..settings import DEFAULT_GAMMA, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO, DEFAULT_TAUS
-from ..shape import Shape
+from ib_addon.cli import OneLineParser
+from ib_addon.correspondence import active_p2p
+from ib_addon.errors import InputError
+from ib_addon.indicator_basis import IndicatorBasis
+from ib_addon.io import load_mesh, load_p2p
+from ib_addon.maps import functional_map_from_p2p
+from ib_addon.metrics import relative_error
+from ib_addon.settings import DEFAULT_GAMMA, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO, DEFAULT_TAUS
+from ib_addon.shape import Shape
 from . import competitors as comp
 from .regions import RADIUS_MAX, RADIUS_MIN, random_regions
 
@@ -533,7 +533,7 @@ def plot_figure7(results: dict, path) -> None:
 
 
 def build_parser() -> OneLineParser:
-    parser = OneLineParser(prog="python -m ib_addon bench paper", description=__doc__.split("\n\n")[0])
+    parser = OneLineParser(prog="python -m bench paper", description=__doc__.split("\n\n")[0])
     data = parser.add_mutually_exclusive_group()
     data.add_argument("--folder", help="folder of meshes sharing connectivity (ground truth: identity); default: the bundled posed human")
     data.add_argument("--pairs-file", help="text file, one pair per line: SOURCE TARGET [P2P.npy] (paths relative to it)")

@@ -1,6 +1,6 @@
 """Quality of the estimated correspondence on the bundled CC0 human.
 
-``python -m ib_addon bench correspondence [--poses NAME ...] [--variants SEED ...] [--strong-variants SEED ...] [--strong-poses NAME ...] [--strong-strength S] [--partial PARTS ...] [--no-reverse] [--quick] [--no-blender] [--subdivide LEVELS] [--cluster N] [--mixed] [--proxy auto|on|off] [--out FILE.json]``
+``python -m bench correspondence [--poses NAME ...] [--variants SEED ...] [--strong-variants SEED ...] [--strong-poses NAME ...] [--strong-strength S] [--partial PARTS ...] [--no-reverse] [--quick] [--no-blender] [--subdivide LEVELS] [--cluster N] [--mixed] [--proxy auto|on|off] [--out FILE.json]``
 
 Body-part segments (the 163 skin-weight bones grouped into parts, each
 vertex to its dominant part) go from the rest body to each target through
@@ -18,7 +18,7 @@ basis where it tears; ``ib_addon.output_rules``). Cases:
   5 landmark pairs head top, both hand tips, both heels, and with none;
 - rest → another subject: the body with other proportions (bones
   lengthened or shortened, limbs thickened or thinned,
-  :func:`~ib_addon.bench.variants.subject_variant`, seeds 1 and 2), walking,
+  :func:`~bench.variants.subject_variant`, seeds 1 and 2), walking,
   with 5 landmark pairs and with none: intrinsic;
 - rest → a strong variant (``--strong-variants 3 4``, twice those changes
   by default, ``--strong-strength``), walking (``--strong-poses``, taken in
@@ -57,7 +57,7 @@ the intrinsic map (docs/correspondence.md) on realistic pairs. The strong
 variants are then subdivided like the others instead of decimated, and
 their reverse cases run between the subdivided bodies.
 ``--cluster N`` then merges the rest body's vertices by a grid clustering
-to about N vertices (:func:`~ib_addon.bench.speed.vertex_clusters`) and
+to about N vertices (:func:`~bench.speed.vertex_clusters`) and
 every target by the same clusters, so the truth stays the identity
 (``--subdivide 2 --cluster 110000``: a 110K pair). ``--mixed`` adds
 meshes of different sizes: the resized rest body onto the first pose and
@@ -85,16 +85,16 @@ import trimesh
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-from ..alignment import SurfaceIndex
-from ..correspondence import PROXY_ABOVE_VERTICES, IntrinsicOptions, estimate_map
-from ..metrics import label_accuracy, relative_error
-from ..output_rules import OUTPUT_RULES
-from ..settings import Settings
-from ..shape import Shape
-from ..transfer import transfer_groups
+from ib_addon.alignment import SurfaceIndex
+from ib_addon.correspondence import PROXY_ABOVE_VERTICES, IntrinsicOptions, estimate_map
+from ib_addon.metrics import label_accuracy, relative_error
+from ib_addon.output_rules import OUTPUT_RULES
+from ib_addon.settings import Settings
+from ib_addon.shape import Shape
+from ib_addon.transfer import transfer_groups
 from . import makehuman
 from .blender_baseline import data_transfer
-from ..proxy import cluster_means
+from ib_addon.proxy import cluster_means
 from .speed import vertex_clusters
 from .variants import subject_variant
 
@@ -436,7 +436,7 @@ def summary(rows: list[dict]) -> list[str]:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ib_addon bench correspondence", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m bench correspondence", description=__doc__.split("\n\n")[0])
     parser.add_argument("--poses", nargs="+", default=["star", "sitting"], help="star and/or names of makehuman.POSES")
     parser.add_argument("--remesh", nargs="*", default=["voxel", "decimate"], choices=["voxel", "decimate"],
                         help="remeshings of the first pose (needs bpy)")

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
-from ..errors import InputError
-from ..shape import Shape
+from ib_addon.errors import InputError
+from ib_addon.shape import Shape
 
 #: Radius range of the random balls, on the unit-area surface.
 RADIUS_MIN = 0.05

@@ -32,10 +32,10 @@ import scipy.linalg
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
-from ..basis import gaussian_coefficients, indicators_from_coefficients
-from ..coding import least_squares_coefficients, sparse_coefficients
-from ..errors import InputError
-from ..maps import p2p_from_functional_map
+from ib_addon.basis import gaussian_coefficients, indicators_from_coefficients
+from ib_addon.coding import least_squares_coefficients, sparse_coefficients
+from ib_addon.errors import InputError
+from ib_addon.maps import p2p_from_functional_map
 
 #: ICP iterations refining the point map of **p2p**. None by default: with
 #: a ground-truth C on the posed human, ICP lowered the share of exact

@@ -1,6 +1,6 @@
-"""``python -m ib_addon bench known_map``: whole transfers through the identity, per output rule.
+"""``python -m bench known_map``: whole transfers through the identity, per output rule.
 
-``python -m ib_addon bench known_map [--sizes N ...] [--repeats 3] [--folder DIR]``
+``python -m bench known_map [--sizes N ...] [--repeats 3] [--folder DIR]``
 
 The meshes and groups of ``bench speed`` (the human at about each size, the
 target stretched and bent, same connectivity, 24 groups). Each repeat
@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..settings import Settings
-from ..shape import Shape
-from ..transfer import transfer_groups
+from ib_addon.settings import Settings
+from ib_addon.shape import Shape
+from ib_addon.transfer import transfer_groups
 from .speed import deformed, groups_of, test_mesh
 
 
@@ -36,7 +36,7 @@ def timed_transfer(vertices, faces, target_vertices, groups, rule: str):
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ib_addon bench known_map", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m bench known_map", description=__doc__.split("\n\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[13380, 214050], help="vertex counts (about)")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--folder", default=None, help="where generated meshes are cached (default: bench speed's)")
