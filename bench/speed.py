@@ -12,8 +12,10 @@ identity map; ``--map intrinsic`` estimates the map instead, as for meshes
 that do not share vertices; ``--map spatial`` takes closest points onto a
 target that lies on the source, :func:`nearby`). Printed: seconds per stage, peak memory, the spectrum's
 speed-up over the baseline, its eigenvalue errors and principal angles to
-the baseline's eigenspace, and (issue 2) the time of the IB stages over the
-time of the two eigensolves, medians over ``--repeats``. The target's
+the baseline's eigenspace, and the time of the IB stages over the time of
+the two eigensolves, medians over ``--repeats``: the basis's own cost
+beside the spectra any spectral method needs, aimed at 0.10 or less so
+that the indicator basis adds little to a pipeline that has the spectra. The target's
 weights are made by the paper's rule (eq. 13) unless ``--output-rule``
 says otherwise (the product's default, ``hybrid``, adds the pull-back
 through the point map to the transfer stage).
@@ -260,7 +262,7 @@ def main(argv=None) -> int:
                         help="intrinsic map: nearest neighbours over every vertex instead of nearby patches")
     parser.add_argument("--output-rule", choices=OUTPUT_RULES, default="ib",
                         help="how the target's weights are made: ib (default here: the indicator basis alone, "
-                             "whose stages issue 2 times) or the product's default, hybrid")
+                             "whose stages the ratio to the eigensolves times) or the product's default, hybrid")
     parser.add_argument("--worker", choices=["pipeline", "baseline"], help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     warnings.filterwarnings("ignore", category=RuntimeWarning, module="trimesh")
@@ -289,7 +291,7 @@ def main(argv=None) -> int:
         print("  seconds: " + ", ".join(f"{key} {value:.2f}" for key, value in s.items()) + f"; pair total {total:.2f}")
         print(f"  peak memory (pair): {ours['peak_mb']:.0f} MB; map {ours['map']}, "
               f"label agreement with the source groups {ours['label_agreement']:.3f}")
-        print(f"  IB stages / two eigensolves (issue 2, target <= 0.10): {ib:.2f} / {solves:.2f} = {ib / solves:.3f}")
+        print(f"  IB stages / two eigensolves (the basis beside the spectra, aimed at <= 0.10): {ib:.2f} / {solves:.2f} = {ib / solves:.3f}")
         if args.no_baseline or size > BASELINE_LIMIT:
             continue
         base = run_worker("baseline", size, folder, args.k, 1)
