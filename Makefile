@@ -37,7 +37,7 @@ $(VENV313)/.installed: pyproject.toml
 	fi
 
 demo: setup
-	$(PY) -m ib_addon.bench.demo --out out/demo
+	$(PY) -m bench.demo --out out/demo
 
 # The release report first (it never fails), so that pytest's summary closes the output.
 test: setup setup313
