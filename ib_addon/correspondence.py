@@ -13,9 +13,17 @@ Modes:
   optional landmark pairs; the orientation-preserving and -reversing
   solutions are both refined and the one that keeps orientation wins, so
   left and right are not swapped on symmetric shapes.
+- ``surface``: a target lying around part of the source (a garment, an
+  accessory, a body part, a partial scan): closest points accepted by
+  distance and normal angle, the rest inpainted
+  (:mod:`ib_addon.surface_transfer`); the weights are made there, not
+  through C.
 - ``auto``: identity when the topology matches, spatial when the surfaces
-  overlap closely (as placed, or at unit area about their centroids under
-  an axis rotation: :func:`common_placement`), intrinsic otherwise.
+  overlap closely, surface when the target lies around part of the source
+  (:mod:`ib_addon.map_choice`), spatial when the surfaces overlap at unit
+  area about their centroids under an axis rotation
+  (:func:`common_placement`), intrinsic otherwise. The choice and its
+  reason are recorded (``MapEstimate.choice``).
 
 Every mode ends with a point map over the target's input vertices and the
 functional map ``C = Φ_Nᵀ A_N Π Φ_M`` (k_N × k_M) of that point map (for
@@ -39,6 +47,7 @@ from .descriptors import biharmonic_distances, landmark_wave_kernels, log_energi
 from .errors import InputError
 from .extremities import extremities, paired_extremities
 from .landmarks import validate_landmarks
+from .map_choice import MapChoice
 from .mesh import median_edge_length, triangle_areas
 from . import maps
 from .maps import (
@@ -56,7 +65,7 @@ from .shape import Shape
 from .spectral_projection import refine_to_triangles
 from .zoomout import fit_map, refine_at_size, zoomout
 
-MAP_MODES = ("auto", "identity", "spatial", "intrinsic", "p2p")
+MAP_MODES = ("auto", "identity", "spatial", "surface", "intrinsic", "p2p")
 ALIGNMENTS = ("none", "rigid", "similarity")
 
 #: ``progress(stage, fraction)`` within the map estimation.
@@ -84,6 +93,9 @@ class MapEstimate:
     p2p: np.ndarray | None = None
     quality: dict = field(default_factory=dict)
     pull_back: sp.csr_matrix | None = None
+    #: the surface transfer's matches (mode ``surface``), and the automatic mode's choice with its reason
+    surface: object | None = None
+    choice: object | None = None
 
     @property
     def functional_map(self) -> np.ndarray:
@@ -919,6 +931,7 @@ def intrinsic_map(
     landmarks: np.ndarray | None = None,
     options: IntrinsicOptions = IntrinsicOptions(),
     progress: ProgressCallback | None = None,
+    surface=None,
 ) -> MapEstimate:
     """The intrinsic estimate (module docstring), on each shape's largest connected piece.
 
@@ -1264,12 +1277,14 @@ def estimate_map(
     refine: bool = False,
     options: IntrinsicOptions = IntrinsicOptions(),
     progress: ProgressCallback | None = None,
+    surface=None,
 ) -> MapEstimate:
     """The functional map for a transfer, by ``mode`` (see module docstring).
 
     ``landmarks``: (source, target) input vertex pairs for the intrinsic
     mode (in auto they make an intrinsic run use them); ``align``: ICP
-    before the spatial mode; ``refine``: ZoomOut iterations after it.
+    before the spatial mode; ``refine``: ZoomOut iterations after it;
+    ``surface``: the surface transfer's :class:`~ib_addon.surface_transfer.SurfaceOptions`.
     """
     if mode not in MAP_MODES:
         raise InputError(f"unknown map mode {mode!r}; choose one of {', '.join(MAP_MODES)}")
@@ -1289,16 +1304,28 @@ def estimate_map(
         return spatial_map(source, target, k_source, k_target, align, refine)
     if mode == "intrinsic":
         return intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
+    # ---- surface transfer (a target lying around part of the source): explicit mode ----
+    from .surface_estimate import around_choice, surface_estimate
+    if mode == "surface":
+        return surface_estimate(source, target, k_source, k_target, surface)
+    # ---- end ----
     # auto
     if same_topology(source, target):
         estimate = map_from_p2p(source, target, np.arange(target.input_vertex_count), k_source, k_target, "identity")
         estimate.quality["auto"] = "same topology"
+        estimate.choice = MapChoice("identity", "the meshes have the same topology")
         return estimate
     overlap, figures = surfaces_overlap(source, target)
     if overlap:
         estimate = spatial_map(source, target, k_source, k_target, align, refine)
         estimate.quality["auto"] = {"reason": "surfaces overlap", **figures}
+        estimate.choice = MapChoice("spatial", "the surfaces overlap", figures)
         return estimate
+    # ---- surface transfer: auto's choice for a target lying around part of the source ----
+    around = around_choice(source, target, surface)
+    if around is not None:
+        return surface_estimate(source, target, k_source, k_target, surface, choice=around)
+    # ---- end ----
     rotation, placed = common_placement(source, target)
     if rotation is not None:
         estimate = spatial_map(source, target, k_source, k_target, align, refine, placement=rotation)
@@ -1306,7 +1333,9 @@ def estimate_map(
             "reason": "surfaces overlap at unit area about their centroids", "rotation": rotation.astype(int).tolist(),
             **placed, "as_placed": figures,
         }
+        estimate.choice = MapChoice("spatial", "the surfaces overlap at unit area about their centroids", placed)
         return estimate
     estimate = intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
     estimate.quality["auto"] = {"reason": "surfaces apart", **figures, "placed": placed}
+    estimate.choice = MapChoice("intrinsic", "the surfaces lie apart (another pose or another body)", figures)
     return estimate

@@ -20,6 +20,8 @@ from .metrics import relative_error
 from .output_rules import combine, map_trust, pull_back_matrix
 from .settings import Settings
 from .shape import Shape
+from .skin_weights import SkinOptions, finish_skin_weights, is_partition_of_unity
+from .surface_transfer import SurfaceOptions, surface_weights
 
 #: ``progress(stage, fraction)`` with fraction in [0, 1] over the whole job.
 ProgressCallback = Callable[[str, float], None]
@@ -235,6 +237,12 @@ def pulls_back_through_known_map(source: Shape, target: Shape, settings: Setting
     return map_mode == "p2p" and settings.output_rule == "pointmap"
 
 
+def needs_spectra(map_mode: str) -> bool:
+    """Whether the spectra are computed before the map: not for the surface transfer, which needs none,
+    nor for ``auto``, whose map computes the ones its choice needs."""
+    return map_mode not in ("surface", "auto")
+
+
 def transfer_groups(
     source: Shape,
     target: Shape,
@@ -244,6 +252,9 @@ def transfer_groups(
     p2p: np.ndarray | None = None,
     progress: ProgressCallback | None = None,
     map_estimate: MapEstimate | None = None,
+    skin: SkinOptions = SkinOptions(),
+    surface: SurfaceOptions | None = None,
+    locked: np.ndarray | None = None,
     **map_options,
 ) -> GroupResult:
     """Move groups from ``source`` to ``target`` through the indicator basis.
@@ -260,6 +271,15 @@ def transfer_groups(
     neither its spectrum nor C (:func:`pulls_back_through_known_map`).
     The report's approximation errors (eq. 14) still come from the source's
     basis.
+
+    A map of mode ``surface`` (a target lying around part of the source,
+    ``map_mode="surface"`` or auto's choice; ``surface``: its
+    :class:`~ib_addon.surface_transfer.SurfaceOptions`) makes the weights
+    itself (:func:`surface_transfer.surface_weights`): neither spectra nor
+    a basis are built. Every rule's output is then finished as skin weights
+    by ``skin`` (:func:`skin_weights.finish_skin_weights`): groups forming
+    a partition of unity on the source keep it on the target; ``locked``
+    (a bool per group) marks groups that normalizing leaves as they are.
     """
     names, values = group_matrix(groups, source.input_vertex_count)
     k_source, k_target = settings.k, settings.target_k
@@ -267,14 +287,19 @@ def transfer_groups(
     check_k(target, k_target, "target")
     clock = StageClock(["spectrum", "map", "basis", "coefficients", "transfer"], progress)
     with clock.stage("spectrum"):
-        source.spectrum(k_source)
-        # a given estimate's C reads the target's spectrum itself, when it is needed at all
-        if map_estimate is None and not pulls_back_through_known_map(source, target, settings, map_mode):
-            target.spectrum(k_target)
+        if map_estimate is None and needs_spectra(map_mode):
+            source.spectrum(k_source)
+            # a given estimate's C reads the target's spectrum itself, when it is needed at all
+            if not pulls_back_through_known_map(source, target, settings, map_mode):
+                target.spectrum(k_target)
     with clock.stage("map"):
         if map_estimate is None:
-            map_estimate = estimate_map(source, target, k_source, k_target, map_mode, p2p=p2p, **map_options)
+            map_estimate = estimate_map(source, target, k_source, k_target, map_mode, p2p=p2p, surface=surface, **map_options)
+    source_partition = is_partition_of_unity(source.from_input(values))
+    if map_estimate.mode == "surface":
+        return surface_result(source, target, names, values, map_estimate, settings, skin, locked, source_partition, clock)
     with clock.stage("basis"):
+        source.spectrum(k_source)
         basis = shape_basis(source, k_source, settings)
     with clock.stage("coefficients"):
         alpha = encode(basis, values, settings)
@@ -291,7 +316,9 @@ def transfer_groups(
             follow = point_map() if basis.piece_atoms or target.spectrum(k_target).left_out().size else None
             target_basis = basis.transfer(target, map_estimate.functional_map, columns=used, point_map=follow)
             basis_values = target_basis.matrix @ alpha  # eq. 13, per active target vertex
-        raw = target.to_input(combine(settings.output_rule, basis_values, pulled, trust))
+        combined = combine(settings.output_rule, basis_values, pulled, trust)
+        finished, skin_figures = finish_skin_weights(combined, skin, source_partition, locked, fallback=pulled)
+        raw = target.to_input(finished)
     clock.done()
     report = {
         "command": "transfer",
@@ -302,7 +329,9 @@ def transfer_groups(
         "samples": int(basis.samples.size),
         "piece_atoms": basis.piece_atoms,
         "map": {"mode": map_estimate.mode, **map_estimate.quality},
+        "choice": choice_record(map_estimate),
         "output_rule": settings.output_rule,
+        "skin": skin_figures,
         "seconds": clock.seconds,
         "groups": {
             name: {"approximation_error": float(source_errors[j]), "atoms": int(np.count_nonzero(alpha[:, j]))}
@@ -317,4 +346,43 @@ def transfer_groups(
             names, source.from_input(values), weights, "on the target", source.spectrum(k_source).left_out()
         )] if w
     ]
+    return GroupResult(names, weights, report)
+
+
+def choice_record(estimate: MapEstimate) -> dict:
+    """The map that ran and why: auto's :class:`~ib_addon.map_choice.MapChoice`, or the mode asked for."""
+    if estimate.choice is not None:
+        return {"mode": estimate.choice.mode, "reason": estimate.choice.reason, "by": "auto"}
+    return {"mode": estimate.mode, "reason": "asked for", "by": "user"}
+
+
+def surface_result(source: Shape, target: Shape, names: list[str], values: np.ndarray, estimate: MapEstimate,
+                   settings: Settings, skin: SkinOptions, locked, source_partition: bool, clock: StageClock) -> GroupResult:
+    """The job through the surface transfer (:func:`surface_transfer.surface_weights`): no spectra, no basis."""
+    with clock.stage("transfer"):
+        active_values = source.from_input(values)
+        result = surface_weights(source, target, active_values, estimate.surface)
+        pulled = estimate.surface.pull_back(source.vertex_count) @ active_values
+        finished, skin_figures = finish_skin_weights(result.weights, skin, source_partition, locked, fallback=pulled)
+        weights = np.clip(target.to_input(finished), 0.0, 1.0)
+    clock.done()
+    report = {
+        "command": "transfer",
+        "parameters": settings.as_dict(),
+        "source_vertices": source.input_vertex_count,
+        "target_vertices": target.input_vertex_count,
+        "basis_size": 0,
+        "samples": 0,
+        "piece_atoms": 0,
+        "map": {"mode": estimate.mode, **estimate.quality},
+        "choice": choice_record(estimate),
+        "output_rule": "surface",
+        "surface": {**result.figures, "smoothing": estimate.surface.options.smoothing,
+                    "flipped_normals": estimate.surface.options.flipped_normals},
+        "skin": skin_figures,
+        "seconds": clock.seconds,
+        "groups": {name: {} for name in names},
+    }
+    # groups far from a target lying around part of the source come out empty by design: no warning for them
+    report["warnings"] = []
     return GroupResult(names, weights, report)

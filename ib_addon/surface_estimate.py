@@ -1,0 +1,77 @@
+"""The surface transfer as a map estimate: the ``surface`` map mode and auto's test for it."""
+
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+
+from .alignment import SurfacePoints
+from .errors import InputError
+from .map_choice import MapChoice, around_figures
+from .maps import functional_map_from_matrix
+from .surface_transfer import MIN_ACCEPTED_SHARE, SurfaceMatch, SurfaceOptions, closest_matches, input_points, match_surfaces
+
+
+def geometry_key(shape) -> str:
+    """A digest of a shape's active vertices (input units) and faces."""
+    digest = hashlib.blake2b(digest_size=12)
+    digest.update(np.ascontiguousarray(input_points(shape)).tobytes())
+    digest.update(np.ascontiguousarray(shape.mesh.faces).tobytes())
+    return digest.hexdigest()
+
+
+def closest_on(source, target) -> SurfacePoints:
+    """The closest source points of the target's active vertices, kept with the target per source geometry."""
+    return target.derive(("closest points on", geometry_key(source)), lambda: closest_matches(source, target))
+
+
+def around_choice(source, target, options: SurfaceOptions | None = None) -> MapChoice | None:
+    """``MapChoice("surface", …)`` when the target lies around part of the source
+    (:attr:`map_choice.AroundFigures.lies_around`), else None."""
+    options = options or SurfaceOptions()
+    figures = around_figures(source, target, options, closest_on(source, target))
+    if not figures.lies_around:
+        return None
+    return MapChoice("surface", figures.words(), figures.as_dict())
+
+
+def surface_estimate(source, target, k_source: int, k_target: int, options: SurfaceOptions | None = None,
+                     choice: MapChoice | None = None):
+    """A :class:`~ib_addon.correspondence.MapEstimate` of mode ``surface``: the matches, their pull-back Π and,
+    read only when asked for, ``C = Φ_Nᵀ A_N Π Φ_M``.
+
+    Refused (InputError) when less than ``MIN_ACCEPTED_SHARE`` of the target's area is accepted: the target
+    does not lie on the source as placed (other units, moved, or another body).
+    """
+    from .correspondence import MapEstimate, input_p2p
+
+    options = options or SurfaceOptions()
+    match: SurfaceMatch = match_surfaces(source, target, options, closest_on(source, target))
+    mass = target.mass
+    share = float(mass @ match.accepted / mass.sum())
+    if share < MIN_ACCEPTED_SHARE:
+        figures = around_figures(source, target, options, match.hit)
+        raise InputError(
+            f"only {100 * share:.1f} % of the target's area lies within {options.distance:g} × the source's size "
+            f"with agreeing normals (the target is {figures.size_ratio:.3g} × the source's size as placed): "
+            "place the target on the source in the same units, or raise the surface distance threshold"
+        )
+    pull_back = match.pull_back(source.vertex_count)
+    p2p = match.hit.nearest_corner(source.mesh.faces)
+    quality = {
+        "accepted_share": round(share, 4),
+        "mean_gap": round(float(mass @ match.hit.distance) / max(match.diagonal, 1e-300), 5),
+        "distance_threshold": round(options.distance * match.diagonal, 6),
+        "angle_threshold": options.angle,
+    }
+
+    def functional_map():
+        return functional_map_from_matrix(
+            target.spectrum(k_target).eigenvectors, target.mass, source.spectrum(k_source).eigenvectors, pull_back
+        )
+
+    if choice is not None:
+        quality["auto"] = choice.as_dict()
+    return MapEstimate(functional_map, "surface", p2p=input_p2p(source, target, p2p), quality=quality,
+                       pull_back=pull_back, surface=match, choice=choice)
