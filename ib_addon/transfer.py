@@ -283,8 +283,9 @@ def transfer_groups(
     """
     names, values = group_matrix(groups, source.input_vertex_count)
     k_source, k_target = settings.k, settings.target_k
-    check_k(source, k_source, "source")
-    check_k(target, k_target, "target")
+    if map_mode != "surface" or map_estimate is not None:
+        check_k(source, k_source, "source")
+        check_k(target, k_target, "target")
     clock = StageClock(["spectrum", "map", "basis", "coefficients", "transfer"], progress)
     with clock.stage("spectrum"):
         if map_estimate is None and needs_spectra(map_mode):
