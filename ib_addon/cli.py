@@ -87,6 +87,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="hybrid (default): the point map's pull-back where the map is continuous, the indicator basis where it "
              "tears; ib: the paper's eq. 13 alone; pointmap: the pull-back alone",
     )
+    add_surface_arguments(transfer)
+    add_skin_arguments(transfer)
     add_settings_arguments(transfer)
 
     match = commands.add_parser("match", help="estimate the point map from TARGET to SOURCE")
@@ -103,14 +105,53 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def add_surface_arguments(parser: argparse.ArgumentParser) -> None:
+    from .surface_transfer import DEFAULT_ANGLE, DEFAULT_DISTANCE
+
+    group = parser.add_argument_group("surface transfer (a target around part of the source: garments, parts, scans)")
+    group.add_argument("--surface-distance", type=float, default=DEFAULT_DISTANCE,
+                       help=f"accept a closest point within this share of the source's bounding-box diagonal "
+                            f"(default {DEFAULT_DISTANCE})")
+    group.add_argument("--surface-angle", type=float, default=DEFAULT_ANGLE,
+                       help=f"… whose normal is within this many degrees of the target's (default {DEFAULT_ANGLE:g})")
+    group.add_argument("--no-flipped-normals", action="store_true",
+                       help="do not turn back target pieces wound the other way before the normal test")
+    group.add_argument("--smoothing", type=int, default=0, help="smoothing passes over the inpainted vertices (default 0)")
+
+
+def add_skin_arguments(parser: argparse.ArgumentParser) -> None:
+    from .skin_weights import PARTITION_CHOICES
+
+    group = parser.add_argument_group("skin weights")
+    group.add_argument("--partition", default="auto", choices=PARTITION_CHOICES,
+                       help="keep the groups' partition of unity (auto, the default: when the source's rows sum to 1)")
+    group.add_argument("--normalize", action="store_true", help="make every target row sum to 1")
+    group.add_argument("--limit-total", type=int, default=0, help="at most this many groups per vertex (0: no limit)")
+    group.add_argument("--clean", type=float, default=0.0, help="drop weights below this (default 0)")
+
+
+def surface_options_from(args):
+    from .surface_transfer import SurfaceOptions
+
+    return SurfaceOptions(distance=args.surface_distance, angle=args.surface_angle,
+                          flipped_normals=not args.no_flipped_normals, smoothing=args.smoothing)
+
+
+def skin_options_from(args):
+    from .skin_weights import SkinOptions
+
+    return SkinOptions(partition=args.partition, normalize=args.normalize, limit_total=args.limit_total, clean=args.clean)
+
+
 def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
     from .correspondence import ALIGNMENTS, AUTOMATIC_LANDMARK_VERTICES, BOTH_DIRECTIONS_VERTICES, PROXY_ABOVE_VERTICES
 
-    modes = ["auto", "identity", "spatial", "intrinsic"] + (["p2p"] if with_p2p else [])
+    modes = ["auto", "identity", "spatial", "surface", "intrinsic"] + (["p2p"] if with_p2p else [])
     group = parser.add_argument_group("correspondence")
     group.add_argument("--map", default="auto", choices=modes,
-                       help="auto (default): identity for the same topology, spatial when the surfaces overlap (as placed, "
-                            "or in other units, moved or with another up axis), intrinsic otherwise")
+                       help="auto (default): identity for the same topology, spatial when the surfaces overlap, surface "
+                            "when the target lies around part of the source (garments, parts, partial scans), spatial when "
+                            "they overlap in other units, moved or with another up axis, intrinsic otherwise")
     if with_p2p:
         group.add_argument("--p2p", help=".npy: for each target vertex its source vertex (with --map p2p)")
     group.add_argument("--landmarks", help="text file of 'source_index target_index' lines (corresponding vertices)")
@@ -233,9 +274,10 @@ def estimate_for(args, source, target, k_source: int, k_target: int):
     if p2p is not None and args.map != "p2p":
         raise InputError("--p2p needs --map p2p")
     options = IntrinsicOptions(automatic_landmarks=args.auto_landmarks, both_directions=args.both_directions, proxy=args.proxy)
+    surface = surface_options_from(args) if hasattr(args, "surface_distance") else None
     return estimate_map(
         source, target, k_source, k_target, args.map, p2p=p2p, landmarks=landmarks, align=args.align, refine=args.refine,
-        options=options,
+        options=options, surface=surface,
     )
 
 
@@ -248,17 +290,24 @@ def run_transfer(args) -> None:
     source = Shape.from_file(args.source)
     target = Shape.from_file(args.target)
     groups = io.load_groups(args.groups)
-    check_k(source, settings.k, "source")
-    check_k(target, settings.target_k, "target")
+    skin = skin_options_from(args)
+    surface_options_from(args)  # checked before any work
     progress = progress_callback(args)
-    spectra = [(source, settings.k)]
-    if not pulls_back_through_known_map(source, target, settings, args.map):
-        spectra.append((target, settings.target_k))
-    prepare_spectra(spectra, args, progress)
-    estimate = estimate_for(args, source, target, settings.k, settings.target_k)
+    if takes_surface_transfer(args, source, target):  # no spectra needed
+        estimate = estimate_for(args, source, target, settings.k, settings.target_k)
+    else:
+        check_k(source, settings.k, "source")
+        check_k(target, settings.target_k, "target")
+        spectra = [(source, settings.k)]
+        if not pulls_back_through_known_map(source, target, settings, args.map):
+            spectra.append((target, settings.target_k))
+        prepare_spectra(spectra, args, progress)
+        estimate = estimate_for(args, source, target, settings.k, settings.target_k)
     result = transfer_groups(
-        source, target, groups, settings, map_estimate=estimate, progress=later_stages(progress)
+        source, target, groups, settings, map_estimate=estimate, progress=later_stages(progress), skin=skin
     )
+    if result.report.get("choice", {}).get("by") == "auto":
+        print(f"map: {result.report['choice']['mode']}: {result.report['choice']['reason']}", file=sys.stderr)
     result.report.update({"source": args.source, "target": args.target})
     for warning in result.report["warnings"]:
         print(f"warning: {warning}", file=sys.stderr)
@@ -267,6 +316,21 @@ def run_transfer(args) -> None:
         io.save_array(args.p2p_out, point_map_of(estimate, source, target))
     if args.report:
         io.save_json(args.report, result.report)
+
+
+def takes_surface_transfer(args, source, target) -> bool:
+    """``--map surface``, or auto's choice of it (:func:`ib_addon.surface_estimate.around_choice`, after the
+    identity and overlap tests that come first)."""
+    if args.map == "surface":
+        return True
+    if args.map != "auto":
+        return False
+    from .correspondence import same_topology, surfaces_overlap
+    from .surface_estimate import around_choice
+
+    if same_topology(source, target) or surfaces_overlap(source, target)[0]:
+        return False
+    return around_choice(source, target, surface_options_from(args)) is not None
 
 
 def point_map_of(estimate, source, target):
