@@ -1,0 +1,196 @@
+"""Skin weights onto garments cut from the bundled MakeHuman body, scored by how the garments deform.
+
+``python -m ib_addon bench garments [--quick] [--no-blender] [--no-intrinsic] [--speed]``
+
+Each garment is cut from the body by body part (the strongest part of its
+faces), subdivided (other connectivity) and pushed out along the body's
+normals by a tight offset (1 cm) and by a loose, varying one (2 to 5 cm).
+The truth of a garment vertex is the body's skin weights (163 bones) at the
+body point it came from. Methods: ours with ``auto`` and no options, Blender's
+Data Transfer (nearest face interpolated) and the intrinsic route. Scores:
+mean total-variation distance of weight rows (½ Σ|w - w*|), strongest-bone
+accuracy, partition-of-unity error (max |Σ w - 1|), and the deformation
+error: the mean distance between the garment skinned (linear blend skinning
+with the body's rig) with the transferred and with the true weights, over
+``POSES``, in mm and as a share of the body's height.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+import trimesh
+
+from .. import Shape, transfer_groups
+from ..alignment import SurfaceIndex
+from ..settings import Settings
+from .makehuman import POSES, Body, bone_transforms, body_part_weights, load_body
+
+#: Poses of the deformation error.
+DEFORM_POSES = ("arms_up", "left_leg_raised", "sitting", "torso_twist", "walking", "bend_forward")
+
+#: Garment -> body parts it covers.
+GARMENTS = {
+    "shirt": ("chest", "abdomen", "upper_arm.L", "upper_arm.R"),
+    "long_shirt": ("chest", "abdomen", "upper_arm.L", "upper_arm.R", "forearm.L", "forearm.R"),
+    "trousers": ("pelvis", "thigh.L", "thigh.R", "shin.L", "shin.R"),
+    "dress": ("chest", "abdomen", "pelvis", "thigh.L", "thigh.R"),
+    "hood": ("head", "neck"),
+}
+
+#: (garment, offset) cases run by default and by --quick.
+CASES = [(g, o) for g in GARMENTS for o in ("tight", "loose")]
+QUICK_CASES = [("shirt", "tight"), ("trousers", "loose")]
+
+
+def cut(body: Body, parts: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """The body faces whose three vertices' strongest part is among ``parts`` (a hood: the back half of the head)."""
+    names, weights = body_part_weights(body)
+    strongest = np.argmax(weights, axis=1)
+    chosen = [names.index(p) for p in parts]
+    keep = np.all(np.isin(strongest[body.faces], chosen), axis=1)
+    if "head" in parts:
+        head = body.vertices[strongest == names.index("head")]
+        keep &= np.all(body.vertices[body.faces][:, :, 2] < head[:, 2].mean() + 0.02, axis=1)
+    faces = body.faces[keep]
+    used = np.unique(faces)
+    remap = -np.ones(body.vertices.shape[0], dtype=np.int64)
+    remap[used] = np.arange(used.size)
+    return body.vertices[used], remap[faces]
+
+
+def offset_of(kind: str, points: np.ndarray) -> np.ndarray:
+    """1 cm (tight), or 2 to 5 cm varying smoothly over the garment (loose)."""
+    if kind == "tight":
+        return np.full(points.shape[0], 0.01)
+    wave = 0.5 + 0.5 * np.sin(9.0 * points[:, 1] + 5.0 * points[:, 0]) * np.cos(7.0 * points[:, 2])
+    return 0.02 + 0.03 * wave
+
+
+def garment(body: Body, name: str, kind: str, subdivisions: int = 1):
+    """Rest positions, faces and true weights (n × 163) of a garment; see the module docstring."""
+    vertices, faces = cut(body, GARMENTS[name])
+    for _ in range(subdivisions):
+        vertices, faces = trimesh.remesh.subdivide(vertices, faces)
+    hit = SurfaceIndex(body.vertices, body.faces).closest(vertices)
+    face, bary = hit.face, hit.weights
+    truth = np.einsum("ij,ijk->ik", bary, body.bone_weights[body.faces[face]])
+    normals = trimesh.Trimesh(body.vertices, body.faces, process=False).vertex_normals
+    normal = np.einsum("ij,ijk->ik", bary, normals[body.faces[face]])
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    return vertices + offset_of(kind, vertices)[:, None] * normal, faces, truth
+
+
+def skinned(body: Body, vertices: np.ndarray, weights: np.ndarray, pose: str) -> np.ndarray:
+    """Linear blend skinning: ``x' = Σ_b w_b (A_b x + t_b)`` with the body's rig posed."""
+    linear, offset = bone_transforms(body, POSES[pose])
+    blended = (weights @ linear.reshape(-1, 9)).reshape(-1, 3, 3)
+    return np.einsum("nij,nj->ni", blended, vertices) + weights @ offset
+
+
+def scores(body: Body, vertices, weights, truth, height: float) -> dict:
+    """TV distance, strongest-bone accuracy, partition-of-unity error, deformation error (mm, share of height)."""
+    deform = np.mean([np.linalg.norm(skinned(body, vertices, weights, p) - skinned(body, vertices, truth, p), axis=1).mean()
+                      for p in DEFORM_POSES])
+    return {
+        "tv": float(0.5 * np.abs(weights - truth).sum(axis=1).mean()),
+        "accuracy": float(np.mean(np.argmax(weights, axis=1) == np.argmax(truth, axis=1))),
+        "partition": float(np.max(np.abs(weights.sum(axis=1) - 1.0))),
+        "deform_mm": float(1000 * deform),
+        "deform_height": float(deform / height),
+    }
+
+
+def blender_available() -> bool:
+    try:
+        import bpy  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def row(case: str, method: str, figures: dict, seconds: float, extra: str = "") -> dict:
+    print(f"{case:<22} {method:<16} {figures['tv']:7.4f} {figures['accuracy']:7.3f} {figures['partition']:9.2e} "
+          f"{figures['deform_mm']:9.2f} {100 * figures['deform_height']:8.3f} {seconds:7.2f}  {extra}", flush=True)
+    return {"case": case, "method": method, **figures, "seconds": seconds}
+
+
+def run_case(body, source, groups, case, vertices, faces, truth, height, use_blender, use_intrinsic) -> list[dict]:
+    rows = []
+    target = Shape(vertices, faces)
+    start = time.perf_counter()
+    result = transfer_groups(source, target, groups, Settings(), map_mode="auto")
+    ours = result.weights
+    rows.append(row(case, "ours (auto)", scores(body, vertices, ours, truth, height), time.perf_counter() - start,
+                    result.report["choice"]["mode"]))
+    if use_blender:
+        from .blender_baseline import data_transfer
+
+        start = time.perf_counter()
+        dt = data_transfer(body.vertices, body.faces, groups, vertices, faces)
+        rows.append(row(case, "data transfer", scores(body, vertices, dt, truth, height), time.perf_counter() - start))
+    if use_intrinsic:
+        start = time.perf_counter()
+        intrinsic = transfer_groups(source, Shape(vertices, faces), groups, Settings(), map_mode="intrinsic").weights
+        rows.append(row(case, "intrinsic", scores(body, vertices, intrinsic, truth, height), time.perf_counter() - start))
+    return rows
+
+
+def other_characters(body, source, groups, height, use_blender, seeds=(1, 2)) -> list[dict]:
+    """The bench's other subjects (:mod:`bench.variants`) at rest, subdivided (other connectivity), scored alike."""
+    from .variants import subject_variant
+
+    rows = []
+    for seed in seeds:
+        shaped = subject_variant(body, seed=seed, pose=None)
+        vertices, faces = trimesh.remesh.subdivide(shaped, body.faces)
+        # subdivided vertices are edge midpoints: their true weights are the mean of the two ends
+        edges = trimesh.Trimesh(shaped, body.faces, process=False).edges_unique
+        truth = np.vstack([body.bone_weights, 0.5 * (body.bone_weights[edges[:, 0]] + body.bone_weights[edges[:, 1]])])
+        if truth.shape[0] != vertices.shape[0]:
+            continue
+        rows += run_case(body, source, groups, f"subject {seed}", vertices, faces, truth, height, use_blender, True)
+    return rows
+
+
+def speed(body, source, groups) -> None:
+    """Seconds for a 20K-vertex garment once the source's data is cached (the second of two garments)."""
+    vertices, faces, _ = garment(body, "long_shirt", "loose", subdivisions=2)
+    warm_vertices, warm_faces, _ = garment(body, "shirt", "loose")
+    transfer_groups(source, Shape(warm_vertices, warm_faces), groups, map_mode="auto")  # builds the source's index
+    target = Shape(vertices, faces)
+    start = time.perf_counter()
+    result = transfer_groups(source, target, groups, map_mode="auto")
+    seconds = time.perf_counter() - start
+    print(f"speed: {vertices.shape[0]} garment vertices, {len(groups)} groups, map {result.report['map']['mode']}: "
+          f"{seconds:.2f} s (source cached; stages {result.report['seconds']})")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m ib_addon bench garments", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help=f"only {', '.join('/'.join(c) for c in QUICK_CASES)}, no other characters")
+    parser.add_argument("--no-blender", action="store_true", help="skip Blender's Data Transfer")
+    parser.add_argument("--no-intrinsic", action="store_true", help="skip the intrinsic route on the garments")
+    parser.add_argument("--speed", action="store_true", help="only time a 20K-vertex garment with the source cached")
+    args = parser.parse_args(argv)
+    body = load_body()
+    source = Shape(body.vertices, body.faces)
+    groups = {name: body.bone_weights[:, j] for j, name in enumerate(body.bone_names)}
+    if args.speed:
+        speed(body, source, groups)
+        return 0
+    height = float(np.ptp(body.vertices[:, 1]))
+    use_blender = not args.no_blender and blender_available()
+    print(f"{'case':<22} {'method':<16} {'TV':>7} {'acc':>7} {'PoU err':>9} {'def mm':>9} {'def %h':>8} {'s':>7}  map")
+    rows = []
+    for name, kind in (QUICK_CASES if args.quick else CASES):
+        vertices, faces, truth = garment(body, name, kind)
+        rows += run_case(body, source, groups, f"{name} {kind}", vertices, faces, truth, height, use_blender,
+                         not args.no_intrinsic and not args.quick)
+    if not args.quick:
+        rows += other_characters(body, source, groups, height, use_blender)
+    print(f"body height {height:.3f} m; deformation over {', '.join(DEFORM_POSES)}", file=sys.stderr)
+    return 0
