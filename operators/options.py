@@ -12,6 +12,8 @@ from ..ib_addon import InputError, Settings, estimate_map
 from ..ib_addon.correspondence import IntrinsicOptions
 from ..ib_addon.landmarks import landmarks_from_groups
 from ..ib_addon.settings import DEFAULT_TAUS
+from ..ib_addon.skin_weights import SkinOptions
+from ..ib_addon.surface_transfer import SurfaceOptions
 
 
 @dataclass(frozen=True)
@@ -34,6 +36,11 @@ class Options:
     weight_mode: str
     color_attribute: str | None
     use_evaluated: bool
+    surface: SurfaceOptions = SurfaceOptions()
+    skin: SkinOptions = SkinOptions()
+    keep_names: bool = False
+    deform_only: bool = False
+    copy_armature: bool = False
 
 
 def typed(value: float) -> float:
@@ -81,6 +88,13 @@ def read_options(props) -> Options:
         weight_mode=props.weight_mode.lower(),
         color_attribute=props.color_attribute_name if props.use_color_attribute else None,
         use_evaluated=props.mesh_source == 'EVALUATED',
+        surface=SurfaceOptions(distance=typed(props.surface_distance), angle=typed(props.surface_angle),
+                               flipped_normals=props.flipped_normals, smoothing=props.smoothing),
+        skin=SkinOptions(partition=props.partition.lower(), normalize=props.normalize, limit_total=props.limit_total,
+                         clean=typed(props.clean)),
+        keep_names=props.keep_names,
+        deform_only=props.deform_only,
+        copy_armature=props.copy_armature,
     )
 
 
@@ -160,7 +174,29 @@ def group_names(obj, options: Options) -> list[str]:
 
 
 def output_names(names: list[str], options: Options) -> list[str]:
-    return [name + options.suffix for name in names]
+    """The source's names with the suffix, or as they are with Keep Names."""
+    return list(names) if options.keep_names else [name + options.suffix for name in names]
+
+
+def source_armature(obj):
+    """The armature object of the source's first Armature modifier, else of its armature parent, else None."""
+    for modifier in obj.modifiers:
+        if modifier.type == 'ARMATURE' and modifier.object is not None:
+            return modifier.object
+    parent = obj.parent
+    return parent if parent is not None and parent.type == 'ARMATURE' else None
+
+
+def deform_groups(obj, names: list[str]) -> list[str]:
+    """The groups named after the deforming bones of the source's armature (InputError without one)."""
+    armature = source_armature(obj)
+    if armature is None:
+        raise InputError(f"{obj.name!r} has no armature (an Armature modifier or an armature parent): Deform Bones Only needs one")
+    deform = {bone.name for bone in armature.data.bones if bone.use_deform}
+    kept = [name for name in names if name in deform]
+    if not kept:
+        raise InputError(f"no vertex group of {obj.name!r} is named after a deforming bone of {armature.name!r}")
+    return kept
 
 
 def check_outputs(obj, names: list[str], options: Options) -> None:
@@ -171,7 +207,7 @@ def check_outputs(obj, names: list[str], options: Options) -> None:
     if too_long:
         raise InputError(f"the group name {too_long[0]!r} is longer than Blender allows; shorten the suffix")
     existing = [obj.vertex_groups.get(name) for name in names]
-    if not options.replace:
+    if not (options.replace or options.keep_names):
         taken = [group.name for group in existing if group is not None]
         if taken:
             raise InputError(

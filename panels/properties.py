@@ -13,11 +13,14 @@ from bpy.props import (
 
 from ..ib_addon.correspondence import AUTOMATIC_LANDMARK_VERTICES, BOTH_DIRECTIONS_VERTICES, MAP_MODES, PROXY_ABOVE_VERTICES
 from ..ib_addon.settings import DEFAULT_GAMMA, DEFAULT_K, DEFAULT_MAX_SAMPLES, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO
+from ..ib_addon.surface_transfer import DEFAULT_ANGLE, DEFAULT_DISTANCE
 
 MAP_MODE_ITEMS = [
     ("AUTO", "Automatic", "Choose the map from the meshes: identity when the topology matches, else spatial or intrinsic"),
     ("IDENTITY", "Identity", "Same vertex count and order (for example a posed or sculpted copy)"),
     ("SPATIAL", "Spatial", "Match vertices by position in world space (meshes overlap, connectivity may differ)"),
+    ("SURFACE", "Surface", "A target around part of the source (garment, accessory, body part, partial scan): closest points "
+     "accepted by distance and normal angle, the rest inpainted"),
     ("INTRINSIC", "Intrinsic", "Match the shapes' intrinsic geometry (different poses and connectivity)"),
 ]
 
@@ -168,6 +171,56 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         off="The intrinsic map on the meshes themselves",
         above=True,
     )
+    surface_distance: FloatProperty(
+        name="Distance",
+        description="Surface transfer: accept a closest point within this share of the source's bounding-box diagonal",
+        default=DEFAULT_DISTANCE, min=0.0001, soft_max=0.5, precision=3,
+    )
+    surface_angle: FloatProperty(
+        name="Normal Angle",
+        description="Surface transfer: accept a closest point whose normal is within this many degrees of the vertex's",
+        default=DEFAULT_ANGLE, min=0.1, max=180.0,
+    )
+    flipped_normals: BoolProperty(
+        name="Turn Back Flipped Pieces",
+        description="Surface transfer: a target piece wound the other way round has its normals turned back first",
+        default=True,
+    )
+    smoothing: IntProperty(
+        name="Smoothing", description="Surface transfer: smoothing passes over the inpainted vertices", default=0, min=0, soft_max=20,
+    )
+
+    # Skin weights.
+    keep_names: BoolProperty(
+        name="Keep Names",
+        description="Write the groups under the source's names, without the suffix, replacing groups of those names",
+        default=False,
+    )
+    deform_only: BoolProperty(
+        name="Deform Bones Only",
+        description="With an armature on the source, transfer only the groups of its deforming bones",
+        default=False,
+    )
+    copy_armature: BoolProperty(
+        name="Copy Armature",
+        description="Give each target the source's Armature modifier (same armature object) and its parent",
+        default=False,
+    )
+    partition: EnumProperty(
+        name="Partition of Unity",
+        items=[
+            ("AUTO", "Auto", "Keep it when the source's groups sum to one at every vertex"),
+            ("ON", "On", "The source's groups are skin weights: every target vertex's weights sum to one"),
+            ("OFF", "Off", "Leave the rows as they come"),
+        ],
+        default="AUTO",
+    )
+    normalize: BoolProperty(name="Normalize", description="Make every target vertex's weights sum to one", default=False)
+    limit_total: IntProperty(
+        name="Limit Total", description="At most this many groups per vertex, the strongest (0: no limit; 4 for game engines)",
+        default=0, min=0, soft_max=8,
+    )
+    clean: FloatProperty(name="Clean", description="Drop weights below this", default=0.0, min=0.0, max=0.99, precision=3)
     landmark_name: StringProperty(
         name="Landmark Name",
         description="Name for Mark Landmark: the selected vertex becomes the group prefix_name",

@@ -103,6 +103,13 @@ class VIEW3D_PT_ib_map(IBPanel, bpy.types.Panel):
         sub.prop(props, "automatic_landmarks")
         sub.prop(props, "both_directions")
         sub.prop(props, "proxy")
+        sub = layout.column()
+        sub.active = props.map_mode in {'SURFACE', 'AUTO'}
+        sub.label(text="Surface transfer (garments, parts, scans)")
+        sub.prop(props, "surface_distance")
+        sub.prop(props, "surface_angle")
+        sub.prop(props, "flipped_normals")
+        sub.prop(props, "smoothing")
         layout.prop(props, "use_landmarks")
         sub = layout.column()
         sub.active = props.use_landmarks
@@ -142,6 +149,23 @@ class VIEW3D_PT_ib_groups(IBPanel, bpy.types.Panel):
         sub.prop(props, "color_attribute_name")
 
 
-classes = (IB_UL_taus, IB_UL_groups, VIEW3D_PT_ib_main, VIEW3D_PT_ib_basis, VIEW3D_PT_ib_map, VIEW3D_PT_ib_groups)
+class VIEW3D_PT_ib_skin(IBPanel, bpy.types.Panel):
+    bl_label = "Skin Weights"
+    bl_parent_id = "VIEW3D_PT_ib_main"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout, props = settings_layout(self.layout, context)
+        layout.prop(props, "keep_names")
+        layout.prop(props, "deform_only")
+        layout.prop(props, "copy_armature")
+        layout.prop(props, "partition")
+        layout.prop(props, "normalize")
+        layout.prop(props, "limit_total")
+        layout.prop(props, "clean")
+
+
+classes = (IB_UL_taus, IB_UL_groups, VIEW3D_PT_ib_main, VIEW3D_PT_ib_basis, VIEW3D_PT_ib_map, VIEW3D_PT_ib_groups,
+           VIEW3D_PT_ib_skin)
 
 register, unregister = bpy.utils.register_classes_factory(classes)

@@ -879,6 +879,7 @@ SCENARIOS = {
     "reload": scenario_reload,
     "human": scenario_human,
     "pieces": scenario_pieces,
+    "rigging": lambda: __import__("rigging").scenario_rigging(enable, settings, call),
 }
 
 

@@ -1,0 +1,101 @@
+"""An armature-deformed MakeHuman body and a shirt cut from it: the Transfer operator rigs the shirt."""
+
+from __future__ import annotations
+
+import bpy
+import numpy as np
+from mathutils import Quaternion
+
+import scenes
+
+#: Bones turned for the posed check (local axis, degrees).
+POSE = {"upperarm01.L": ((0.0, 0.0, 1.0), 60.0), "lowerarm01.R": ((1.0, 0.0, 0.0), 70.0),
+        "spine03": ((0.0, 1.0, 0.0), 25.0), "neck01": ((1.0, 0.0, 0.0), 20.0)}
+
+
+def armature_object(body):
+    """The rig as real bpy bones (heads, tails, parents from the bundled rig), all deforming."""
+    data = bpy.data.armatures.new("Rig")
+    rig = bpy.data.objects.new("Rig", data)
+    bpy.context.scene.collection.objects.link(rig)
+    bpy.context.view_layer.objects.active = rig
+    bpy.ops.object.mode_set(mode='EDIT')
+    bones = []
+    for name, head, tail in zip(body.bone_names, body.bone_heads, body.bone_tails):
+        bone = data.edit_bones.new(name)
+        bone.head = tuple(map(float, head))
+        bone.tail = tuple(map(float, tail if np.linalg.norm(tail - head) > 1e-4 else head + [0.0, 0.01, 0.0]))
+        bone.use_deform = True
+        bones.append(bone)
+    for bone, parent in zip(bones, body.bone_parents):
+        if parent >= 0:
+            bone.parent = bones[parent]
+    bpy.ops.object.mode_set(mode='OBJECT')
+    return rig
+
+
+def write_weights(obj, names, weights) -> None:
+    for j, name in enumerate(names):
+        group = obj.vertex_groups.new(name=name)
+        column = weights[:, j]
+        for value in np.unique(column[column > 0]):
+            group.add(np.flatnonzero(column == value).tolist(), float(value), 'REPLACE')
+
+
+def evaluated_positions(obj) -> np.ndarray:
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        values = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+        mesh.vertices.foreach_get("co", values)
+        matrix = np.array(evaluated.matrix_world)
+        return values.reshape(-1, 3).astype(np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
+    finally:
+        evaluated.to_mesh_clear()
+
+
+def scenario_rigging(enable, settings, call) -> dict:
+    from ib_addon.alignment import SurfaceIndex
+    from ib_addon.bench.garments import garment, offset_of, cut, GARMENTS
+    from ib_addon.bench.makehuman import load_body
+
+    enable()
+    scenes.clear_scene()
+    body_data = load_body()
+    rig = armature_object(body_data)
+    body = scenes.mesh_object("Body", body_data.vertices, body_data.faces)
+    write_weights(body, body_data.bone_names, body_data.bone_weights)
+    body.vertex_groups.new(name="paint_mask")  # not a bone: left out with Deform Bones Only
+    modifier = body.modifiers.new("Armature", 'ARMATURE')
+    modifier.object = rig
+    body.parent = rig
+    vertices, faces, _ = garment(body_data, "long_shirt", "loose")
+    rest_offset = offset_of("loose", cut(body_data, GARMENTS["long_shirt"])[0])
+    shirt = scenes.mesh_object("Shirt", vertices, faces)
+    s = settings()
+    s.keep_names = s.deform_only = s.copy_armature = True
+    s.use_color_attribute = False
+    scenes.select(body, shirt)
+    out = {"transfer": call(bpy.ops.object.ib_transfer_groups)}
+    deform = [b.name for b in rig.data.bones if b.use_deform]
+    out["bones"] = len(deform)
+    out["shirt_groups"] = sorted(g.name for g in shirt.vertex_groups)
+    out["has_deform_names"] = sorted(deform) == out["shirt_groups"]
+    out["armature_modifiers"] = [m.object.name for m in shirt.modifiers if m.type == 'ARMATURE' and m.object]
+    out["parent"] = shirt.parent.name if shirt.parent else None
+    rest_shirt = evaluated_positions(shirt)
+    rest_gap = SurfaceIndex(evaluated_positions(body), body_data.faces).closest(rest_shirt).distance
+    for name, (axis, angle) in POSE.items():
+        bone = rig.pose.bones[name]
+        bone.rotation_mode = 'QUATERNION'
+        bone.rotation_quaternion = Quaternion(axis, np.radians(angle))
+    bpy.context.view_layer.update()
+    posed_body, posed_shirt = evaluated_positions(body), evaluated_positions(shirt)
+    gap = SurfaceIndex(posed_body, body_data.faces).closest(posed_shirt).distance
+    out["moved_max"] = float(np.linalg.norm(posed_shirt - rest_shirt, axis=1).max())
+    out["rest_gap_max"] = float(rest_gap.max())
+    out["gap_change_p95"] = float(np.percentile(np.abs(gap - rest_gap), 95))
+    out["gap_p99"] = float(np.percentile(gap, 99))
+    out["offset_max"] = float(rest_offset.max())
+    return out
