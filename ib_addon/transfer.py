@@ -283,9 +283,11 @@ def transfer_groups(
     """
     names, values = group_matrix(groups, source.input_vertex_count)
     k_source, k_target = settings.k, settings.target_k
-    if map_mode != "surface" or map_estimate is not None:
+    # the surface transfer needs no spectra: auto checks k once its choice is known
+    if map_estimate is not None and map_estimate.mode != "surface" or map_estimate is None and map_mode != "surface":
         check_k(source, k_source, "source")
-        check_k(target, k_target, "target")
+        if map_estimate is not None or map_mode != "auto":
+            check_k(target, k_target, "target")
     clock = StageClock(["spectrum", "map", "basis", "coefficients", "transfer"], progress)
     with clock.stage("spectrum"):
         if map_estimate is None and needs_spectra(map_mode):
@@ -297,6 +299,8 @@ def transfer_groups(
         if map_estimate is None:
             map_estimate = estimate_map(source, target, k_source, k_target, map_mode, p2p=p2p, surface=surface, **map_options)
     source_partition = is_partition_of_unity(source.from_input(values))
+    if map_estimate.mode != "surface":
+        check_k(target, k_target, "target")
     if map_estimate.mode == "surface":
         return surface_result(source, target, names, values, map_estimate, settings, skin, locked, source_partition, clock)
     with clock.stage("basis"):
