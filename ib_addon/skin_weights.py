@@ -95,16 +95,29 @@ def normalize_rows(weights: np.ndarray, totals: np.ndarray, locked: np.ndarray |
     stays as it is without one.
     """
     weights = np.array(weights, dtype=np.float64, copy=True)
-    locked = np.zeros(weights.shape[1], dtype=bool) if locked is None else np.asarray(locked, dtype=bool)
-    free = ~locked
-    locked_sum = weights[:, locked].sum(axis=1)
-    room = np.maximum(np.asarray(totals, dtype=np.float64) - locked_sum, 0.0)
-    if fallback is not None:
-        empty = (weights[:, free].sum(axis=1) <= 0) & (room > 0)
-        weights[np.ix_(empty, free)] = np.maximum(np.asarray(fallback, dtype=np.float64)[np.ix_(empty, free)], 0.0)
-    free_sum = weights[:, free].sum(axis=1)
+    totals = np.broadcast_to(np.asarray(totals, dtype=np.float64), (weights.shape[0],))
+    if locked is None or not np.any(locked):
+        free_sum = weights.sum(axis=1)
+        room = totals
+        locked_columns = None
+    else:
+        locked_columns = np.asarray(locked, dtype=bool)
+        free_sum = weights[:, ~locked_columns].sum(axis=1)
+        room = np.maximum(totals - weights[:, locked_columns].sum(axis=1), 0.0)
+    empty = np.flatnonzero((free_sum <= 0) & (room > 0))
+    if fallback is not None and empty.size:
+        rows = np.maximum(np.asarray(fallback, dtype=np.float64)[empty], 0.0)
+        if locked_columns is not None:
+            rows[:, locked_columns] = weights[np.ix_(empty, np.flatnonzero(locked_columns))]
+            free_sum[empty] = rows[:, ~locked_columns].sum(axis=1)
+        else:
+            free_sum[empty] = rows.sum(axis=1)
+        weights[empty] = rows
     scale = np.where(free_sum > 0, room / np.maximum(free_sum, np.finfo(float).tiny), 0.0)
-    weights[:, free] *= scale[:, None]
+    if locked_columns is None:
+        weights *= scale[:, None]
+    else:
+        weights[:, ~locked_columns] *= scale[:, None]
     return weights
 
 

@@ -258,6 +258,7 @@ class SurfaceResult:
     weights: np.ndarray
     accepted: np.ndarray
     figures: dict
+    pulled: np.ndarray  # the closest points' weights, Π values
 
 
 def surface_weights(source, target, values: np.ndarray, match: SurfaceMatch) -> SurfaceResult:
@@ -294,4 +295,4 @@ def surface_weights(source, target, values: np.ndarray, match: SurfaceMatch) -> 
         "distance_threshold": round(match.options.distance * match.diagonal, 6),
         "angle_threshold": match.options.angle,
     }
-    return SurfaceResult(out, accepted, figures)
+    return SurfaceResult(out, accepted, figures, pulled)

@@ -367,8 +367,7 @@ def surface_result(source: Shape, target: Shape, names: list[str], values: np.nd
     with clock.stage("transfer"):
         active_values = source.from_input(values)
         result = surface_weights(source, target, active_values, estimate.surface)
-        pulled = estimate.surface.pull_back(source.vertex_count) @ active_values
-        finished, skin_figures = finish_skin_weights(result.weights, skin, source_partition, locked, fallback=pulled)
+        finished, skin_figures = finish_skin_weights(result.weights, skin, source_partition, locked, fallback=result.pulled)
         weights = np.clip(target.to_input(finished), 0.0, 1.0)
     clock.done()
     report = {

@@ -18,6 +18,7 @@ with the body's rig) with the transferred and with the true weights, over
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 
@@ -30,7 +31,7 @@ from ..settings import Settings
 from .makehuman import POSES, Body, bone_transforms, body_part_weights, load_body
 
 #: Poses of the deformation error.
-DEFORM_POSES = ("arms_up", "left_leg_raised", "sitting", "torso_twist", "walking", "bend_forward")
+DEFORM_POSES = ("arms_up", "left_leg_raised", "sitting", "torso_twist", "walking", "bend_forward", "head_turned")
 
 #: Garment -> body parts it covers.
 GARMENTS = {
@@ -118,7 +119,7 @@ def row(case: str, method: str, figures: dict, seconds: float, extra: str = "") 
     return {"case": case, "method": method, **figures, "seconds": seconds}
 
 
-def run_case(body, source, groups, case, vertices, faces, truth, height, use_blender, use_intrinsic) -> list[dict]:
+def run_case(body, source, groups, case, vertices, faces, truth, height, use_blender, use_intrinsic, combine=False) -> list[dict]:
     rows = []
     target = Shape(vertices, faces)
     start = time.perf_counter()
@@ -134,9 +135,27 @@ def run_case(body, source, groups, case, vertices, faces, truth, height, use_ble
         rows.append(row(case, "data transfer", scores(body, vertices, dt, truth, height), time.perf_counter() - start))
     if use_intrinsic:
         start = time.perf_counter()
-        intrinsic = transfer_groups(source, Shape(vertices, faces), groups, Settings(), map_mode="intrinsic").weights
+        intrinsic_target = Shape(vertices, faces)
+        intrinsic = transfer_groups(source, intrinsic_target, groups, Settings(), map_mode="intrinsic").weights
         rows.append(row(case, "intrinsic", scores(body, vertices, intrinsic, truth, height), time.perf_counter() - start))
+        if combine:
+            start = time.perf_counter()
+            both = combined(source, intrinsic_target, groups, intrinsic)
+            rows.append(row(case, "surface+intr.", scores(body, vertices, both, truth, height), time.perf_counter() - start))
     return rows
+
+
+def combined(source, target, groups, intrinsic: np.ndarray) -> np.ndarray:
+    """The surface transfer's accepted rows (closest points), the intrinsic route's rows elsewhere
+    (instead of inpainting), rows normalised to one: whether the two together help on whole bodies."""
+    from ..skin_weights import normalize_rows
+    from ..surface_transfer import match_surfaces
+
+    match = match_surfaces(source, target)
+    values = np.stack([source.from_input(groups[name]) for name in groups], axis=1)
+    pulled = match.pull_back(source.vertex_count) @ values
+    active = np.where(match.accepted[:, None], pulled, target.from_input(intrinsic))
+    return target.to_input(normalize_rows(np.maximum(active, 0.0), np.ones(active.shape[0])))
 
 
 def other_characters(body, source, groups, height, use_blender, seeds=(1, 2)) -> list[dict]:
@@ -152,21 +171,25 @@ def other_characters(body, source, groups, height, use_blender, seeds=(1, 2)) ->
         truth = np.vstack([body.bone_weights, 0.5 * (body.bone_weights[edges[:, 0]] + body.bone_weights[edges[:, 1]])])
         if truth.shape[0] != vertices.shape[0]:
             continue
-        rows += run_case(body, source, groups, f"subject {seed}", vertices, faces, truth, height, use_blender, True)
+        rows += run_case(body, source, groups, f"subject {seed}", vertices, faces, truth, height, use_blender, True, True)
     return rows
 
 
 def speed(body, source, groups) -> None:
-    """Seconds for a 20K-vertex garment once the source's data is cached (the second of two garments)."""
-    vertices, faces, _ = garment(body, "long_shirt", "loose", subdivisions=2)
+    """Seconds (wall and CPU) for a 20K-vertex garment once the source's data is cached (its closest-point
+    index, built by a first garment): loose trousers, subdivided twice."""
     warm_vertices, warm_faces, _ = garment(body, "shirt", "loose")
     transfer_groups(source, Shape(warm_vertices, warm_faces), groups, map_mode="auto")  # builds the source's index
+    vertices, faces, _ = garment(body, "trousers", "loose", subdivisions=2)
     target = Shape(vertices, faces)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     result = transfer_groups(source, target, groups, map_mode="auto")
-    seconds = time.perf_counter() - start
+    seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
+    load = ""
+    if hasattr(os, "getloadavg"):
+        load = f", load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
     print(f"speed: {vertices.shape[0]} garment vertices, {len(groups)} groups, map {result.report['map']['mode']}: "
-          f"{seconds:.2f} s (source cached; stages {result.report['seconds']})")
+          f"{seconds:.2f} s wall, {cpu:.2f} s CPU (source cached{load}; stages {result.report['seconds']})")
 
 
 def main(argv=None) -> int:
@@ -175,6 +198,8 @@ def main(argv=None) -> int:
     parser.add_argument("--no-blender", action="store_true", help="skip Blender's Data Transfer")
     parser.add_argument("--no-intrinsic", action="store_true", help="skip the intrinsic route on the garments")
     parser.add_argument("--speed", action="store_true", help="only time a 20K-vertex garment with the source cached")
+    parser.add_argument("--cases", nargs="+", metavar="GARMENT:OFFSET", help="only these cases, e.g. shirt:loose trousers:tight")
+    parser.add_argument("--no-characters", action="store_true", help="skip the other characters")
     args = parser.parse_args(argv)
     body = load_body()
     source = Shape(body.vertices, body.faces)
@@ -186,11 +211,17 @@ def main(argv=None) -> int:
     use_blender = not args.no_blender and blender_available()
     print(f"{'case':<22} {'method':<16} {'TV':>7} {'acc':>7} {'PoU err':>9} {'def mm':>9} {'def %h':>8} {'s':>7}  map")
     rows = []
-    for name, kind in (QUICK_CASES if args.quick else CASES):
+    cases = QUICK_CASES if args.quick else CASES
+    if args.cases:
+        cases = [tuple(c.split(":", 1)) for c in args.cases]
+        unknown = [c for c in cases if c not in CASES]
+        if unknown:
+            parser.error(f"unknown cases {unknown}; choose from {', '.join(':'.join(c) for c in CASES)}")
+    for name, kind in cases:
         vertices, faces, truth = garment(body, name, kind)
         rows += run_case(body, source, groups, f"{name} {kind}", vertices, faces, truth, height, use_blender,
                          not args.no_intrinsic and not args.quick)
-    if not args.quick:
+    if not args.quick and not args.no_characters:
         rows += other_characters(body, source, groups, height, use_blender)
     print(f"body height {height:.3f} m; deformation over {', '.join(DEFORM_POSES)}", file=sys.stderr)
     return 0
