@@ -22,3 +22,16 @@ def test_posing_the_armature_moves_the_shirt_with_the_body(rigged):
     assert rigged["moved_max"] > 0.1  # the pose moves the shirt by decimetres
     assert rigged["gap_p99"] <= rigged["offset_max"] + 0.01  # it stays within its offset of the posed body
     assert rigged["gap_change_p95"] < 0.005
+
+
+def test_limit_total_keeps_four_bones_a_vertex_and_the_partition(rigged):
+    assert rigged["limited"] == ["FINISHED"]
+    assert rigged["limited_max_influences"] <= 4
+    assert rigged["limited_sum_error"] < 1e-6  # float32 in Blender
+    assert rigged["limited_modifiers"] == 0  # Copy Armature off: none added
+
+
+def test_the_skin_weights_and_surface_options_are_in_the_panels(rigged):
+    assert {"keep_names", "deform_only", "copy_armature", "partition", "normalize", "limit_total", "clean",
+            "surface_distance", "surface_angle", "flipped_normals", "smoothing"} <= set(rigged["panel_drawn"])
+    assert rigged["panel_unknown"] == []

@@ -98,4 +98,49 @@ def scenario_rigging(enable, settings, call) -> dict:
     out["gap_change_p95"] = float(np.percentile(np.abs(gap - rest_gap), 95))
     out["gap_p99"] = float(np.percentile(gap, 99))
     out["offset_max"] = float(rest_offset.max())
+    out.update(limited_copy(body_data, body, settings, call))
+    out.update(drawn_panels())
     return out
+
+
+def weight_rows(obj) -> np.ndarray:
+    """(n, groups) weights of every vertex group, read in one pass over the vertices."""
+    rows = np.zeros((len(obj.data.vertices), len(obj.vertex_groups)))
+    for vertex in obj.data.vertices:
+        for element in vertex.groups:
+            rows[vertex.index, element.group] = element.weight
+    return rows
+
+
+def limited_copy(body_data, body, settings, call) -> dict:
+    """A tight shirt rigged with Limit Total 4: at most four bones a vertex, rows still summing to one."""
+    from ib_addon.bench.garments import garment
+
+    vertices, faces, _ = garment(body_data, "shirt", "tight")
+    shirt = scenes.mesh_object("Shirt4", vertices, faces)
+    s = settings()
+    s.copy_armature = False
+    s.limit_total = 4
+    scenes.select(body, shirt)
+    result = call(bpy.ops.object.ib_transfer_groups)
+    rows = weight_rows(shirt)
+    return {
+        "limited": result["result"],
+        "limited_max_influences": int(np.count_nonzero(rows, axis=1).max()),
+        "limited_sum_error": float(np.abs(rows.sum(axis=1) - 1.0).max()),
+        "limited_modifiers": len(shirt.modifiers),
+    }
+
+
+def drawn_panels() -> dict:
+    """The Map and Skin Weights panels drawn headless (``run.RecordingLayout``): every property they name exists."""
+    import importlib
+
+    import __main__
+
+    module = importlib.import_module(f"{__main__.MODULE}.panels.sidebar")
+    log = []
+    for panel in (module.VIEW3D_PT_ib_map, module.VIEW3D_PT_ib_skin):
+        holder = type("Holder", (), {"layout": __main__.RecordingLayout(log)})()
+        panel.draw(holder, bpy.context)
+    return {"panel_drawn": sorted({entry[1] for entry in log}), "panel_unknown": sorted({entry[1] for entry in log if not entry[2]})}
