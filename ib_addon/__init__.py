@@ -12,6 +12,9 @@ never Blender. The small public API::
 """
 
 from .correspondence import MapEstimate, estimate_map
+from .map_choice import MapChoice
+from .skin_weights import SkinOptions
+from .surface_transfer import SurfaceOptions
 from .errors import InputError
 from .indicator_basis import IndicatorBasis
 from .metrics import label_accuracy, relative_error
@@ -24,10 +27,13 @@ __all__ = [
     "GroupResult",
     "IndicatorBasis",
     "InputError",
+    "MapChoice",
     "MapEstimate",
     "Settings",
     "Shape",
+    "SkinOptions",
     "Spectrum",
+    "SurfaceOptions",
     "approximate_groups",
     "estimate_map",
     "label_accuracy",
