@@ -10,9 +10,17 @@ Modes:
 - ``intrinsic``: other pose and/or other character: a descriptor-based map
   refined by ZoomOut, with optional landmark pairs, on each shape's largest
   piece; the other pieces follow it.
+- ``surface``: a target lying around part of the source (a garment, an
+  accessory, a body part, a partial scan): closest points accepted by
+  distance and normal angle, the rest inpainted
+  (:mod:`ib_addon.surface_transfer`); the weights are made there, not
+  through C.
 - ``auto``: identity when the topology matches, spatial when the surfaces
-  overlap closely (as placed, or at unit area about their centroids under
-  an axis rotation: :func:`.spatial.common_placement`), intrinsic otherwise.
+  overlap closely as placed, surface when the target lies around part of
+  the source (:mod:`ib_addon.map_choice`), spatial when they overlap at unit
+  area about their centroids under an axis rotation
+  (:func:`.spatial.common_placement`), intrinsic otherwise. The choice and
+  its reason in words are :attr:`MapEstimate.choice`.
 
 Every mode ends with a point map over the target's input vertices and the
 functional map ``C = Φ_Nᵀ A_N Π Φ_M`` (k_N × k_M) of that point map (for
@@ -25,6 +33,7 @@ The modules, in the order of the pipeline:
 - :mod:`.options`: map modes and the intrinsic estimate's options;
 - :mod:`.known`: the identity and a given point map;
 - :mod:`.placement`, :mod:`.spatial`: surfaces that overlap, and their closest points;
+- :mod:`.surface`: a target lying around part of the source (garments);
 - :mod:`.descriptors_start`, :mod:`.refinement`: the intrinsic estimate's start and its ZoomOut;
 - :mod:`.orientation`, :mod:`.reflections`: orientation, and parts mapped as their mirror image;
 - :mod:`.extremities`, :mod:`.landmarks`: given and automatic landmark pairs;
@@ -41,6 +50,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import InputError
+from ..map_choice import MapChoice
 from ..shape import Shape
 from .estimate import (
     AlignmentFigures,
@@ -67,6 +77,7 @@ from .options import (
 )
 from .quality import COLLAPSED_COVERAGE, SPATIAL_GAP_WARNING, TORN_WARNING, map_quality, map_warning, torn_share
 from .spatial import common_placement, spatial_map, surfaces_overlap
+from .surface import around_choice, surface_estimate
 
 __all__ = [
     "ALIGNMENTS", "AUTOMATIC_LANDMARK_VERTICES", "BOTH_DIRECTIONS_VERTICES", "COLLAPSED_COVERAGE", "MAP_MODES",
@@ -91,19 +102,22 @@ def estimate_map(
     refine: bool = False,
     options: IntrinsicOptions = IntrinsicOptions(),
     progress: ProgressCallback | None = None,
+    surface=None,
 ) -> MapEstimate:
     """The functional map for a transfer, by ``mode`` (see module docstring).
 
     ``landmarks``: (source, target) input vertex pairs for the intrinsic
     mode (in auto they make an intrinsic run use them); ``align``: ICP
-    before the spatial mode; ``refine``: ZoomOut iterations after it.
+    before the spatial mode; ``refine``: ZoomOut iterations after it;
+    ``surface``: the surface transfer's
+    :class:`~ib_addon.surface_transfer.SurfaceOptions` (None: defaults).
     Inside, the map lives on active vertices (:attr:`MapEstimate.point_map`);
     here, where it leaves, it is also given over input vertices
     (:attr:`MapEstimate.p2p`), once.
     """
     estimate = chosen_estimate(
         source, target, k_source, k_target, mode, p2p, landmarks=landmarks, align=align, refine=refine,
-        options=options, progress=progress,
+        options=options, progress=progress, surface=surface,
     )
     return with_input_indices(source, target, estimate)
 
@@ -121,6 +135,7 @@ def chosen_estimate(
     refine: bool = False,
     options: IntrinsicOptions = IntrinsicOptions(),
     progress: ProgressCallback | None = None,
+    surface=None,
 ) -> MapEstimate:
     """:func:`estimate_map` over active vertices: the method ``mode`` names, or the one ``auto`` picks."""
     if mode not in MAP_MODES:
@@ -141,16 +156,23 @@ def chosen_estimate(
         return spatial_map(source, target, k_source, k_target, align, refine)
     if mode == "intrinsic":
         return intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
+    if mode == "surface":
+        return surface_estimate(source, target, k_source, k_target, surface)
     # auto
     if same_topology(source, target):
         estimate = map_from_p2p(source, target, np.arange(target.input_vertex_count), k_source, k_target, "identity")
         estimate.quality = replace(estimate.quality, auto=AutoChoice("same topology"))
+        estimate.choice = MapChoice("identity", "the meshes have the same topology")
         return estimate
     overlap, figures = surfaces_overlap(source, target)
     if overlap:
         estimate = spatial_map(source, target, k_source, k_target, align, refine)
         estimate.quality = replace(estimate.quality, auto=AutoChoice("surfaces overlap", figures))
+        estimate.choice = MapChoice("spatial", "the surfaces overlap", figures.as_dict())
         return estimate
+    around = around_choice(source, target, surface)
+    if around is not None:
+        return surface_estimate(source, target, k_source, k_target, surface, choice=around)
     rotation, placed = common_placement(source, target)
     if rotation is not None:
         estimate = spatial_map(source, target, k_source, k_target, align, refine, placement=rotation)
@@ -158,9 +180,11 @@ def chosen_estimate(
             "surfaces overlap at unit area about their centroids", placed,
             rotation=tuple(map(tuple, rotation.astype(int).tolist())), as_placed=figures,
         ))
+        estimate.choice = MapChoice("spatial", "the surfaces overlap at unit area about their centroids", placed.as_dict())
         return estimate
     estimate = intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
     estimate.quality = replace(estimate.quality, auto=AutoChoice("surfaces apart", figures, placed=placed))
+    estimate.choice = MapChoice("intrinsic", "the surfaces lie apart (another pose or another body)", figures.as_dict())
     return estimate
 
 
@@ -172,4 +196,5 @@ def map_for(
     return estimate_map(
         source, target, k_source, k_target, options.mode, options.p2p, landmarks=options.landmarks,
         align=options.align, refine=options.refine, options=options.intrinsic, progress=progress,
+        surface=options.surface,
     )

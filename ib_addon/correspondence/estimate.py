@@ -134,7 +134,9 @@ class MapQuality:
     kept and both candidates' figures, the refinement rounds, the
     reflections repaired, the landmarks given and found
     (``automatic_landmarks``), the direction kept, the proxies, and the
-    size ZoomOut ended at. ``auto``: why the automatic mode chose.
+    size ZoomOut ended at. Surface transfers: the ``accepted_share`` of the
+    target's area, the ``distance_threshold`` (input units) and the
+    ``angle_threshold`` (degrees). ``auto``: why the automatic mode chose.
     """
 
     mean_gap: float | None = None
@@ -153,6 +155,9 @@ class MapQuality:
     direction: DirectionChoice | None = None
     landmarks: int | None = None
     zoomout_size: int | None = None
+    accepted_share: float | None = None
+    distance_threshold: float | None = None
+    angle_threshold: float | None = None
     auto: AutoChoice | None = None
 
     @classmethod
@@ -201,6 +206,10 @@ class MapEstimate:
     quality: MapQuality = MapQuality()
     pull_back: sp.csr_matrix | None = None
     point_map: np.ndarray | None = None
+    #: the surface transfer's matches (mode ``surface``, :class:`~ib_addon.surface_transfer.SurfaceMatch`)
+    surface: object | None = None
+    #: the automatic mode's choice in words (:class:`~ib_addon.map_choice.MapChoice`), None when a mode was asked for
+    choice: object | None = None
 
     @property
     def functional_map(self) -> np.ndarray:

@@ -9,7 +9,7 @@ import numpy as np
 from .. import maps
 from ..shape import Shape
 
-MAP_MODES = ("auto", "identity", "spatial", "intrinsic", "p2p")
+MAP_MODES = ("auto", "identity", "spatial", "surface", "intrinsic", "p2p")
 ALIGNMENTS = ("none", "rigid", "similarity")
 
 
@@ -141,7 +141,9 @@ class MapOptions:
     given point map of mode ``p2p``; ``align`` and ``refine``: ICP before a
     spatial map and ZoomOut after it; ``intrinsic``: the intrinsic
     estimate's options, whose defaults hold the size thresholds the faces
-    show (:class:`IntrinsicOptions`).
+    show (:class:`IntrinsicOptions`); ``surface``: the surface transfer's
+    options (:class:`~ib_addon.surface_transfer.SurfaceOptions`, None for
+    its defaults).
     """
 
     mode: str = "auto"
@@ -150,6 +152,7 @@ class MapOptions:
     align: str = "none"
     refine: bool = False
     intrinsic: IntrinsicOptions = IntrinsicOptions()
+    surface: object | None = None
 
 
 def switched_on(choice: str, source: Shape, target: Shape, limit: int) -> bool:

@@ -11,7 +11,7 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[2]
 if str(REPO) not in sys.path:
-    sys.path.append(str(REPO))  # the checkout's ib_addon.bench, for the human test data
+    sys.path.append(str(REPO))  # the checkout's bench/, for the human test data
 
 
 def clear_scene() -> None:
@@ -150,8 +150,8 @@ def select(active, *others) -> None:
 def human_scene(pose: str = "arms_down"):
     """``Human`` (the bundled MakeHuman body with its body-part groups and landmark groups)
     and ``Posed``, a copy posed by linear blend skinning; Blender's Z-up frame."""
-    from ib_addon.bench import makehuman
-    from ib_addon.bench.render import y_up_to_z_up
+    from bench import makehuman
+    from bench.render import y_up_to_z_up
 
     clear_scene()
     body = makehuman.load_body()
