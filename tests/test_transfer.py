@@ -5,6 +5,7 @@ from scipy.spatial import cKDTree
 from ib_addon import IndicatorBasis, InputError, Settings, Shape, approximate_groups, relative_error, transfer_groups
 from ib_addon.maps import functional_map_from_p2p, p2p_from_functional_map
 from conftest import geodesic_balls
+from shapes import bent_reindexed
 
 SETTINGS = Settings(k=30)
 PAPER = Settings(k=30, output_rule="ib")  # eq. 13 alone
@@ -100,15 +101,20 @@ def test_settings_reject_out_of_range_values(kwargs, message):
 
 
 def test_scale_invariance(bumpy):
+    """The paper's rule through an estimated intrinsic map onto a bent, re-indexed copy: both meshes 1000 times
+    larger give the same weights (the method works at unit area)."""
     vertices, faces = bumpy
-    shape = Shape(vertices, faces)
-    balls = geodesic_balls(shape, 2, seed=1)
+    target_vertices, target_faces, order = bent_reindexed(vertices, faces)
+    balls = geodesic_balls(Shape(vertices, faces), 2, seed=1)
     groups = {"a": balls[:, 0], "b": balls[:, 1]}
     runs = [
-        transfer_groups(Shape(vertices * s, faces), Shape(vertices * s, faces), groups, Settings(k=20)).weights
+        transfer_groups(Shape(vertices * s, faces), Shape(target_vertices * s, target_faces), groups, Settings(k=20, output_rule="ib"), map_mode="intrinsic")
         for s in (1.0, 1000.0)
     ]
-    assert np.allclose(runs[0], runs[1], atol=1e-6)
+    assert runs[0].report["map"]["mode"] == "intrinsic"
+    # a zero output scores 1.0; the source's own approximation at k = 20 scores 0.21 and 0.38
+    assert relative_error(balls[order], runs[0].weights, Shape(target_vertices, target_faces).input_mass).max() < 0.75
+    assert np.abs(runs[0].weights - runs[1].weights).max() < 1e-12
 
 
 @pytest.mark.parametrize("method", ["sparse", "lstsq"])
@@ -140,9 +146,20 @@ def test_loose_vertices_get_zero_weight(fine_sphere, groups):
     assert np.all(result.weights[-1] == 0.0)
 
 
-def test_same_input_gives_bit_identical_output(fine_sphere, groups):
-    runs = [transfer_groups(Shape(*fine_sphere), Shape(*fine_sphere), groups, SETTINGS).weights for _ in range(2)]
-    assert np.array_equal(runs[0], runs[1])
+@pytest.mark.parametrize("rule", ["ib", "hybrid"])
+def test_same_input_gives_bit_identical_output(bumpy, rule):
+    """Two runs from fresh shapes, the map estimated each time (intrinsic, onto a bent, re-indexed copy): the same bits."""
+    vertices, faces = bumpy
+    target_vertices, target_faces, order = bent_reindexed(vertices, faces)
+    balls = geodesic_balls(Shape(vertices, faces), 3, seed=5)
+    groups = {f"ball{j}": balls[:, j] for j in range(3)}
+    runs = [
+        transfer_groups(Shape(vertices, faces), Shape(target_vertices, target_faces), groups, Settings(k=20, output_rule=rule), map_mode="intrinsic")
+        for _ in range(2)
+    ]
+    assert runs[0].report["map"]["mode"] == "intrinsic"
+    assert relative_error(balls[order], runs[0].weights, Shape(target_vertices, target_faces).input_mass).max() < 0.75
+    assert np.array_equal(runs[0].weights, runs[1].weights)
 
 
 def test_a_collapsed_point_map_is_reported(shape, groups):
