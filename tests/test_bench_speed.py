@@ -1,10 +1,13 @@
 """The speed benchmark runs a pair end to end and reports its stages, memory and accuracy."""
 
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+
+from ib_addon import Settings
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -38,5 +41,5 @@ def test_known_map_bench_copies_the_groups_and_skips_the_targets_spectrum(tmp_pa
                "--folder", str(tmp_path)]
     out = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600, check=True).stdout
     assert "hybrid output equals the source groups: True" in out
-    spectra = {rule: float(out.split(f"{rule:6s} stages (last run): spectrum ")[1].split(",")[0]) for rule in ("hybrid", "ib")}
-    assert spectra["hybrid"] < spectra["ib"]  # one eigensolve against two
+    eigenpairs = re.search(r"eigenpairs computed on the target: hybrid (\d+), ib (\d+)", out)
+    assert eigenpairs and (int(eigenpairs.group(1)), int(eigenpairs.group(2))) == (0, Settings().target_k)  # one eigensolve against two

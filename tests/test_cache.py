@@ -28,7 +28,7 @@ def test_miss_then_hit_gives_the_same_spectrum(tmp_path):
 def test_the_cached_spectrum_is_the_one_the_shape_uses(tmp_path):
     shape = sphere()
     spectrum, _ = cache.cached_spectrum(shape, 20, tmp_path)
-    assert shape.spectrum(20) is not None
+    assert shape.spectrum_k == 20 and np.shares_memory(shape.spectrum(20).eigenvectors, spectrum.eigenvectors)  # not recomputed
     assert np.array_equal(shape.spectrum(10).eigenvectors, spectrum.eigenvectors[:, :10])
 
 

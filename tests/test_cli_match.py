@@ -91,8 +91,28 @@ def test_bench_dispatch_rejects_unknown_names():
     assert result.returncode == 2
 
 
-def test_automatic_landmarks_on_the_command_line(files, tmp_path):
-    """auto by default (the report gives their number), off on request, none with --landmarks; a bad choice exits 2."""
+@pytest.fixture(scope="module")
+def star_files(tmp_path_factory):
+    """A star with six arms of unequal length and a curled, re-indexed copy: the arm tips are its extremities."""
+    from shapes import star
+
+    folder = tmp_path_factory.mktemp("star")
+    points, faces = star()
+    curled, _ = star(bend=0.1)
+    order = np.random.default_rng(2).permutation(len(curled))
+    trimesh.Trimesh(points, faces, process=False).export(folder / "source.obj")
+    trimesh.Trimesh(curled[order], np.argsort(order)[faces], process=False).export(folder / "target.obj")
+    tips = np.argsort(order)  # source vertex -> target vertex
+    (folder / "landmarks.txt").write_text("".join(f"{v} {tips[v]}\n" for v in (0, 10, 100)))
+    return folder
+
+
+def test_automatic_landmarks_on_the_command_line(star_files, tmp_path):
+    """auto by default: the six arm tips of a star (the report gives their number), off on request, none with
+    --landmarks; a bad choice exits 2."""
+    from shapes import ARMS
+
+    files = star_files
     reports = {}
     for name, extra in (("default", []), ("off", ["--auto-landmarks", "off"]),
                         ("given", ["--auto-landmarks", "on", "--landmarks", files / "landmarks.txt"])):
@@ -101,7 +121,7 @@ def test_automatic_landmarks_on_the_command_line(files, tmp_path):
                      "--k", 30, "--map", "intrinsic", "--report", report, *extra)
         assert result.returncode == 0, result.stderr
         reports[name] = json.loads(report.read_text())["map"]
-    assert isinstance(reports["default"]["automatic_landmarks"], int)
+    assert reports["default"]["automatic_landmarks"] == len(ARMS)
     assert reports["off"]["automatic_landmarks"] == 0
     assert reports["given"]["automatic_landmarks"] == 0 and reports["given"]["landmarks"] == 3
     bad = run("match", files / "source.obj", files / "target.obj", "--out", tmp_path / "x.npy", "--auto-landmarks", "always")
@@ -117,8 +137,12 @@ def test_both_directions_on_the_command_line(files, tmp_path):
                      "--k", 30, "--map", "intrinsic", "--report", report, *extra)
         assert result.returncode == 0, result.stderr
         reports[name] = json.loads(report.read_text())["map"]
+    from ib_addon.directions import DIRECTION_MARGIN
+
     direction = reports["default"]["direction"]
-    assert direction["chosen"] in ("forward", "reverse") and set(direction["distortion"]) == {"forward", "reverse"}
+    assert set(direction["distortion"]) == {"forward", "reverse"}
+    clearly_better = direction["distortion"]["reverse"] < (1 - DIRECTION_MARGIN) * direction["distortion"]["forward"]
+    assert direction["chosen"] == ("reverse" if clearly_better else "forward")
     assert "direction" not in reports["off"]
     bad = run("match", files / "source.obj", files / "target.obj", "--out", tmp_path / "x.npy", "--both-directions", "twice")
     assert bad.returncode == 2 and "invalid choice" in bad.stderr and not (tmp_path / "x.npy").exists()

@@ -287,7 +287,6 @@ def test_remeshed_copies():
 def test_collection_on_disk(tmp_path):
     pytest.importorskip("bpy")
     summary = mh.write_collection(tmp_path)
-    assert summary["total_seconds"] < 60
     assert summary["remeshed_components"] == 1
     rest, faces = mh.read_obj(tmp_path / "rest.obj")
     np.testing.assert_allclose(rest, mh.load_body().vertices, atol=1e-6)

@@ -29,10 +29,11 @@ from .speed import deformed, groups_of, test_mesh
 
 
 def timed_transfer(vertices, faces, target_vertices, groups, rule: str):
-    """Seconds of one whole transfer between fresh shapes, and its result."""
+    """Seconds of one whole transfer between fresh shapes, its result, and the eigenpairs computed on the target."""
+    target = Shape(target_vertices, faces)
     start = time.perf_counter()
-    result = transfer_groups(Shape(vertices, faces), Shape(target_vertices, faces), groups, Settings(output_rule=rule), map_mode="auto")
-    return time.perf_counter() - start, result
+    result = transfer_groups(Shape(vertices, faces), target, groups, Settings(output_rule=rule), map_mode="auto")
+    return time.perf_counter() - start, result, target.spectrum_k
 
 
 def main(argv=None) -> int:
@@ -49,10 +50,11 @@ def main(argv=None) -> int:
         target_vertices = deformed(vertices)
         groups = groups_of(vertices)
         runs = {rule: [timed_transfer(vertices, faces, target_vertices, groups, rule) for _ in range(args.repeats)] for rule in ("hybrid", "ib")}
-        median = {rule: float(np.median([seconds for seconds, _ in results])) for rule, results in runs.items()}
+        median = {rule: float(np.median([seconds for seconds, _, _ in results])) for rule, results in runs.items()}
         copied = np.array_equal(runs["hybrid"][-1][1].weights, np.clip(np.stack(list(groups.values()), axis=1), 0.0, 1.0))
         print(f"\n{len(vertices)} vertices: hybrid {median['hybrid']:.2f} s, ib {median['ib']:.2f} s, "
               f"ratio {median['hybrid'] / median['ib']:.2f}; hybrid output equals the source groups: {copied}")
+        print("  eigenpairs computed on the target: " + ", ".join(f"{rule} {results[-1][2]}" for rule, results in runs.items()))
         for rule, results in runs.items():
             stages = results[-1][1].report["seconds"]
             print(f"  {rule:6s} stages (last run): " + ", ".join(f"{name} {value:.2f}" for name, value in stages.items()))
