@@ -28,9 +28,18 @@ def test_identity_factors_give_the_rest_body():
 
 
 def test_posed_variant_moves_limbs():
+    """Walking against the same subject at rest: the far ends of the limbs move by a tenth of the height or more,
+    the trunk by about a hundredth (the body is 1.67 tall)."""
     body = mh.load_body()
     posed = subject_variant(body, seed=0, pose="walking")
     assert posed.shape == body.vertices.shape and np.all(np.isfinite(posed))
+    moved = np.linalg.norm(posed - subject_variant(body, seed=0), axis=1)
+    names, labels, _ = mh.body_part_segments(body)
+    median = {name: float(np.median(moved[labels == j])) for j, name in enumerate(names)}
+    for part in ("forearm", "hand", "shin", "foot"):
+        assert min(median[f"{part}.L"], median[f"{part}.R"]) > 0.15, (part, median)
+    for part in ("neck", "abdomen", "pelvis"):
+        assert median[part] < 0.02, (part, median)
 
 
 def test_z_up_conversion():
