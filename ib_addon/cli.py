@@ -152,17 +152,30 @@ class ProgressBar:
         self.stream = stream
         self.last = None
 
+    #: The bar drawn last and not yet ended by a newline, if any (:func:`end_progress_line`).
+    unfinished: "ProgressBar | None" = None
+
     def __call__(self, stage: str, fraction: float) -> None:
         fraction = min(max(float(fraction), 0.0), 1.0)
         filled = int(round(fraction * self.WIDTH))
         line = f"\r[{'#' * filled}{'-' * (self.WIDTH - filled)}] {100 * fraction:3.0f}% {stage:<14}"
         if line != self.last:
+            ProgressBar.unfinished = self  # before the write: Ctrl-C may come as soon as the line is out
             self.stream.write(line)
             self.stream.flush()
             self.last = line
         if stage == "done":
             self.stream.write("\n")
             self.stream.flush()
+            ProgressBar.unfinished = None
+
+
+def end_progress_line() -> None:
+    """End a progress bar cut short (an error, Ctrl-C), so the message that follows is a line of its own."""
+    bar, ProgressBar.unfinished = ProgressBar.unfinished, None
+    if bar is not None:
+        bar.stream.write("\n")
+        bar.stream.flush()
 
 
 def progress_callback(args):
@@ -330,12 +343,15 @@ def main(argv=None) -> int:
         if isinstance(status, int) and status:
             return status
     except InputError as exc:
+        end_progress_line()
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        end_progress_line()
         print("error: interrupted", file=sys.stderr)
         return 130
     except ModuleNotFoundError as exc:  # run outside the environment the project was installed in
+        end_progress_line()
         print(
             f"error: the Python module {exc.name!r} is missing from {sys.executable}; "
             "install the project into it (`pip install -e .`, or `make setup` and `.venv/bin/python`)",
@@ -343,6 +359,7 @@ def main(argv=None) -> int:
         )
         return 2
     except Exception as exc:  # a bug: still one line, and a distinct status
+        end_progress_line()
         print(f"internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
     return 0

@@ -11,6 +11,7 @@ import json
 import os
 import re
 import tempfile
+from io import BytesIO
 import zipfile
 from pathlib import Path
 
@@ -194,8 +195,15 @@ def _atomic_write(path, write) -> None:
 
 
 def save_groups(path, groups: dict[str, np.ndarray]) -> None:
-    """Write named groups as an ``.npz`` (float32 weights), atomically."""
-    _atomic_write(path, lambda s: np.savez(s, **{k: np.asarray(v, dtype=np.float32) for k, v in groups.items()}))
+    """Write named groups as an ``.npz`` (float32 weights), atomically.
+
+    The archive is built in memory and written in one go: a write that fails
+    partway (a full disk) then leaves no half-closed zip file behind, whose
+    clean-up would print a traceback when the process ends.
+    """
+    archive = BytesIO()
+    np.savez(archive, **{k: np.asarray(v, dtype=np.float32) for k, v in groups.items()})
+    _atomic_write(path, lambda s: s.write(archive.getbuffer()))
 
 
 def save_array(path, array: np.ndarray) -> None:
