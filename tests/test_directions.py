@@ -8,7 +8,7 @@ from scipy.spatial import cKDTree
 
 from ib_addon import InputError, Shape, estimate_map
 from ib_addon.correspondence import IntrinsicOptions
-from ib_addon.directions import better_direction, geodesic_distortion, inverted_map
+from ib_addon.directions import DIRECTION_MARGIN, better_direction, geodesic_distortion, inverted_map
 from shapes import star
 
 
@@ -96,7 +96,9 @@ def test_the_intrinsic_map_reports_both_directions_and_can_skip_them(monkeypatch
     source, target = Shape(vertices, faces), Shape(curled, faces)
     default = estimate_map(source, target, 30, 30, "intrinsic")
     direction = default.quality["direction"]
-    assert direction["chosen"] in ("forward", "reverse") and set(direction["distortion"]) == {"forward", "reverse"}
+    assert set(direction["distortion"]) == {"forward", "reverse"}
+    clearly_better = direction["distortion"]["reverse"] < (1 - DIRECTION_MARGIN) * direction["distortion"]["forward"]
+    assert direction["chosen"] == ("reverse" if clearly_better else "forward")
     assert np.mean(np.linalg.norm(vertices[default.p2p] - vertices, axis=1) < 0.3) > 0.95
     off = estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(both_directions="off"))
     assert "direction" not in off.quality

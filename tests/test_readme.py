@@ -1,17 +1,45 @@
-"""The README's Python examples: the core ones run as written; the Blender ones
-(which need a scene with named objects) at least compile."""
+"""The README's Python examples run as written: the core one in this process, the Blender one in a fresh
+process with the installed extension, on a scene with the objects it names."""
 
+import contextlib
+import io
 import re
 from pathlib import Path
+
+import pytest
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
-def test_readme_python_examples():
+def python_blocks() -> tuple[list[str], list[str]]:
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
     core = [block for block in blocks if "import bpy" not in block]
-    assert core and len(core) < len(blocks), "the README shows the core API and a Blender script"
-    for block in blocks:
-        code = compile(block, str(README), "exec")
-        if block in core:
-            exec(code, {})
+    blender = [block for block in blocks if "import bpy" in block]
+    assert core and blender, "the README shows the core API and a Blender script"
+    return core, blender
+
+
+def test_the_core_example_prints_a_good_approximation_and_the_transfers_shape():
+    core, _ = python_blocks()
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        for block in core:
+            exec(compile(block, str(README), "exec"), {})
+    out = printed.getvalue()
+    error = re.search(r"approximation error \(eq\. 14\): \[?([\d.e-]+)", out)
+    assert error and 0.0 < float(error.group(1)) < 0.2, out  # a cap on a sphere at k = 30
+    assert re.search(r"\['cap'\] \(2562, 1\) \{'spectrum': ", out), out
+
+
+def test_the_blender_example_transfers_the_groups(tmp_path_factory):
+    from blender_harness import installed_extension, run_scenario
+
+    _, blender = python_blocks()
+    script = tmp_path_factory.mktemp("readme") / "example.py"
+    script.write_text(blender[0])
+    installed = installed_extension(tmp_path_factory.getbasetemp())
+    out = run_scenario(installed.resources, "readme", str(script))
+    assert out["result"] == "FINISHED", out
+    assert out["printed"].startswith("[\"Transferred 4 group(s) from 'Body' to 'Scan' (intrinsic map, 2 landmark(s)"), out["printed"]
+    assert out["scan_groups"] == ["landmark_north", "landmark_south", "top_ib", "bottom_ib", "side_ib", "band_ib"]
+    assert min(out["correlation"].values()) > 0.6, out["correlation"]
