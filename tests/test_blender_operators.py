@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from blender_harness import installed_extension, run_scenario
+from ib_addon.directions import DIRECTION_MARGIN
 
 GROUPS = ["top", "bottom", "side", "band"]
 OUTPUTS = [g + "_ib" for g in GROUPS]
@@ -25,9 +26,20 @@ def failures(installed, tmp_path_factory):
     return run_scenario(installed.resources, "failures", str(library))
 
 
+def bundled_wheel_version(name: str) -> str:
+    """The version of the wheel ``name`` that blender_manifest.toml bundles (one version for every platform)."""
+    import tomllib
+    from pathlib import Path
+
+    manifest = tomllib.loads((Path(__file__).resolve().parents[1] / "blender_manifest.toml").read_text())
+    versions = {Path(wheel).name.split("-")[1] for wheel in manifest["wheels"] if Path(wheel).name.startswith(name + "-")}
+    assert len(versions) == 1, versions
+    return versions.pop()
+
+
 def test_the_bundled_scipy_wheel_is_imported(run, installed):
     version, path = run["scipy"]
-    assert version == "1.15.3"
+    assert version == bundled_wheel_version("scipy")
     assert path.startswith(str(installed.resources))
 
 
@@ -37,7 +49,7 @@ def test_defaults_follow_the_paper(run):
     assert d["gamma"] == pytest.approx(0.75)
     assert (d["suffix"], d["replace"], d["weight_mode"], d["color"]) == ("_ib", False, "SOFT", True)
     assert (d["mesh_source"], d["coefficients"], d["group_selection"]) == ("BASE", "SPARSE", "ALL")
-    assert d["map_mode"] in ("AUTO", "IDENTITY")
+    assert d["map_mode"] == "AUTO"
     assert d["output_rule"] == "HYBRID"
     assert d["automatic_landmarks"] == "AUTO" and d["both_directions"] == "AUTO" and d["proxy"] == "AUTO"
 
@@ -101,20 +113,23 @@ def test_group_selection_by_filter_and_list(run):
 
 
 def test_a_map_mode_the_core_lacks_is_reported(run):
-    spatial = run["spatial"]
-    if "spatial" in run["core_map_modes"]:
-        assert spatial["result"] == ["FINISHED"]
-    else:
-        assert spatial["result"] == ["CANCELLED"] and spatial["unchanged"]
-        assert "unknown map mode 'spatial'" in spatial["error"]
+    assert "spatial" in run["core_map_modes"] and run["spatial"]["result"] == ["FINISHED"]
+    missing = run["spatial_missing"]  # the same run with spatial taken out of the core's modes
+    assert missing["result"] == ["CANCELLED"] and missing["unchanged"]
+    assert "unknown map mode 'spatial'" in missing["error"], missing["error"]
 
 
 def test_evaluated_mesh_only_when_modifiers_keep_the_vertices(run):
     subsurf = run["evaluated_subsurf"]
     assert subsurf["result"] == ["CANCELLED"] and subsurf["unchanged"]
     assert "vertices after modifiers" in subsurf["error"]
-    assert run["evaluated_twist"]["result"] == ["FINISHED"]
+    bent = run["evaluated_twist"]  # a Bend modifier: same vertices, other shape
+    assert bent["result"] == ["FINISHED"], bent["error"]
+    assert bent["report"]["details"]["targets"]["Target"]["map"]["mode"] == "intrinsic"
+    assert run["base_intrinsic"]["result"] == ["FINISHED"]
     assert run["evaluated_groups"] == sorted(g + "_eval" for g in GROUPS)
+    # the paper's rule through an intrinsic map of the bent mesh gives another result than on the base mesh
+    assert run["evaluated_against_base"] > 0.05
 
 
 def test_approximate_reports_each_groups_error(run):
@@ -244,8 +259,9 @@ def test_undo_restores_the_scene_and_redo_reapplies(installed):
 
 def test_human_body_parts_reach_a_posed_copy(installed):
     out = run_scenario(installed.resources, "human")
-    assert out["transfer"]["result"] == ["FINISHED"]
-    assert out["accuracy"] > 0.95  # k = 30 on 13380 vertices, 19 parts
+    assert out["transfer"]["result"] == ["FINISHED"], out["transfer"]["error"]
+    assert out["transfer"]["report"]["details"]["targets"]["Posed"]["map"]["mode"] == "intrinsic"  # re-indexed: estimated
+    assert out["accuracy"] > 0.95  # k = 30 on 13380 vertices, 19 parts (0.984 through the core)
     assert out["covered"] > 0.99
     colors = out["colors"]
     assert colors["count"] == 13380 and colors["distinct_group_colors"] == len(out["parts"]) >= 16
@@ -306,7 +322,9 @@ def test_marked_landmarks_pair_the_meshes_in_a_transfer(landmarks):
         report = out["report"]["details"]["targets"]["Curled"]
         assert report["map"]["mode"] == "intrinsic" and report["map"]["automatic_landmarks"] == count
         assert ("6 automatic landmark(s)" in out["report"]["messages"][0]) == (flag == "AUTO")
-        assert report["map"]["direction"]["chosen"] in ("forward", "reverse")  # estimated both ways by default
+        direction = report["map"]["direction"]  # estimated both ways by default; the inverse only if clearly better
+        clearly_better = direction["distortion"]["reverse"] < (1 - DIRECTION_MARGIN) * direction["distortion"]["forward"]
+        assert direction["chosen"] == ("reverse" if clearly_better else "forward")
     one_way = landmarks["one_way"]
     assert one_way["result"] == ["FINISHED"], one_way["error"]
     assert "direction" not in one_way["report"]["details"]["targets"]["Curled"]["map"]
@@ -322,3 +340,65 @@ def test_a_mesh_in_pieces_keeps_a_beads_group(installed):
     assert np.allclose(identity[n_body + 42 : n_body + 84], 1.0) and np.allclose(np.delete(identity, np.s_[n_body + 42 : n_body + 84]), 0.0)
     fewer = np.array(out["auto_bead"])  # the automatic (spatial) map to the copy without the third bead
     assert np.allclose(fewer[n_body + 42 : n_body + 84], 1.0) and fewer[:n_body].max() < 0.5
+
+
+@pytest.fixture(scope="module")
+def batch(installed):
+    return run_scenario(installed.resources, "batch")
+
+
+def assert_batch_rule(out: dict) -> None:
+    """The rule for several targets with one bad: the run is refused whole and nothing is written to any target.
+
+    (Should the rule become "skip the bad target and report it", this is the one place to change.)
+    """
+    assert out["result"] == ["CANCELLED"] and out["report"]["result"] == "CANCELLED"
+    assert out["unchanged"]
+
+
+@pytest.mark.parametrize("case, message", [
+    ("at_reading", "'Points' has no faces"),
+    ("in_computation", "'Small': k (45) must be smaller than the target's vertex count (12)"),
+])
+def test_several_targets_with_one_bad_name_it_and_follow_the_batch_rule(batch, case, message):
+    out = batch[f"bad_{case}"]
+    assert message in out["error"], out["error"]
+    assert batch["batch_names"]["good"] not in out["error"]
+    assert_batch_rule(out)
+
+
+def test_a_spatial_map_between_surfaces_apart_finishes_with_a_warning(batch):
+    out = batch["apart"]
+    assert out["result"] == ["FINISHED"], out["error"]
+    warnings = [line for line in out["report"]["messages"] if line.startswith("Warning (Far): ")]
+    assert any("from the source surface: the spatial map is likely wrong" in line for line in warnings), warnings
+    assert out["report"]["details"]["targets"]["Far"]["warnings"]
+
+
+def test_an_empty_group_finishes_with_a_warning(batch):
+    out = batch["empty_group"]
+    assert out["result"] == ["FINISHED"], out["error"]
+    warnings = [line for line in out["report"]["messages"] if line.startswith("Warning (Target): ")]
+    assert len(warnings) == 1 and "came out empty on the target" in warnings[0], out["report"]["messages"]
+    assert "'speck'" in warnings[0] and "lower rho" in warnings[0]
+
+
+def test_esc_cancels_a_real_transfer_and_leaves_the_scene_as_it_was(batch):
+    cancelled = batch["modal"]["cancelled"]
+    assert cancelled["invoke"] == ["RUNNING_MODAL"] and cancelled["busy_while_running"]
+    assert cancelled["result"] == ["CANCELLED"] and cancelled["last_report"] == "CANCELLED"
+    assert cancelled["reports"][0][0] == "WARNING" and "cancelled; nothing was changed" in cancelled["reports"][0][1]
+    assert cancelled["worker_stopped"] and cancelled["worker_error"] == "JobCancelled"  # the worker stopped itself
+    assert cancelled["compute_on_worker"] and not cancelled["apply_on_main"] and cancelled["unchanged"]
+    assert cancelled["calls"][-2:] == ["timer_remove", "progress_end"] and not cancelled["busy_after"]
+
+
+def test_a_real_transfer_runs_on_a_worker_and_writes_on_the_main_thread(batch):
+    done = batch["modal"]["completed"]
+    assert done["invoke"] == ["RUNNING_MODAL"] and done["busy_while_running"] and not done["busy_after"]
+    assert done["result"] == ["FINISHED"] and done["last_report"] == "FINISHED"
+    assert done["compute_on_worker"] and done["apply_on_main"] and not done["unchanged"]
+    assert done["calls"] == ["timer_add", "modal_handler", "progress_begin", "timer_remove", "progress_end"]
+    assert done["progress_updates"] >= 2
+    assert batch["modal_groups"] == sorted(g + "_ui" for g in GROUPS)
+    assert any(level == "INFO" and "intrinsic map" in message for level, message in done["reports"])

@@ -227,24 +227,40 @@ def scenario_operators() -> dict:
     out["list_groups"] = sorted(g.name for g in target.vertex_groups if g.name.endswith("_l"))
     s.group_selection = 'ALL'
 
-    # Map modes and landmarks.
-    map_modes = core("correspondence").MAP_MODES
-    out["core_map_modes"] = list(map_modes)
+    # Map modes: one the core offers runs; the same one taken out of the core's list is refused by the core,
+    # and the refusal reaches the user with the scene unchanged.
+    correspondence = core("correspondence")
+    offered = correspondence.MAP_MODES
+    out["core_map_modes"] = list(offered)
     s.map_mode, s.output_suffix = 'SPATIAL', "_sp"
     out["spatial"] = checked_call(bpy.ops.object.ib_transfer_groups)
+    correspondence.MAP_MODES = tuple(mode for mode in offered if mode != "spatial")
+    s.output_suffix = "_sp_missing"
+    try:
+        out["spatial_missing"] = checked_call(bpy.ops.object.ib_transfer_groups)
+    finally:
+        correspondence.MAP_MODES = offered
     s.map_mode, s.output_suffix = 'IDENTITY', "_ib"
 
-    # Evaluated mesh: a modifier that adds vertices cannot be written back; one that keeps them can.
+    # Evaluated mesh: a modifier that adds vertices cannot be written back; one that keeps them can, and the
+    # method then works on the deformed mesh (the paper's rule through an intrinsic map, which the bend changes).
     s.mesh_source, s.output_suffix = 'EVALUATED', "_eval"
     subsurf = target.modifiers.new("Subdivision", 'SUBSURF')
     out["evaluated_subsurf"] = checked_call(bpy.ops.object.ib_transfer_groups)
     target.modifiers.remove(subsurf)
-    twist = target.modifiers.new("Twist", 'SIMPLE_DEFORM')
-    twist.angle = 0.5
+    s.map_mode, s.output_rule = 'INTRINSIC', 'IB'
+    bent = target.modifiers.new("Bend", 'SIMPLE_DEFORM')
+    bent.deform_method, bent.angle = 'BEND', 2.0
+    scenes.select(source, target)
     out["evaluated_twist"] = call(bpy.ops.object.ib_transfer_groups)
     out["evaluated_groups"] = sorted(g.name for g in target.vertex_groups if g.name.endswith("_eval"))
-    target.modifiers.remove(twist)
-    s.mesh_source, s.output_suffix = 'BASE', "_ib"
+    s.mesh_source, s.output_suffix = 'BASE', "_base"
+    out["base_intrinsic"] = call(bpy.ops.object.ib_transfer_groups)
+    target.modifiers.remove(bent)
+    out["evaluated_against_base"] = max(
+        float(np.abs(scenes.group_weights(target, g + "_eval") - scenes.group_weights(target, g + "_base")).max()) for g in GROUPS
+    )
+    s.map_mode, s.output_rule, s.output_suffix = 'IDENTITY', 'HYBRID', "_ib"
 
     # Approximation on the active mesh.
     s.use_color_attribute = True
@@ -578,8 +594,8 @@ def scenario_undo() -> dict:
         changed=after != before,
         undone_equals_before=undone == before,
         redone_equals_after=redone == after,
-        target_groups_after=after["objects"][names["target"]]["groups"],
-        target_groups_undone=undone["objects"][names["target"]]["groups"],
+        target_groups_after=[name for name, _ in after["objects"][names["target"]]["groups"]],
+        target_groups_undone=[name for name, _ in undone["objects"][names["target"]]["groups"]],
     )
     scenes.select(bpy.data.objects[names["source"]])
     bpy.ops.ed.undo_push(message="before approximation")
@@ -622,8 +638,9 @@ def scenario_reload() -> dict:
 
 
 def scenario_human(render_path: str = "") -> dict:
+    """The body parts onto a posed copy whose vertices come in another order: the automatic map is estimated."""
     enable()
-    human, posed, names, labels = scenes.human_scene()
+    human, posed, names, labels, _ = scenes.human_scene(reindex=True)
     s = settings()
     s.k_source = s.k_target = 30
     s.weight_mode = 'PARTITION'
@@ -869,7 +886,165 @@ def scenario_landmarks(library_path: str) -> dict:
     return out
 
 
+def scenario_batch() -> dict:
+    """Several targets with one bad among them; the warnings a finished transfer reports; a real transfer run the
+    UI way (worker thread, modal timer), once to the end and once cancelled with Esc."""
+    enable()
+    source, target, _ = scenes.sphere_scene(subdivisions=3)
+    bpy.data.objects.remove(bpy.data.objects["Target2"])
+    sphere_settings()
+    s = settings()
+    out = {}
+
+    # One target of three is bad: found while reading the selection (no faces), or only in the computation
+    # (fewer vertices than k); either way the message names it.
+    points = scenes.mesh_object("Points", np.random.default_rng(0).normal(size=(20, 3)), [])
+    scenes.select(source, target, points)
+    out["bad_at_reading"] = checked_call(bpy.ops.object.ib_transfer_groups)
+    bpy.data.objects.remove(points)
+    small_co, small_faces = scenes.icosphere(1)  # 12 vertices: k = 45 must be smaller than a mesh's vertex count
+    small = scenes.mesh_object("Small", small_co, small_faces.tolist(), location=(0.0, 4.0, 0.0))
+    s.k_source = s.k_target = 45
+    scenes.select(source, target, small)
+    out["bad_in_computation"] = checked_call(bpy.ops.object.ib_transfer_groups)
+    bpy.data.objects.remove(small)
+    sphere_settings()
+    out["batch_names"] = {"good": target.name, "at_reading": "Points", "in_computation": "Small"}
+
+    # Warnings: a spatial map onto a sphere far from the source (closest points mean little there); a
+    # one-vertex group at a high price comes out empty.
+    far_co, far_faces = scenes.icosphere(3)
+    far = scenes.mesh_object("Far", far_co, far_faces.tolist(), location=(0.0, 0.0, 6.0))
+    s.map_mode, s.output_suffix, s.use_color_attribute = 'SPATIAL', "_far", False
+    scenes.select(source, far)
+    out["apart"] = call(bpy.ops.object.ib_transfer_groups)
+    bpy.data.objects.remove(far)
+    speck = np.zeros(len(source.data.vertices))
+    speck[0] = 1.0
+    scenes.add_group(source, "speck", speck)
+    s.map_mode, s.output_rule, s.rho, s.output_suffix = 'IDENTITY', 'IB', 1e9, "_costly"
+    scenes.select(source, target)
+    out["empty_group"] = call(bpy.ops.object.ib_transfer_groups)
+    source.vertex_groups.remove(source.vertex_groups["speck"])
+    s.output_rule, s.rho, s.output_suffix, s.use_color_attribute = 'HYBRID', 0.75, "_ib", True
+
+    # The real transfer through the UI path: the paper's rule through an intrinsic map, so the worker has
+    # seconds of work to be cancelled in.
+    s.map_mode, s.output_rule, s.output_suffix = 'INTRINSIC', 'IB', "_ui"
+    scenes.select(source, target)
+    out["modal"] = real_modal_runs()
+    out["modal_groups"] = sorted(g.name for g in target.vertex_groups if g.name.endswith("_ui"))
+    return out
+
+
+def real_modal_runs() -> dict:
+    """``object.ib_transfer_groups``'s own prepare and plan, driven through invoke → modal with stand-in window events."""
+    import threading
+    from types import SimpleNamespace
+
+    jobs = importlib.import_module(f"{MODULE}.operators.jobs")
+    transfer = importlib.import_module(f"{MODULE}.operators.transfer")
+    main_thread = threading.get_ident()
+
+    class Watched(jobs.Plan):
+        """The operator's real plan, noting which thread computes and which applies."""
+
+        def __init__(self, plan):
+            self.plan, self.compute_thread, self.apply_thread = plan, None, None
+
+        def compute(self, progress):
+            self.compute_thread = threading.get_ident()
+            return self.plan.compute(progress)
+
+        def apply(self, context, outcome):
+            self.apply_thread = threading.get_ident()
+            return self.plan.apply(context, outcome)
+
+    class Runner(jobs.JobOperator):
+        bl_idname = transfer.OBJECT_OT_ib_transfer_groups.bl_idname
+        bl_label = transfer.OBJECT_OT_ib_transfer_groups.bl_label
+
+        def __init__(self):
+            self.reports = []
+            self.watched = None
+
+        def report(self, level, message):
+            self.reports.append((sorted(level)[0], message))
+
+        def prepare(self, context):
+            self.watched = Watched(transfer.OBJECT_OT_ib_transfer_groups.prepare(self, context))
+            return self.watched
+
+    def drive(cancel_after: int | None):
+        status = []
+        real = bpy.context
+        context = SimpleNamespace(
+            window="window", window_manager=FakeWindowManager(), workspace=FakeWorkspace(status),
+            active_object=real.active_object, selected_objects=list(real.selected_objects), scene=real.scene,
+            evaluated_depsgraph_get=real.evaluated_depsgraph_get,
+        )
+        before = scenes.snapshot()
+        runner = Runner()
+        first = runner.invoke(context, SimpleNamespace(type="NONE", value="NOTHING"))
+        busy_while_running = jobs.busy()
+        result, ticks = None, 0
+        while result is None or result == {'PASS_THROUGH'}:
+            ticks += 1
+            time.sleep(0.05)
+            event = "ESC" if cancel_after is not None and ticks > cancel_after else "TIMER"
+            result = runner.modal(context, SimpleNamespace(type=event, value="PRESS"))
+            if ticks > 2400:
+                break
+        runner._job.thread.join(120)  # a cancelled worker stops at its next progress report
+        return {
+            "invoke": sorted(first),
+            "busy_while_running": busy_while_running,
+            "busy_after": jobs.busy(),
+            "result": sorted(result),
+            "reports": runner.reports,
+            "worker_error": type(runner._job.error).__name__ if runner._job.error is not None else None,
+            "worker_stopped": not runner._job.thread.is_alive(),
+            "calls": [c for c in context.window_manager.calls if not c.startswith("progress ")],
+            "progress_updates": sum(c.startswith("progress ") for c in context.window_manager.calls),
+            "compute_on_worker": runner.watched.compute_thread not in (None, main_thread),
+            "apply_on_main": runner.watched.apply_thread == main_thread,
+            "unchanged": scenes.snapshot() == before,
+            "last_report": json.loads(context.window_manager.ib_last_report)["result"],
+        }
+
+    original = jobs.runs_synchronously
+    jobs.runs_synchronously = lambda context: False
+    try:
+        return {"cancelled": drive(2), "completed": drive(None)}
+    finally:
+        jobs.runs_synchronously = original
+
+
+def scenario_readme(script_path: str) -> dict:
+    """The README's Blender example as written, on a scene with its ``Body`` (groups, landmarks) and ``Scan`` (a bent copy)."""
+    import contextlib
+    import io
+
+    enable()
+    source, target, _ = scenes.sphere_scene(subdivisions=3)
+    bpy.data.objects.remove(bpy.data.objects["Target2"])
+    source.name, target.name = "Body", "Scan"
+    sphere_settings()
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        exec(compile(Path(script_path).read_text(), script_path, "exec"), {})
+    report = json.loads(bpy.context.window_manager.ib_last_report)
+    return {
+        "result": report["result"],
+        "printed": printed.getvalue().strip(),
+        "scan_groups": [g.name for g in target.vertex_groups],
+        "correlation": {g: correlation(scenes.group_weights(source, g), scenes.group_weights(target, g + "_ib")) for g in GROUPS},
+    }
+
+
 SCENARIOS = {
+    "readme": scenario_readme,
+    "batch": scenario_batch,
     "landmarks": scenario_landmarks,
     "panels": scenario_panels,
     "install": scenario_install,

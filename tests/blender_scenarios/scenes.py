@@ -147,9 +147,14 @@ def select(active, *others) -> None:
     bpy.context.view_layer.objects.active = active
 
 
-def human_scene(pose: str = "arms_down"):
+def human_scene(pose: str = "arms_down", reindex: bool = False):
     """``Human`` (the bundled MakeHuman body with its body-part groups and landmark groups)
-    and ``Posed``, a copy posed by linear blend skinning; Blender's Z-up frame."""
+    and ``Posed``, a copy posed by linear blend skinning; Blender's Z-up frame.
+
+    With ``reindex`` the posed copy's vertices come in a random order (vertex i of ``Posed`` is vertex
+    ``order[i]`` of ``Human``), so no map can be read from the vertex order. Returns the objects, the part
+    names, the labels of ``Posed``'s vertices and ``order``.
+    """
     from ib_addon.bench import makehuman
     from ib_addon.bench.render import y_up_to_z_up
 
@@ -157,16 +162,18 @@ def human_scene(pose: str = "arms_down"):
     body = makehuman.load_body()
     names, labels, indicator = makehuman.body_part_segments(body)
     posed_vertices = makehuman.pose_body(body, makehuman.POSES[pose])
+    count = len(body.vertices)
+    order = np.random.default_rng(0).permutation(count) if reindex else np.arange(count)
     human = mesh_object("Human", y_up_to_z_up(body.vertices), body.faces)
-    posed = mesh_object("Posed", y_up_to_z_up(posed_vertices), body.faces, location=(1.2, 0.0, 0.0))
+    posed = mesh_object("Posed", y_up_to_z_up(posed_vertices)[order], np.argsort(order)[body.faces], location=(1.2, 0.0, 0.0))
     for j, name in enumerate(names):
         add_group(human, name, indicator[:, j])
     for name, vertex in makehuman.landmarks(body).items():
-        marker = np.zeros(len(body.vertices))
+        marker = np.zeros(count)
         marker[vertex] = 1.0
         add_group(human, "landmark_" + name, marker)
-        add_group(posed, "landmark_" + name, marker)
-    return human, posed, names, labels
+        add_group(posed, "landmark_" + name, marker[order])
+    return human, posed, names, labels[order], order
 
 
 def weights_digest(obj) -> str:
@@ -174,18 +181,41 @@ def weights_digest(obj) -> str:
     return hashlib.sha1(repr(rows).encode()).hexdigest()
 
 
+#: How each attribute type's values are read: the field, values per element, and the array type foreach_get takes.
+ATTRIBUTE_FIELDS = {
+    'FLOAT': ("value", 1, np.float32), 'INT': ("value", 1, np.int32), 'INT8': ("value", 1, np.int32),
+    'BOOLEAN': ("value", 1, bool), 'FLOAT2': ("vector", 2, np.float32), 'FLOAT_VECTOR': ("vector", 3, np.float32),
+    'FLOAT_COLOR': ("color", 4, np.float32), 'BYTE_COLOR': ("color", 4, np.float32),
+}
+
+
+def attribute_digest(attribute) -> str:
+    """SHA-1 of an attribute's domain, type and values (types without a reader here: of their size alone)."""
+    digest = hashlib.sha1(f"{attribute.domain};{attribute.data_type};{len(attribute.data)}".encode())
+    if attribute.data_type in ATTRIBUTE_FIELDS and len(attribute.data):
+        field, width, dtype = ATTRIBUTE_FIELDS[attribute.data_type]
+        values = np.empty(len(attribute.data) * width, dtype=dtype)
+        attribute.data.foreach_get(field, values)
+        digest.update(values.tobytes())
+    return digest.hexdigest()
+
+
 def snapshot() -> dict:
-    """Objects, their vertex groups (names and weights), attributes and active colors."""
+    """Objects, their vertex groups (names, locks and weights), vertex positions, every attribute's values and the
+    active and render colors: what a failed or cancelled operator must leave as it was."""
     objects = {}
     for obj in bpy.data.objects:
-        entry = {"type": obj.type, "mode": obj.mode}
+        entry = {"type": obj.type, "mode": obj.mode, "name": obj.name}
         if obj.type == 'MESH':
+            mesh = obj.data
             entry.update(
-                groups=[g.name for g in obj.vertex_groups],
+                groups=[(g.name, g.lock_weight) for g in obj.vertex_groups],
                 weights=weights_digest(obj),
-                attributes=sorted(a.name for a in obj.data.attributes),
-                active_color=obj.data.color_attributes.active_color_name,
-                vertices=len(obj.data.vertices),
+                positions=hashlib.sha1(positions(obj).tobytes()).hexdigest(),
+                attributes={a.name: attribute_digest(a) for a in mesh.attributes if not a.name.startswith(".")},
+                active_color=mesh.color_attributes.active_color_name,
+                render_color=mesh.color_attributes.render_color_index,
+                vertices=len(mesh.vertices),
             )
         objects[obj.name] = entry
     return {"objects": objects, "meshes": len(bpy.data.meshes)}
