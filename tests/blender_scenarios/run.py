@@ -987,7 +987,7 @@ def real_modal_runs() -> dict:
         runner = Runner()
         first = runner.invoke(context, SimpleNamespace(type="NONE", value="NOTHING"))
         busy_while_running = jobs.busy()
-        result, ticks = None, 0
+        result, ticks = (None if first == {'RUNNING_MODAL'} else first), 0
         while result is None or result == {'PASS_THROUGH'}:
             ticks += 1
             time.sleep(0.05)
@@ -995,19 +995,21 @@ def real_modal_runs() -> dict:
             result = runner.modal(context, SimpleNamespace(type=event, value="PRESS"))
             if ticks > 2400:
                 break
-        runner._job.thread.join(120)  # a cancelled worker stops at its next progress report
+        job = runner._job
+        if job is not None:
+            job.thread.join(120)  # a cancelled worker stops at its next progress report
         return {
             "invoke": sorted(first),
             "busy_while_running": busy_while_running,
             "busy_after": jobs.busy(),
             "result": sorted(result),
             "reports": runner.reports,
-            "worker_error": type(runner._job.error).__name__ if runner._job.error is not None else None,
-            "worker_stopped": not runner._job.thread.is_alive(),
+            "worker_error": type(job.error).__name__ if job is not None and job.error is not None else None,
+            "worker_stopped": job is not None and not job.thread.is_alive(),
             "calls": [c for c in context.window_manager.calls if not c.startswith("progress ")],
             "progress_updates": sum(c.startswith("progress ") for c in context.window_manager.calls),
-            "compute_on_worker": runner.watched.compute_thread not in (None, main_thread),
-            "apply_on_main": runner.watched.apply_thread == main_thread,
+            "compute_on_worker": runner.watched is not None and runner.watched.compute_thread not in (None, main_thread),
+            "apply_on_main": runner.watched is not None and runner.watched.apply_thread == main_thread,
             "unchanged": scenes.snapshot() == before,
             "last_report": json.loads(context.window_manager.ib_last_report)["result"],
         }
