@@ -1032,13 +1032,14 @@ def scenario_readme(script_path: str) -> dict:
     bpy.data.objects.remove(bpy.data.objects["Target2"])
     source.name, target.name = "Body", "Scan"
     sphere_settings()
+    bpy.context.view_layer.update()  # as in a file opened with the objects in it: the view layer lists them
     printed = io.StringIO()
     with contextlib.redirect_stdout(printed):
         exec(compile(Path(script_path).read_text(), script_path, "exec"), {})
     report = json.loads(bpy.context.window_manager.ib_last_report)
     return {
         "result": report["result"],
-        "printed": printed.getvalue().strip(),
+        "printed": printed.getvalue().strip().splitlines()[-1],  # the script's print; Blender echoes its reports before it
         "scan_groups": [g.name for g in target.vertex_groups],
         "correlation": {g: correlation(scenes.group_weights(source, g), scenes.group_weights(target, g + "_ib")) for g in GROUPS},
     }
