@@ -1,0 +1,72 @@
+"""The many-bodies benchmark: subjects from the macro targets, the pairs and their truth, the scores."""
+
+import numpy as np
+import pytest
+
+from ib_addon.bench import bodies, body_pairs, makehuman, subjects
+
+
+def test_slider_weights_follow_the_blending_rules():
+    assert subjects.slider_weights("age", 0.5) == pytest.approx({"young": 1.0, "old": 0.0}, abs=1e-4)
+    assert subjects.slider_weights("age", 0.75) == pytest.approx({"young": 0.51, "old": 0.49}, abs=0.01)
+    assert subjects.slider_weights("age", 0.3) == pytest.approx({"child": 0.64, "young": 0.36}, abs=0.01)
+    assert subjects.slider_weights("weight", 0.0) == pytest.approx({"minweight": 1.0, "averageweight": 0.0}, abs=0.03)
+    assert not any(subjects.slider_weights("height", 0.5).values())  # the neutral body: no target weight
+    with pytest.raises(ValueError):
+        subjects.slider_weights("gender", 1.5)
+
+
+def test_every_subject_target_is_bundled_and_weights_are_products():
+    for subject in subjects.SUBJECTS:
+        weights = subjects.target_weights(subject)
+        for path in weights:
+            assert (subjects.TARGETS_DIR / path).is_file(), path
+        universal = sum(w for p, w in weights.items() if p.startswith("universal-"))
+        assert universal == pytest.approx(1.0, abs=1e-6)  # products of weights that each sum to one
+
+
+def test_subjects_span_child_to_old_and_thin_to_heavy():
+    height = {s.name: np.ptp(subjects.subject_body(s).vertices[:, 1]) for s in subjects.SUBJECTS}
+    assert len(height) >= 20
+    assert height["girl_thin"] < 0.85 * height["man"]  # a child is clearly smaller
+    heavy = subjects.subject_body(subjects.subject_named("man_heavy")).vertices
+    thin = subjects.subject_body(subjects.subject_named("man_thin_short")).vertices
+    assert np.ptp(heavy[:, 2]) > 1.1 * np.ptp(thin[:, 2])  # deeper belly
+
+
+def test_subject_joints_follow_the_body():
+    body = subjects.subject_body(subjects.subject_named("girl_thin"))
+    base = makehuman.load_body()
+    # the child's shoulder joint is lower than the adult's, and still inside the body's span
+    shoulder = body.bone_index("upperarm01.L")
+    assert body.bone_heads[shoulder, 1] < base.bone_heads[shoulder, 1] - 0.1
+    assert body.vertices[:, 1].min() < body.bone_heads[shoulder, 1] < body.vertices[:, 1].max()
+
+
+def test_pairs_are_shuffled_and_their_truth_holds():
+    pair = body_pairs.make_pair("pose", ("old_man", None), ("old_man", "walking"), None, seed=3)
+    posed = body_pairs.posed("old_man", "walking")
+    assert not np.array_equal(pair.truth, np.arange(pair.truth.size))
+    np.testing.assert_allclose(pair.target_vertices, posed[pair.truth])
+    labels = makehuman.body_part_segments()[1]
+    np.testing.assert_array_equal(pair.target_labels, labels[pair.truth])
+    # the landmark pairs are the same body points
+    np.testing.assert_array_equal(pair.truth[pair.landmarks[:, 1]], pair.landmarks[:, 0])
+
+
+def test_partial_targets_lose_what_they_should():
+    hand = body_pairs.make_pair("partial", ("base", None), ("man", "sitting"), "hand")
+    names = makehuman.part_names()
+    assert names.index("hand.L") not in set(hand.target_labels)
+    hole = body_pairs.make_pair("partial", ("base", None), ("man", "sitting"), "hole")
+    assert 200 < makehuman.N_BODY_VERTICES - hole.target_vertices.shape[0] < 2000
+
+
+def test_mirror_figures_count_swapped_sides():
+    names = makehuman.part_names()
+    truth = np.array([names.index("hand.L")] * 10 + [names.index("head")] * 10)
+    swapped = truth.copy()
+    swapped[:6] = names.index("hand.R")
+    share, parts = bodies.mirror_figures(swapped, truth)
+    assert share == pytest.approx(0.6) and parts == ["hand.L"]
+    assert bodies.mirror_figures(truth, truth) == (0.0, [])
