@@ -126,6 +126,9 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
                             "that keeps geodesic distances clearly better (catches swapped limbs), about twice the "
                             f"time again (auto, the default: up to {BOTH_DIRECTIONS_VERTICES // 1000}K vertices, "
                             "and always on the proxies)")
+    group.add_argument("--swap-sides", action="store_true",
+                       help="intrinsic map: swap left and right where the meshes' placement says they are mirrored "
+                            "(the parts a mirror warning names; the whole map when it is a mirror image)")
     group.add_argument("--proxy", default="auto", choices=["auto", "on", "off"],
                        help="intrinsic map: estimate it on coarse copies of the meshes (about 15K vertices, with the "
                             "automatic landmarks and both directions) and refine it on the full meshes "
@@ -233,39 +236,52 @@ def estimate_for(args, source, target, k_source: int, k_target: int):
     if p2p is not None and args.map != "p2p":
         raise InputError("--p2p needs --map p2p")
     options = IntrinsicOptions(automatic_landmarks=args.auto_landmarks, both_directions=args.both_directions, proxy=args.proxy)
-    return estimate_map(
+    estimate = estimate_map(
         source, target, k_source, k_target, args.map, p2p=p2p, landmarks=landmarks, align=args.align, refine=args.refine,
         options=options,
     )
+    if getattr(args, "swap_sides", False):
+        from .symmetry import swapped_estimate
+
+        estimate = swapped_estimate(source, target, estimate, k_source, k_target)
+    return estimate
 
 
 def run_transfer(args) -> None:
-    from .shape import Shape
-    from .transfer import check_k, pulls_back_through_known_map, transfer_groups
+    from .stage_seconds import StageSeconds
 
-    settings = settings_from(args)
-    check_output_paths(args.out, args.report, args.p2p_out)
-    source = Shape.from_file(args.source)
-    target = Shape.from_file(args.target)
-    groups = io.load_groups(args.groups)
-    check_k(source, settings.k, "source")
-    check_k(target, settings.target_k, "target")
+    clock = StageSeconds()
+    with clock.stage("load"):
+        from .shape import Shape
+        from .transfer import check_k, pulls_back_through_known_map, transfer_groups
+
+        settings = settings_from(args)
+        check_output_paths(args.out, args.report, args.p2p_out)
+        source = Shape.from_file(args.source)
+        target = Shape.from_file(args.target)
+        groups = io.load_groups(args.groups)
+        check_k(source, settings.k, "source")
+        check_k(target, settings.target_k, "target")
     progress = progress_callback(args)
-    spectra = [(source, settings.k)]
-    if not pulls_back_through_known_map(source, target, settings, args.map):
-        spectra.append((target, settings.target_k))
-    prepare_spectra(spectra, args, progress)
-    estimate = estimate_for(args, source, target, settings.k, settings.target_k)
+    with clock.stage("spectrum"):
+        spectra = [(source, settings.k)]
+        if not pulls_back_through_known_map(source, target, settings, args.map):
+            spectra.append((target, settings.target_k))
+        prepare_spectra(spectra, args, progress)
+    with clock.stage("map"):
+        estimate = estimate_for(args, source, target, settings.k, settings.target_k)
     result = transfer_groups(
         source, target, groups, settings, map_estimate=estimate, progress=later_stages(progress)
     )
     result.report.update({"source": args.source, "target": args.target})
     for warning in result.report["warnings"]:
         print(f"warning: {warning}", file=sys.stderr)
-    io.save_groups(args.out, result.as_dict())
-    if args.p2p_out:
-        io.save_array(args.p2p_out, point_map_of(estimate, source, target))
+    with clock.stage("write"):
+        io.save_groups(args.out, result.as_dict())
+        if args.p2p_out:
+            io.save_array(args.p2p_out, point_map_of(estimate, source, target))
     if args.report:
+        result.report["seconds"] = clock.merged(result.report["seconds"])
         io.save_json(args.report, result.report)
 
 

@@ -20,6 +20,7 @@ from .metrics import relative_error
 from .output_rules import combine, map_trust, pull_back_matrix
 from .settings import Settings
 from .shape import Shape
+from .symmetry import side_report
 
 #: ``progress(stage, fraction)`` with fraction in [0, 1] over the whole job.
 ProgressCallback = Callable[[str, float], None]
@@ -312,8 +313,12 @@ def transfer_groups(
     if trust is not None:
         report["trusted_share"] = round(float(target.mass @ trust / target.mass.sum()), 4)
     weights = np.clip(raw, 0.0, 1.0)
+    # left and right against the meshes' placement (ib_addon.symmetry)
+    sides, side_note = side_report(source, target, map_estimate, names, weights)
+    if sides is not None:
+        report["sides"] = sides
     report["warnings"] = [
-        w for w in [map_warning(map_estimate, source, target), empty_groups_warning(
+        w for w in [map_warning(map_estimate, source, target), side_note, empty_groups_warning(
             names, source.from_input(values), weights, "on the target", source.spectrum(k_source).left_out()
         )] if w
     ]

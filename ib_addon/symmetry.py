@@ -1,0 +1,308 @@
+"""Left and right: whether a point map swaps the sides of a nearly symmetric shape, and the swap that undoes it.
+
+A map between two bodies is judged intrinsically (descriptors, orientation)
+everywhere else; left and right of a bilaterally symmetric body are alike
+intrinsically, and an intrinsic estimate can take one for the other. The
+**placement** of the two meshes is a cue that does not share that
+blindness: meshes in one scene are placed by proper motions (turned,
+moved, scaled, never reflected), so a right map, whatever the poses, keeps
+the handedness of the placement, and a mirrored one reverses it.
+
+- **Whole map** (:func:`handedness`): the mass-weighted cross-covariance
+  ``M = Σ_t a_t (x_π(t) − c_M)(x_t − c_N)ᵀ`` of the target's vertices and
+  their images; a proper placement and a right map give ``det M > 0``, a
+  mirror image ``det M < 0``. The margin is the smallest singular value
+  over their sum, ``h = sign(det M) σ₃ / (σ₁ + σ₂ + σ₃)``: the Kabsch fits
+  with and without a reflection differ by ``2 σ₃``, so |h| says how much
+  the better of the two wins by.
+- **Parts** (:func:`side_disagreement`): the target brought into the
+  source's frame by the best proper rotation (Kabsch), each vertex's
+  lateral coordinate (along the source's plane of symmetry's normal,
+  :func:`symmetry_normal`) against its image's; connected target regions
+  where both are clearly off the plane and on opposite sides
+  (:func:`disagreeing_regions`) are parts that may be mirrored (a left hand
+  mapped onto the right one).
+
+When the placement says nothing (the whole-map margin below
+``PLACEMENT_MARGIN``: nearly flat or isotropic clouds), the check says so
+and judges nothing (the fallback is the intrinsic estimate's own
+orientation term and reflection repair).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+#: |h| (:func:`handedness`) below this: the placement does not decide the side.
+PLACEMENT_MARGIN = 0.004
+#: A vertex counts for the parts' check when its lateral coordinate and its image's are both beyond this share
+#: of the source's half width.
+LATERAL_SHARE = 0.25
+#: Smallest share of the target's area a disagreeing region needs to be reported.
+REGION_AREA = 0.01
+#: The source's symmetry normal within this cosine of a coordinate axis: the scene's axes may be shared.
+SHARED_AXIS_COS = 0.9
+#: Correlations of the up and forward coordinates (target against images) a shared placement needs.
+SHARED_UP_CORRELATION = 0.8
+SHARED_FORWARD_CORRELATION = 0.3
+#: Source points sampled for the plane of symmetry.
+SYMMETRY_SAMPLES = 3000
+
+
+@dataclass(frozen=True)
+class SideCheck:
+    """What the placement says of a map's sides.
+
+    ``handedness``: h of :func:`handedness`; ``decided``: the axes are shared or |h| ≥ ``PLACEMENT_MARGIN``;
+    ``shared_axes``: the meshes as placed share their coordinate axes (:func:`shared_turn`);
+    ``whole_mirrored``: decided and h < 0; ``regions``: target (active) vertex sets whose side
+    disagrees with their images'; ``mirrored_share``: their share of the target's area.
+    """
+
+    handedness: float
+    decided: bool
+    whole_mirrored: bool
+    regions: list[np.ndarray] = field(default_factory=list)
+    mirrored_share: float = 0.0
+    shared_axes: bool = False
+
+    @property
+    def suspect(self) -> bool:
+        return self.whole_mirrored or bool(self.regions)
+
+    def suspect_vertices(self, count: int) -> np.ndarray:
+        """The target vertices the check doubts (all of them for a whole mirror image)."""
+        if self.whole_mirrored:
+            return np.arange(count)
+        return np.unique(np.concatenate(self.regions)) if self.regions else np.zeros(0, dtype=np.int64)
+
+
+def weighted_centre(points: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """``c = Σ a_i x_i / Σ a_i``."""
+    return mass @ points / mass.sum()
+
+
+def cross_covariance(source_images: np.ndarray, target_points: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """``M = Σ_t a_t (y_t − c_y)(x_t − c_x)ᵀ`` (3 × 3), ``y_t`` the image of target vertex ``x_t``."""
+    y = source_images - weighted_centre(source_images, mass)
+    x = target_points - weighted_centre(target_points, mass)
+    return (y * mass[:, None]).T @ x
+
+
+def handedness(source_images: np.ndarray, target_points: np.ndarray, mass: np.ndarray) -> float:
+    """``h = sign(det M) σ₃ / (σ₁ + σ₂ + σ₃)`` of the cross-covariance M (module docstring)."""
+    matrix = cross_covariance(source_images, target_points, mass)
+    singular = np.linalg.svd(matrix, compute_uv=False)
+    if singular.sum() <= 0:
+        return 0.0
+    return float(np.sign(np.linalg.det(matrix)) * singular[-1] / singular.sum())
+
+
+def proper_rotation(source_images: np.ndarray, target_points: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """Kabsch: the rotation R (det +1) minimising ``Σ a_t |R(x_t − c_x) − (y_t − c_y)|²``; ``R = U diag(1, 1, d) Vᵀ``
+    with ``M = U S Vᵀ`` and ``d = sign det(U Vᵀ)``."""
+    u, _, vt = np.linalg.svd(cross_covariance(source_images, target_points, mass))
+    d = np.sign(np.linalg.det(u @ vt)) or 1.0
+    return u @ np.diag([1.0, 1.0, d]) @ vt
+
+
+def symmetry_normal(points: np.ndarray, mass: np.ndarray, seed: int = 0) -> np.ndarray:
+    """The normal of the shape's plane of (bilateral) symmetry: of its three principal axes through the
+    centroid, the one whose reflection ``x ↦ x − 2 (x·e) e`` brings the sampled points closest to the shape
+    (mean distance to the nearest vertex)."""
+    centred = points - weighted_centre(points, mass)
+    _, _, axes = np.linalg.svd(centred * np.sqrt(mass / mass.sum())[:, None], full_matrices=False)
+    rng = np.random.default_rng(seed)
+    rows = rng.choice(len(points), size=min(SYMMETRY_SAMPLES, len(points)), replace=False)
+    tree = cKDTree(centred)
+    gaps = [tree.query(centred[rows] - 2.0 * np.outer(centred[rows] @ e, e), k=1)[0].mean() for e in axes]
+    return axes[int(np.argmin(gaps))]
+
+
+def disagreeing_regions(flags: np.ndarray, faces: np.ndarray, mass: np.ndarray, min_area: float) -> list[np.ndarray]:
+    """Connected regions (over the target's edges) of flagged vertices, each of at least ``min_area`` of the area."""
+    inside = np.flatnonzero(flags)
+    if inside.size == 0:
+        return []
+    n = len(flags)
+    edges = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    edges = edges[flags[edges[:, 0]] & flags[edges[:, 1]]]
+    graph = sp.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    area = np.bincount(label[inside], weights=mass[inside], minlength=label.max() + 1)
+    return [inside[label[inside] == region] for region in np.flatnonzero(area >= min_area * mass.sum())]
+
+
+def coordinate_frame(source_points: np.ndarray, source_mass: np.ndarray) -> np.ndarray | None:
+    """The source's (lateral, up, forward) as coordinate axes, rows of the identity, when its plane of
+    symmetry is nearly a coordinate plane (normal within ``SHARED_AXIS_COS`` of an axis): lateral that axis,
+    up the other axis of larger extent, forward the third. None otherwise."""
+    normal = symmetry_normal(source_points, source_mass)
+    lateral = int(np.argmax(np.abs(normal)))
+    if abs(normal[lateral]) < SHARED_AXIS_COS:
+        return None
+    others = [axis for axis in range(3) if axis != lateral]
+    extent = np.ptp(source_points, axis=0)
+    up = max(others, key=lambda axis: extent[axis])
+    forward = min(others, key=lambda axis: extent[axis])
+    return np.eye(3)[[lateral, up, forward]]
+
+
+def weighted_correlation(a: np.ndarray, b: np.ndarray, mass: np.ndarray) -> float:
+    """``Σ m a b / sqrt(Σ m a² Σ m b²)`` of centred columns."""
+    a, b = a - mass @ a / mass.sum(), b - mass @ b / mass.sum()
+    denominator = np.sqrt((mass @ a**2) * (mass @ b**2))
+    return float(mass @ (a * b) / denominator) if denominator > 0 else 0.0
+
+
+def shared_turn(images: np.ndarray, target_points: np.ndarray, mass: np.ndarray, frame: np.ndarray) -> np.ndarray | None:
+    """The signs ``(s_u s_f, s_u, s_f)`` of the proper turn that keeps the frame's axes (the identity or a half
+    turn about one of them) and best matches the target's up and forward coordinates to its images'
+    (``max s_u ρ_u + s_f ρ_f``, ρ the weighted correlations, :func:`weighted_correlation`): the lateral
+    coordinate, the one a mirror image changes, takes no part in the choice. None when the placement does not
+    agree: ``|ρ_u| < SHARED_UP_CORRELATION`` or ``|ρ_f| < SHARED_FORWARD_CORRELATION`` (the target turned about
+    another angle, or lying)."""
+    y, x = images @ frame.T, target_points @ frame.T
+    rho_up = weighted_correlation(x[:, 1], y[:, 1], mass)
+    rho_forward = weighted_correlation(x[:, 2], y[:, 2], mass)
+    if abs(rho_up) < SHARED_UP_CORRELATION or abs(rho_forward) < SHARED_FORWARD_CORRELATION:
+        return None
+    s_u, s_f = np.sign(rho_up), np.sign(rho_forward)
+    return np.array([s_u * s_f, s_u, s_f])
+
+
+def lateral_coordinates(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
+                        target_mass: np.ndarray, p2p: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, bool]:
+    """Lateral coordinates of each target vertex's image and of the vertex itself in the source's frame, the
+    source's half width, and whether the shared coordinate axes (:func:`coordinate_frame`, :func:`shared_turn`)
+    placed the target: else the best
+    proper rotation (:func:`proper_rotation`, the fallback) did."""
+    images = source_points[p2p]
+    normal = symmetry_normal(source_points, source_mass)
+    source_centre = weighted_centre(source_points, source_mass)
+    lateral_source = (images - source_centre) @ normal
+    centred = target_points - weighted_centre(target_points, target_mass)
+    frame = coordinate_frame(source_points, source_mass)
+    signs = None if frame is None else shared_turn(images, target_points, target_mass, frame)
+    if signs is not None:  # the symmetry normal's sign is arbitrary: measure the target along it too
+        lateral_target = signs[0] * np.sign(normal @ frame[0]) * (centred @ frame[0])
+    else:
+        lateral_target = (centred @ proper_rotation(images, target_points, target_mass).T) @ normal
+    half_width = float(np.abs((source_points - source_centre) @ normal).max())
+    return lateral_source, lateral_target, half_width, signs is not None
+
+
+def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
+                target_mass: np.ndarray, target_faces: np.ndarray, p2p: np.ndarray) -> SideCheck:
+    """The placement's verdict on the map ``p2p`` (target active vertex → source active vertex).
+
+    A target vertex and its image both clearly off the source's plane of
+    symmetry (beyond ``LATERAL_SHARE`` of its half width) and on opposite
+    sides disagree; connected regions of them are parts that may be
+    mirrored, and the whole map counts as mirrored when more than half of
+    the off-plane area disagrees. With shared axes the target is placed by
+    :func:`shared_turn`; without, by the best proper rotation, under which
+    a whole mirror image looks turned half a revolution: then a clearly
+    negative :func:`handedness` says it.
+    """
+    h = handedness(source_points[p2p], target_points, target_mass)
+    lateral_source, lateral_target, half_width, shared = lateral_coordinates(
+        source_points, source_mass, target_points, target_mass, p2p)
+    off_plane = (np.abs(lateral_source) > LATERAL_SHARE * half_width) & (np.abs(lateral_target) > LATERAL_SHARE * half_width)
+    flags = off_plane & (np.sign(lateral_source) != np.sign(lateral_target))
+    regions = disagreeing_regions(flags, target_faces, target_mass, REGION_AREA)
+    off_area = target_mass[off_plane].sum()
+    disagreeing = target_mass[flags].sum() / off_area if off_area > 0 else 0.0
+    decided = shared or abs(h) >= PLACEMENT_MARGIN
+    whole = disagreeing > 0.5 or (not regions and not shared and abs(h) >= PLACEMENT_MARGIN and h < 0)
+    share = 1.0 if whole else float(sum(target_mass[r].sum() for r in regions) / target_mass.sum())
+    return SideCheck(h, decided, bool(whole), [] if whole else regions, share, shared)
+
+
+def involved_groups(names: list[str], weights: np.ndarray, vertices: np.ndarray, count: int = 6) -> list[str]:
+    """The groups with the most weight on ``vertices`` (target input rows of ``weights``), at most ``count``."""
+    if vertices.size == 0 or not names:
+        return []
+    totals = weights[vertices].sum(axis=0)
+    order = [j for j in np.argsort(-totals) if totals[j] > 0.05 * totals.max()]
+    return [names[j] for j in order[:count]]
+
+
+def side_warning(check: SideCheck, group_names: list[str]) -> str | None:
+    """The warning of a suspect check, naming the groups involved, else None."""
+    if not check.suspect:
+        return None
+    parts = ", ".join(group_names) if group_names else "the whole target"
+    if check.whole_mirrored:
+        where = "the whole map looks mirrored (left and right swapped) against the meshes' placement"
+    else:
+        where = (f"left and right look swapped against the meshes' placement on {100 * check.mirrored_share:.0f} % of "
+                 "the target")
+    return (f"{where}: {parts}. Check these groups; to fix it in one step run again with the sides swapped "
+            "(--swap-sides), or give landmarks (head, hands, feet)")
+
+
+# --------------------------------------------------------------------------
+# the check of a map estimate, and the swap that undoes a mirror image
+# --------------------------------------------------------------------------
+
+
+def estimate_check(source, target, estimate) -> SideCheck | None:
+    """:func:`check_sides` of an intrinsic estimate's point map on the shapes' active vertices (None for the
+    other modes, which follow the geometry and cannot swap sides, or without a point map)."""
+    from .correspondence import active_p2p
+
+    if estimate.mode != "intrinsic" or estimate.p2p is None:
+        return None
+    p2p = active_p2p(source, target, estimate.p2p)
+    if np.any(p2p < 0):
+        return None
+    return check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass, target.mesh.faces, p2p)
+
+
+def reflection_map(points: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """Each vertex's mirror image across the plane of symmetry (:func:`symmetry_normal`, through the centroid):
+    the vertex nearest ``x − 2 ((x − c)·n) n``."""
+    normal = symmetry_normal(points, mass)
+    centred = points - weighted_centre(points, mass)
+    return cKDTree(centred).query(centred - 2.0 * np.outer(centred @ normal, normal), k=1)[1]
+
+
+def swapped_estimate(source, target, estimate, k_source: int, k_target: int):
+    """The estimate with left and right swapped where :func:`estimate_check` doubts them (everywhere for a
+    whole mirror image, else its regions): ``π'(t) = r(π(t))`` with r the source's :func:`reflection_map`,
+    C rebuilt from π'. Returned unchanged (with ``sides_swapped: 0``) when nothing is in doubt."""
+    from .correspondence import active_p2p, input_p2p, map_from_p2p
+
+    check = estimate_check(source, target, estimate)
+    if check is None or not check.suspect:
+        estimate.quality["sides_swapped"] = 0.0
+        return estimate
+    p2p = active_p2p(source, target, estimate.p2p).copy()
+    rows = check.suspect_vertices(target.vertex_count)
+    p2p[rows] = reflection_map(source.mesh.vertices, source.mass)[p2p[rows]]
+    swapped = map_from_p2p(source, target, input_p2p(source, target, p2p), k_source, k_target, "intrinsic")
+    swapped.quality = {**estimate.quality, "sides_swapped": round(float(target.mass[rows].sum() / target.mass.sum()), 4)}
+    return swapped
+
+
+def side_report(source, target, estimate, names: list[str], weights: np.ndarray) -> tuple[dict | None, str | None]:
+    """The figures of :func:`estimate_check` for a transfer's report and its warning (naming the groups with
+    most weight where the sides are in doubt, ``weights`` over the target's input vertices), or Nones."""
+    check = estimate_check(source, target, estimate)
+    if check is None:
+        return None, None
+    figures = {
+        "handedness": round(check.handedness, 4), "shared_axes": check.shared_axes, "decided": check.decided,
+        "mirrored": check.whole_mirrored, "mirrored_share": round(check.mirrored_share, 4),
+    }
+    if not check.suspect:
+        return figures, None
+    doubted = check.suspect_vertices(target.vertex_count)
+    rows = np.flatnonzero(np.isin(target.mesh.active_of_input, doubted))
+    return figures, side_warning(check, involved_groups(names, weights, rows))
