@@ -54,6 +54,7 @@ from .placement import best_axis_rotation, centred, gap_figures, sampled_rows
 from .proxy import lift_point_map, proxy_mesh
 from .shape import Shape
 from .spectral_projection import refine_to_triangles
+from .symmetry import forward_settled
 from .zoomout import fit_map, refine_at_size, zoomout
 
 MAP_MODES = ("auto", "identity", "spatial", "intrinsic", "p2p")
@@ -955,6 +956,11 @@ def intrinsic_map(
     forward_progress = progress if progress is None or not both else (lambda stage, f: progress(stage, 0.5 * f))
     if p2p_main is None:
         p2p_main, quality = one_way_map(main_source, main_target, size, local, options, forward_progress)
+        # --- the reverse estimate is skipped when the meshes' placement settles the forward one (ib_addon.symmetry)
+        if both and options.both_directions == "auto" and forward_settled(main_source, main_target, p2p_main, quality):
+            both = False
+            quality["direction"] = {"chosen": "forward", "reverse": "skipped: the placement settles the forward map"}
+        # ---
     if both:
         reverse_progress = None if progress is None else (lambda stage, f: progress(f"{stage} (reverse)", 0.5 + 0.5 * f))
         reverse, reverse_quality = one_way_map(main_target, main_source, size, local[:, ::-1], options, reverse_progress)

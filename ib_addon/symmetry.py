@@ -244,7 +244,7 @@ def side_warning(check: SideCheck, group_names: list[str]) -> str | None:
         where = (f"left and right look swapped against the meshes' placement on {100 * check.mirrored_share:.0f} % of "
                  "the target")
     return (f"{where}: {parts}. Check these groups; to fix it in one step run again with the sides swapped "
-            "(--swap-sides), or give landmarks (head, hands, feet)")
+            "(--swap-sides; in Blender, Map > Swap Sides), or give landmarks (head, hands, feet)")
 
 
 # --------------------------------------------------------------------------
@@ -306,3 +306,19 @@ def side_report(source, target, estimate, names: list[str], weights: np.ndarray)
     doubted = check.suspect_vertices(target.vertex_count)
     rows = np.flatnonzero(np.isin(target.mesh.active_of_input, doubted))
     return figures, side_warning(check, involved_groups(names, weights, rows))
+
+
+#: The forward intrinsic estimate needs no reverse one when it keeps orientation on at least this share of the
+#: target (``map_quality``'s ``orientation``) and the placement settles its sides (:func:`forward_settled`).
+SETTLED_ORIENTATION = 0.9
+
+
+def forward_settled(source, target, p2p: np.ndarray, quality: dict) -> bool:
+    """Whether a forward point map (active vertices of two connected shapes) leaves nothing for the reverse
+    estimate to catch: it keeps orientation (``quality["orientation"] ≥ SETTLED_ORIENTATION``), and the meshes'
+    shared axes (:func:`shared_turn`) find no side in doubt. The reverse estimate is there to catch swapped
+    limbs; without shared axes (the fallback) it still runs."""
+    if quality.get("orientation", 0.0) < SETTLED_ORIENTATION:
+        return False
+    check = check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass, target.mesh.faces, p2p)
+    return check.shared_axes and not check.suspect

@@ -20,7 +20,7 @@ from .metrics import relative_error
 from .output_rules import combine, map_trust, pull_back_matrix
 from .settings import Settings
 from .shape import Shape
-from .symmetry import side_report
+from .symmetry import side_report, swapped_estimate
 
 #: ``progress(stage, fraction)`` with fraction in [0, 1] over the whole job.
 ProgressCallback = Callable[[str, float], None]
@@ -263,6 +263,7 @@ def transfer_groups(
     basis.
     """
     names, values = group_matrix(groups, source.input_vertex_count)
+    swap_sides = bool(map_options.pop("swap_sides", False))  # left and right swapped where in doubt (ib_addon.symmetry)
     k_source, k_target = settings.k, settings.target_k
     check_k(source, k_source, "source")
     check_k(target, k_target, "target")
@@ -275,6 +276,8 @@ def transfer_groups(
     with clock.stage("map"):
         if map_estimate is None:
             map_estimate = estimate_map(source, target, k_source, k_target, map_mode, p2p=p2p, **map_options)
+        if swap_sides:
+            map_estimate = swapped_estimate(source, target, map_estimate, k_source, k_target)
     with clock.stage("basis"):
         basis = shape_basis(source, k_source, settings)
     with clock.stage("coefficients"):

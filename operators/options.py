@@ -34,6 +34,7 @@ class Options:
     weight_mode: str
     color_attribute: str | None
     use_evaluated: bool
+    swap_sides: bool = False
 
 
 def typed(value: float) -> float:
@@ -81,6 +82,7 @@ def read_options(props) -> Options:
         weight_mode=props.weight_mode.lower(),
         color_attribute=props.color_attribute_name if props.use_color_attribute else None,
         use_evaluated=props.mesh_source == 'EVALUATED',
+        swap_sides=bool(getattr(props, "swap_sides", False)),
     )
 
 
@@ -238,4 +240,7 @@ def map_options(pairs: list[tuple[int, int]], options: Options) -> dict:
             automatic_landmarks=options.automatic_landmarks, both_directions=options.both_directions,
             proxy=options.proxy,
         )
-    return {key: value for key, value in extra.items() if core_accepts(key)}
+    accepted = {key: value for key, value in extra.items() if core_accepts(key)}
+    if options.swap_sides and options.map_mode in ("intrinsic", "auto"):
+        accepted["swap_sides"] = True  # taken by transfer_groups itself (ib_addon.symmetry)
+    return accepted

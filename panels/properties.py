@@ -130,6 +130,12 @@ class IB_PG_settings(bpy.types.PropertyGroup):
         default="NONE",
         description="Alignment before the spatial map",
     )
+    swap_sides: BoolProperty(
+        name="Swap Sides",
+        description="Swap left and right where the meshes' placement says the intrinsic map mirrored them "
+        "(the parts a mirror warning names, or the whole map)",
+        default=False,
+    )
     use_landmarks: BoolProperty(
         name="Landmarks",
         description="Use vertex groups named with the landmark prefix, matched by name between the meshes",

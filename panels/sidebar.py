@@ -103,6 +103,7 @@ class VIEW3D_PT_ib_map(IBPanel, bpy.types.Panel):
         sub.prop(props, "automatic_landmarks")
         sub.prop(props, "both_directions")
         sub.prop(props, "proxy")
+        sub.prop(props, "swap_sides")
         layout.prop(props, "use_landmarks")
         sub = layout.column()
         sub.active = props.use_landmarks

@@ -71,3 +71,24 @@ def test_reflection_map_pairs_the_sides(body_pair):
     source, _, mirror, _ = body_pair
     reflected = symmetry.reflection_map(source.mesh.vertices, source.mass)
     assert np.mean(reflected == mirror) > 0.9
+
+
+def test_transfer_warns_of_a_mirror_image_and_swap_sides_fixes_it(body_pair):
+    from ib_addon.settings import Settings
+    from ib_addon.transfer import transfer_groups
+
+    source, target, mirror, _ = body_pair
+    names, labels, indicator = makehuman.body_part_segments()
+    groups = {name: indicator[:, j] for j, name in enumerate(names)}
+    settings = Settings(k=20, output_rule="pointmap")
+    mirrored = map_from_p2p(source, target, mirror, 20, 20, "intrinsic")
+    result = transfer_groups(source, target, groups, settings, map_estimate=mirrored)
+    warning = next(w for w in result.report["warnings"] if "mirrored" in w)
+    assert "hand." in warning and "--swap-sides" in warning
+    assert result.report["sides"]["mirrored"]
+    wrong = np.mean(np.argmax(result.weights, axis=1) == labels)
+    mirrored = map_from_p2p(source, target, mirror, 20, 20, "intrinsic")
+    fixed = transfer_groups(source, target, groups, settings, map_estimate=mirrored, swap_sides=True)
+    assert not any("mirrored" in w or "swapped" in w for w in fixed.report["warnings"])
+    right = np.mean(np.argmax(fixed.weights, axis=1) == labels)
+    assert right > 0.95 > wrong + 0.3
