@@ -40,6 +40,7 @@ def test_defaults_follow_the_paper(run):
     assert d["map_mode"] in ("AUTO", "IDENTITY")
     assert d["output_rule"] == "HYBRID"
     assert d["automatic_landmarks"] == "AUTO" and d["both_directions"] == "AUTO" and d["proxy"] == "AUTO"
+    assert d["swap_sides"] is False
 
 
 def test_output_rules_copy_through_the_identity_or_follow_the_paper(run):
@@ -310,6 +311,9 @@ def test_marked_landmarks_pair_the_meshes_in_a_transfer(landmarks):
     one_way = landmarks["one_way"]
     assert one_way["result"] == ["FINISHED"], one_way["error"]
     assert "direction" not in one_way["report"]["details"]["targets"]["Curled"]["map"]
+    swapped = landmarks["swapped"]  # Swap Sides reaches the core: the report says what it swapped
+    assert swapped["result"] == ["FINISHED"], swapped["error"]
+    assert "sides_swapped" in swapped["report"]["details"]["targets"]["Curled"]["map"]
 
 
 def test_a_mesh_in_pieces_keeps_a_beads_group(installed):

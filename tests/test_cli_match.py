@@ -111,14 +111,16 @@ def test_automatic_landmarks_on_the_command_line(files, tmp_path):
 def test_both_directions_on_the_command_line(files, tmp_path):
     """Estimated both ways by default (the report says which map was used), one way with off; a bad choice exits 2."""
     reports = {}
-    for name, extra in (("default", []), ("off", ["--both-directions", "off"])):
+    for name, extra in (("default", []), ("on", ["--both-directions", "on"]), ("off", ["--both-directions", "off"])):
         report = tmp_path / f"{name}.json"
         result = run("match", files / "source.obj", files / "target.obj", "--out", tmp_path / f"{name}.npy",
                      "--k", 30, "--map", "intrinsic", "--report", report, *extra)
         assert result.returncode == 0, result.stderr
         reports[name] = json.loads(report.read_text())["map"]
-    direction = reports["default"]["direction"]
+    direction = reports["on"]["direction"]  # on: always both ways
     assert direction["chosen"] in ("forward", "reverse") and set(direction["distortion"]) == {"forward", "reverse"}
+    default = reports["default"]["direction"]  # auto: both ways, unless the placement settles the forward map
+    assert set(default.get("distortion", {})) == {"forward", "reverse"} or default["reverse"].startswith("skipped")
     assert "direction" not in reports["off"]
     bad = run("match", files / "source.obj", files / "target.obj", "--out", tmp_path / "x.npy", "--both-directions", "twice")
     assert bad.returncode == 2 and "invalid choice" in bad.stderr and not (tmp_path / "x.npy").exists()

@@ -144,7 +144,7 @@ def scenario_operators() -> dict:
         "replace": s.replace_existing, "weight_mode": s.weight_mode, "color": s.use_color_attribute,
         "mesh_source": s.mesh_source, "coefficients": s.coefficients, "group_selection": s.group_selection,
         "output_rule": s.output_rule, "automatic_landmarks": s.automatic_landmarks,
-        "both_directions": s.both_directions, "proxy": s.proxy,
+        "both_directions": s.both_directions, "proxy": s.proxy, "swap_sides": s.swap_sides,
     }
 
     scenes.select(source, target)
@@ -855,6 +855,9 @@ def scenario_landmarks(library_path: str) -> dict:
     s.automatic_landmarks, s.both_directions, s.output_suffix = 'AUTO', 'OFF', "_one_way"
     out["one_way"] = call(bpy.ops.object.ib_transfer_groups)
     s.both_directions = 'AUTO'
+    s.swap_sides, s.output_suffix = True, "_swapped"
+    out["swapped"] = call(bpy.ops.object.ib_transfer_groups)
+    s.swap_sides = False
 
     # undo removes a new landmark group
     scenes.select(source)
