@@ -82,6 +82,7 @@ class Run:
     stages: dict = field(default_factory=dict)
     map_mode: str = ""
     status: int = 0
+    map_figures: dict = field(default_factory=dict)  # the report's direction, automatic landmarks, orientation, sides
 
     @property
     def mirrored(self) -> bool:
@@ -157,8 +158,11 @@ def run_ours(pair: Pair, folder: Path, with_landmarks: bool, extra: tuple[str, .
         weights = np.stack([data[name] for name in names], axis=1)
     report = json.loads((folder / "report.json").read_text())
     predicted = np.where(weights.max(axis=1) > 0, np.argmax(weights, axis=1), -1)
+    quality = report.get("map", {})
+    figures = {key: quality[key] for key in ("direction", "automatic_landmarks", "orientation", "coverage") if key in quality}
+    figures["sides"] = report.get("sides")
     return scored(method, predicted, pair.target_labels, seconds, warnings=report.get("warnings", []),
-                  stages=report.get("seconds", {}), map_mode=report.get("map", {}).get("mode", ""))
+                  stages=report.get("seconds", {}), map_mode=quality.get("mode", ""), map_figures=figures)
 
 
 def pyfm_available() -> bool:
