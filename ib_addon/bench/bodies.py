@@ -90,7 +90,8 @@ class Run:
 
     @property
     def mirror_warned(self) -> bool:
-        return any("mirror" in w for w in self.warnings)
+        """Whether the run carried the left/right warning (``ib_addon.symmetry.side_warning``)."""
+        return any("mirrored" in w or "left and right look swapped" in w for w in self.warnings)
 
 
 @dataclass
