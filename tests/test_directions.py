@@ -94,9 +94,11 @@ def test_the_intrinsic_map_reports_both_directions_and_can_skip_them(monkeypatch
     vertices, faces = star()
     curled, _ = star(bend=0.1)
     source, target = Shape(vertices, faces), Shape(curled, faces)
-    default = estimate_map(source, target, 30, 30, "intrinsic")
+    default = estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(both_directions="on"))
     direction = default.quality["direction"]
     assert direction["chosen"] in ("forward", "reverse") and set(direction["distortion"]) == {"forward", "reverse"}
+    auto = estimate_map(source, target, 30, 30, "intrinsic").quality["direction"]  # both ways unless settled
+    assert set(auto.get("distortion", {})) == {"forward", "reverse"} or auto["reverse"].startswith("skipped")
     assert np.mean(np.linalg.norm(vertices[default.p2p] - vertices, axis=1) < 0.3) > 0.95
     off = estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(both_directions="off"))
     assert "direction" not in off.quality
