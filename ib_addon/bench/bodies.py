@@ -283,6 +283,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-landmarks", action="store_true", help="skip the runs with five landmark pairs")
     parser.add_argument("--no-speed", action="store_true", help="skip the 7K / 13K / 53K speed pairs")
     parser.add_argument("--families", nargs="+", choices=FAMILIES, help="only these families")
+    parser.add_argument("--speed-only", action="store_true", help="only the speed pairs (--sizes)")
     parser.add_argument("--per-family", type=int, default=4, help="pairs of each family (default 4; at most 5 to 10)")
     parser.add_argument("--pyfm-landmarks", action="store_true", help="also run pyFM with the five landmark pairs")
     parser.add_argument("--sizes", type=int, nargs="*", default=[size for size, _, _ in SPEED_PAIRS],
@@ -293,6 +294,8 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_pyfm and not use_pyfm:
         print("pyFM is not installed (pip install 'indicator-basis-transfer[bench]'): ours only", flush=True)
     plan = [p for p in pair_plan(args.quick, args.per_family) if not args.families or p[0] in args.families]
+    if args.speed_only:
+        plan = []
     if any(p[3] in ("decimate", "voxel", "isotropic") for p in plan):
         from .correspondence import blender_available
 
