@@ -169,6 +169,9 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
                             "that keeps geodesic distances clearly better (catches swapped limbs), about twice the "
                             f"time again (auto, the default: up to {defaults.both_directions_vertices // 1000}K vertices, "
                             "and always on the proxies)")
+    group.add_argument("--swap-sides", action="store_true",
+                       help="intrinsic map: swap left and right where the meshes' placement says they are mirrored "
+                            "(the parts a mirror warning names; the whole map when it is a mirror image)")
     group.add_argument("--proxy", default="auto", choices=["auto", "on", "off"],
                        help="intrinsic map: estimate it on coarse copies of the meshes (about 15K vertices, with the "
                             "automatic landmarks and both directions) and refine it on the full meshes "
@@ -291,33 +294,41 @@ def estimate_for(args, source, target, k_source: int, k_target: int):
     intrinsic = IntrinsicOptions(automatic_landmarks=args.auto_landmarks, both_directions=args.both_directions, proxy=args.proxy)
     surface = surface_options_from(args) if hasattr(args, "surface_distance") else None
     options = MapOptions(
-        args.map, landmarks=landmarks, p2p=p2p, align=args.align, refine=args.refine, intrinsic=intrinsic, surface=surface
+        args.map, landmarks=landmarks, p2p=p2p, align=args.align, refine=args.refine, intrinsic=intrinsic, surface=surface,
+        swap_sides=getattr(args, "swap_sides", False),
     )
     return map_for(source, target, k_source, k_target, options)
 
 
 def run_transfer(args) -> None:
-    from .shape import Shape
-    from .transfer import check_k, pulls_back_through_known_map, transfer_groups
+    from .stage_seconds import StageSeconds
 
-    settings = settings_from(args)
-    check_output_paths(args.out, args.report, args.p2p_out)
-    source = Shape.from_file(args.source)
-    target = Shape.from_file(args.target)
-    groups = io.load_groups(args.groups)
-    skin = skin_options_from(args)
-    surface_options_from(args)  # checked before any work
+    clock = StageSeconds()
+    with clock.stage("load"):
+        from .shape import Shape
+        from .transfer import check_k, pulls_back_through_known_map, transfer_groups
+
+        settings = settings_from(args)
+        check_output_paths(args.out, args.report, args.p2p_out)
+        source = Shape.from_file(args.source)
+        target = Shape.from_file(args.target)
+        groups = io.load_groups(args.groups)
+        skin = skin_options_from(args)
+        surface_options_from(args)  # checked before any work
     progress = progress_callback(args)
     if takes_surface_transfer(args, source, target):  # no spectra needed
-        estimate = estimate_for(args, source, target, settings.k, settings.target_k)
+        with clock.stage("map"):
+            estimate = estimate_for(args, source, target, settings.k, settings.target_k)
     else:
         check_k(source, settings.k, "source")
         check_k(target, settings.target_k, "target")
-        spectra = [(source, settings.k)]
-        if not pulls_back_through_known_map(source, target, settings, args.map):
-            spectra.append((target, settings.target_k))
-        prepare_spectra(spectra, args, progress)
-        estimate = estimate_for(args, source, target, settings.k, settings.target_k)
+        with clock.stage("spectrum"):
+            spectra = [(source, settings.k)]
+            if not pulls_back_through_known_map(source, target, settings, args.map):
+                spectra.append((target, settings.target_k))
+            prepare_spectra(spectra, args, progress)
+        with clock.stage("map"):
+            estimate = estimate_for(args, source, target, settings.k, settings.target_k)
     result = transfer_groups(
         source, target, groups, settings, map_estimate=estimate, progress=later_stages(progress), skin=skin
     )
@@ -326,10 +337,12 @@ def run_transfer(args) -> None:
     result.report.update({"source": args.source, "target": args.target})
     for warning in result.report["warnings"]:
         print(f"warning: {warning}", file=sys.stderr)
-    io.save_groups(args.out, result.as_dict())
-    if args.p2p_out:
-        io.save_array(args.p2p_out, point_map_of(estimate, source, target))
+    with clock.stage("write"):
+        io.save_groups(args.out, result.as_dict())
+        if args.p2p_out:
+            io.save_array(args.p2p_out, point_map_of(estimate, source, target))
     if args.report:
+        result.report["seconds"] = clock.merged(result.report["seconds"])
         io.save_json(args.report, result.report)
 
 

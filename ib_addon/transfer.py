@@ -31,6 +31,7 @@ from .settings import Settings
 from .shape import Shape
 from .skin_weights import SkinOptions, finish_skin_weights, is_partition_of_unity
 from .surface_transfer import SurfaceOptions, surface_weights
+from .correspondence import side_report, swapped_estimate
 
 #: ``progress(stage, fraction)`` with fraction in [0, 1] over the whole job.
 ProgressCallback = Callable[[str, float], None]
@@ -270,6 +271,7 @@ def transfer_groups(
     skin: SkinOptions = SkinOptions(),
     surface: SurfaceOptions | None = None,
     locked: np.ndarray | None = None,
+    swap_sides: bool = False,
     **map_arguments,
 ) -> GroupResult:
     """Move groups from ``source`` to ``target`` through the indicator basis.
@@ -297,6 +299,8 @@ def transfer_groups(
     by ``skin`` (:func:`skin_weights.finish_skin_weights`): groups forming
     a partition of unity on the source keep it on the target; ``locked``
     (a bool per group) marks groups that normalizing leaves as they are.
+    ``swap_sides`` swaps left and right where the meshes' placement doubts
+    an intrinsic map's sides (:func:`correspondence.symmetry.swapped_estimate`).
     """
     names, values = group_matrix(groups, source.input_vertex_count)
     if map_options is not None:
@@ -319,8 +323,11 @@ def transfer_groups(
             map_estimate = map_for(source, target, k_source, k_target, map_options)
         elif map_estimate is None:
             map_estimate = estimate_map(
-                source, target, k_source, k_target, map_mode, p2p=p2p, surface=surface, **map_arguments
+                source, target, k_source, k_target, map_mode, p2p=p2p, surface=surface, swap_sides=swap_sides,
+                **map_arguments,
             )
+        elif swap_sides:  # a given estimate, with left and right swapped where the placement doubts them
+            map_estimate = swapped_estimate(source, target, map_estimate, k_source, k_target)
     source_partition = is_partition_of_unity(source.from_input(values))
     if map_estimate.mode != "surface":
         check_k(target, k_target, "target")
@@ -369,8 +376,12 @@ def transfer_groups(
     if trust is not None:
         report["trusted_share"] = round(float(target.mass @ trust / target.mass.sum()), 4)
     weights = np.clip(raw, 0.0, 1.0)
+    # left and right against the meshes' placement (ib_addon.symmetry)
+    sides, side_note = side_report(source, target, map_estimate, names, weights)
+    if sides is not None:
+        report["sides"] = sides
     report["warnings"] = [
-        w for w in [map_warning(map_estimate, source, target), empty_groups_warning(
+        w for w in [map_warning(map_estimate, source, target), side_note, empty_groups_warning(
             names, source.from_input(values), weights, "on the target", source.spectrum(k_source).left_out()
         )] if w
     ]

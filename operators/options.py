@@ -41,6 +41,7 @@ class Options:
     keep_names: bool = False
     deform_only: bool = False
     copy_armature: bool = False
+    swap_sides: bool = False
 
 
 def typed(value: float) -> float:
@@ -95,6 +96,7 @@ def read_options(props) -> Options:
         keep_names=props.keep_names,
         deform_only=props.deform_only,
         copy_armature=props.copy_armature,
+        swap_sides=bool(getattr(props, "swap_sides", False)),
     )
 
 
@@ -267,4 +269,7 @@ def map_options(pairs: list[tuple[int, int]], options: Options) -> MapOptions:
             proxy=options.proxy,
         )
     surface = options.surface if options.map_mode in ("surface", "auto") else None
-    return MapOptions(options.map_mode, landmarks=landmarks, align=align, intrinsic=intrinsic, surface=surface)
+    swap_sides = options.swap_sides and options.map_mode in ("intrinsic", "auto")
+    return MapOptions(
+        options.map_mode, landmarks=landmarks, align=align, intrinsic=intrinsic, surface=surface, swap_sides=swap_sides
+    )

@@ -131,7 +131,7 @@ def test_automatic_landmarks_on_the_command_line(star_files, tmp_path):
 def test_both_directions_on_the_command_line(files, tmp_path):
     """Estimated both ways by default (the report says which map was used), one way with off; a bad choice exits 2."""
     reports = {}
-    for name, extra in (("default", []), ("off", ["--both-directions", "off"])):
+    for name, extra in (("default", []), ("on", ["--both-directions", "on"]), ("off", ["--both-directions", "off"])):
         report = tmp_path / f"{name}.json"
         result = run("match", files / "source.obj", files / "target.obj", "--out", tmp_path / f"{name}.npy",
                      "--k", 30, "--map", "intrinsic", "--report", report, *extra)
@@ -139,10 +139,15 @@ def test_both_directions_on_the_command_line(files, tmp_path):
         reports[name] = json.loads(report.read_text())["map"]
     from ib_addon.correspondence.directions import DIRECTION_MARGIN
 
-    direction = reports["default"]["direction"]
+    direction = reports["on"]["direction"]  # on: always both ways, the inverse kept only when clearly better
     assert set(direction["distortion"]) == {"forward", "reverse"}
     clearly_better = direction["distortion"]["reverse"] < (1 - DIRECTION_MARGIN) * direction["distortion"]["forward"]
     assert direction["chosen"] == ("reverse" if clearly_better else "forward")
+    default = reports["default"]["direction"]  # auto: both ways, unless the placement settles the forward map
+    if "reverse" in default:
+        assert default == {"chosen": "forward", "reverse": "skipped: the placement settles the forward map"}
+    else:
+        assert set(default["distortion"]) == {"forward", "reverse"}
     assert "direction" not in reports["off"]
     bad = run("match", files / "source.obj", files / "target.obj", "--out", tmp_path / "x.npy", "--both-directions", "twice")
     assert bad.returncode == 2 and "invalid choice" in bad.stderr and not (tmp_path / "x.npy").exists()

@@ -92,11 +92,15 @@ def test_the_intrinsic_map_reports_both_directions_and_can_skip_them():
     vertices, faces = star()
     curled, _ = star(bend=0.1)
     source, target = Shape(vertices, faces), Shape(curled, faces)
-    default = estimate_map(source, target, 30, 30, "intrinsic")
+    default = estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(both_directions="on"))
     direction = default.quality.direction
     assert set(direction.distortion) == {"forward", "reverse"}
     clearly_better = direction.distortion["reverse"] < (1 - DIRECTION_MARGIN) * direction.distortion["forward"]
     assert direction.chosen == ("reverse" if clearly_better else "forward")
+    auto = estimate_map(source, target, 30, 30, "intrinsic").quality.direction  # both ways unless settled
+    assert (auto.chosen, auto.skipped) == ("forward", "the placement settles the forward map") or set(auto.distortion) == {
+        "forward", "reverse"
+    }
     assert np.mean(np.linalg.norm(vertices[default.p2p] - vertices, axis=1) < 0.3) > 0.95
     off = estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(both_directions="off"))
     assert off.quality.direction is None

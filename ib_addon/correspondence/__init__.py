@@ -39,6 +39,7 @@ The modules, in the order of the pipeline:
 - :mod:`.extremities`, :mod:`.landmarks`: given and automatic landmark pairs;
 - :mod:`.directions`: the map estimated both ways;
 - :mod:`.proxies`: coarse stand-ins for large meshes;
+- :mod:`.symmetry`: left and right against the meshes' placement (the mirror warning, Swap Sides);
 - :mod:`.other_pieces`, :mod:`.intrinsic`: the whole intrinsic map;
 - :mod:`.quality`: figures without ground truth, and the warnings.
 """
@@ -78,6 +79,7 @@ from .options import (
 from .quality import COLLAPSED_COVERAGE, SPATIAL_GAP_WARNING, TORN_WARNING, map_quality, map_warning, torn_share
 from .spatial import common_placement, spatial_map, surfaces_overlap
 from .surface import around_choice, surface_estimate
+from .symmetry import side_report, swapped_estimate
 
 __all__ = [
     "ALIGNMENTS", "AUTOMATIC_LANDMARK_VERTICES", "BOTH_DIRECTIONS_VERTICES", "COLLAPSED_COVERAGE", "MAP_MODES",
@@ -85,7 +87,7 @@ __all__ = [
     "AlignmentFigures", "AutoChoice", "GapFigures", "IntrinsicOptions", "MapEstimate", "MapOptions", "MapQuality",
     "PointMapFigures", "map_for",
     "ProgressCallback", "ProxyFigures", "active_p2p", "common_placement", "estimate_map", "input_p2p", "intrinsic_map",
-    "map_from_p2p", "map_quality", "map_warning", "same_topology", "spatial_map", "surfaces_overlap", "torn_share",
+    "map_from_p2p", "map_quality", "map_warning", "same_topology", "side_report", "swapped_estimate", "spatial_map", "surfaces_overlap", "torn_share",
 ]
 
 
@@ -103,6 +105,7 @@ def estimate_map(
     options: IntrinsicOptions = IntrinsicOptions(),
     progress: ProgressCallback | None = None,
     surface=None,
+    swap_sides: bool = False,
 ) -> MapEstimate:
     """The functional map for a transfer, by ``mode`` (see module docstring).
 
@@ -110,7 +113,9 @@ def estimate_map(
     mode (in auto they make an intrinsic run use them); ``align``: ICP
     before the spatial mode; ``refine``: ZoomOut iterations after it;
     ``surface``: the surface transfer's
-    :class:`~ib_addon.surface_transfer.SurfaceOptions` (None: defaults).
+    :class:`~ib_addon.surface_transfer.SurfaceOptions` (None: defaults);
+    ``swap_sides``: an intrinsic map with left and right swapped where the
+    meshes' placement doubts them (:func:`.symmetry.swapped_estimate`).
     Inside, the map lives on active vertices (:attr:`MapEstimate.point_map`);
     here, where it leaves, it is also given over input vertices
     (:attr:`MapEstimate.p2p`), once.
@@ -119,6 +124,8 @@ def estimate_map(
         source, target, k_source, k_target, mode, p2p, landmarks=landmarks, align=align, refine=refine,
         options=options, progress=progress, surface=surface,
     )
+    if swap_sides:
+        estimate = swapped_estimate(source, target, estimate, k_source, k_target)
     return with_input_indices(source, target, estimate)
 
 
@@ -196,5 +203,5 @@ def map_for(
     return estimate_map(
         source, target, k_source, k_target, options.mode, options.p2p, landmarks=options.landmarks,
         align=options.align, refine=options.refine, options=options.intrinsic, progress=progress,
-        surface=options.surface,
+        surface=options.surface, swap_sides=options.swap_sides,
     )

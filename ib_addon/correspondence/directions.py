@@ -11,7 +11,7 @@ forward one unless the other distorts clearly less (``DIRECTION_MARGIN``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.sparse.csgraph import dijkstra
@@ -77,12 +77,16 @@ def geodesic_distortion(source: Shape, target: Shape, p2p: np.ndarray, count: in
 
 @dataclass(frozen=True)
 class DirectionChoice:
-    """Which direction's map was kept (``"forward"`` or ``"reverse"``) and the two maps' distortions."""
+    """Which direction's map was kept (``"forward"`` or ``"reverse"``) and the two maps' distortions;
+    or, with ``skipped``, why the reverse estimate did not run (the forward map kept)."""
 
     chosen: str
-    distortion: dict[str, float]
+    distortion: dict[str, float] = field(default_factory=dict)
+    skipped: str | None = None
 
     def as_dict(self) -> dict:
+        if self.skipped is not None:
+            return {"chosen": self.chosen, "reverse": f"skipped: {self.skipped}"}
         return {"chosen": self.chosen, "distortion": dict(self.distortion)}
 
 

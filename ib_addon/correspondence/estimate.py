@@ -136,7 +136,9 @@ class MapQuality:
     (``automatic_landmarks``), the direction kept, the proxies, and the
     size ZoomOut ended at. Surface transfers: the ``accepted_share`` of the
     target's area, the ``distance_threshold`` (input units) and the
-    ``angle_threshold`` (degrees). ``auto``: why the automatic mode chose.
+    ``angle_threshold`` (degrees). ``sides_swapped``: the share of the
+    target's area whose left and right were swapped on request
+    (:func:`.symmetry.swapped_estimate`). ``auto``: why the automatic mode chose.
     """
 
     mean_gap: float | None = None
@@ -158,6 +160,7 @@ class MapQuality:
     accepted_share: float | None = None
     distance_threshold: float | None = None
     angle_threshold: float | None = None
+    sides_swapped: float | None = None
     auto: AutoChoice | None = None
 
     @classmethod

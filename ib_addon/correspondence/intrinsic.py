@@ -24,7 +24,8 @@ from ..shape import Shape
 from ..spectral_projection import refine_to_triangles
 from ..zoomout import zoomout
 from .descriptors_start import intrinsic_candidates
-from .directions import better_direction
+from .directions import DirectionChoice, better_direction
+from .symmetry import forward_settled
 from .estimate import MapEstimate, MapQuality, ProgressCallback
 from .landmarks import MIN_AUTOMATIC_LANDMARKS, automatic_landmarks, local_landmarks, validate_landmarks
 from .options import SWITCH_CHOICES, IntrinsicOptions, switched_on
@@ -145,6 +146,12 @@ def intrinsic_map(
     forward_progress = progress if progress is None or not both else (lambda stage, f: progress(stage, 0.5 * f))
     if p2p_main is None:
         p2p_main, quality = one_way_map(main_source, main_target, size, local, options, forward_progress)
+        # the reverse estimate is skipped when the meshes' placement settles the forward one (.symmetry)
+        if both and options.both_directions == "auto" and forward_settled(main_source, main_target, p2p_main, quality):
+            both = False
+            quality = replace(quality, direction=DirectionChoice(
+                "forward", skipped="the placement settles the forward map"
+            ))
     if both:
         reverse_progress = None if progress is None else (lambda stage, f: progress(f"{stage} (reverse)", 0.5 + 0.5 * f))
         reverse, reverse_quality = one_way_map(main_target, main_source, size, local[:, ::-1], options, reverse_progress)

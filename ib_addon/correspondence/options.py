@@ -143,7 +143,8 @@ class MapOptions:
     estimate's options, whose defaults hold the size thresholds the faces
     show (:class:`IntrinsicOptions`); ``surface``: the surface transfer's
     options (:class:`~ib_addon.surface_transfer.SurfaceOptions`, None for
-    its defaults).
+    its defaults); ``swap_sides``: left and right swapped where the meshes'
+    placement doubts an intrinsic map's sides.
     """
 
     mode: str = "auto"
@@ -153,6 +154,7 @@ class MapOptions:
     refine: bool = False
     intrinsic: IntrinsicOptions = IntrinsicOptions()
     surface: object | None = None
+    swap_sides: bool = False
 
 
 def switched_on(choice: str, source: Shape, target: Shape, limit: int) -> bool:
