@@ -119,6 +119,12 @@ def spectral_vertices(stiffness: sp.spmatrix, mass: np.ndarray, k: int, pieces: 
     return kept if kept.size > k else None
 
 
+def check_k(vertex_count: int, k: int, label: str) -> None:
+    """k eigenpairs need more vertices than k: ``k < n`` (``label`` names the mesh in the message)."""
+    if k >= vertex_count:
+        raise InputError(f"k ({k}) must be smaller than the {label}'s vertex count ({vertex_count})")
+
+
 def laplacian_spectrum(
     stiffness: sp.spmatrix, mass: np.ndarray, k: int, method: str = "auto", progress=None, pieces: Pieces | None = None
 ) -> Spectrum:

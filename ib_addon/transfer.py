@@ -29,6 +29,7 @@ from .metrics import relative_error
 from .output_rules import combine, map_trust, pull_back_matrix
 from .settings import Settings
 from .shape import Shape
+from .spectrum import check_k as spectrum_check_k
 from .skin_weights import SkinOptions, finish_skin_weights, is_partition_of_unity
 from .surface_transfer import SurfaceOptions, surface_weights
 from .correspondence import side_report, swapped_estimate
@@ -192,9 +193,8 @@ def approximate_groups(
 
 
 def check_k(shape: Shape, k: int, label: str) -> None:
-    """k must be below the number of (active) vertices."""
-    if k >= shape.vertex_count:
-        raise InputError(f"k ({k}) must be smaller than the {label}'s vertex count ({shape.vertex_count})")
+    """k must be below the number of (active) vertices (:func:`spectrum.check_k`)."""
+    spectrum_check_k(shape.vertex_count, k, label)
 
 
 def pull_back_and_trust(

@@ -27,12 +27,17 @@ def failures(installed, tmp_path_factory):
 
 
 def bundled_wheel_version(name: str) -> str:
-    """The version of the wheel ``name`` that blender_manifest.toml bundles (one version for every platform)."""
+    """The version of the wheel ``name`` that blender_manifest.toml bundles for this Python (one for every platform)."""
+    import sys
     import tomllib
     from pathlib import Path
 
     manifest = tomllib.loads((Path(__file__).resolve().parents[1] / "blender_manifest.toml").read_text())
-    versions = {Path(wheel).name.split("-")[1] for wheel in manifest["wheels"] if Path(wheel).name.startswith(name + "-")}
+    tags = {f"cp{sys.version_info.major}{sys.version_info.minor}", "py3"}
+    versions = {
+        Path(wheel).name.split("-")[1] for wheel in manifest["wheels"]
+        if Path(wheel).name.startswith(name + "-") and Path(wheel).name.split("-")[2] in tags
+    }
     assert len(versions) == 1, versions
     return versions.pop()
 
@@ -323,9 +328,14 @@ def test_marked_landmarks_pair_the_meshes_in_a_transfer(landmarks):
         report = out["report"]["details"]["targets"]["Curled"]
         assert report["map"]["mode"] == "intrinsic" and report["map"]["automatic_landmarks"] == count
         assert ("6 automatic landmark(s)" in out["report"]["messages"][0]) == (flag == "AUTO")
-        direction = report["map"]["direction"]  # estimated both ways by default; the inverse only if clearly better
-        clearly_better = direction["distortion"]["reverse"] < (1 - DIRECTION_MARGIN) * direction["distortion"]["forward"]
-        assert direction["chosen"] == ("reverse" if clearly_better else "forward")
+        # estimated both ways by default, unless the placement settles the forward map; the inverse only if
+        # clearly better
+        direction = report["map"]["direction"]
+        if "reverse" in direction:
+            assert direction == {"chosen": "forward", "reverse": "skipped: the placement settles the forward map"}
+        else:
+            forward, reverse = direction["distortion"]["forward"], direction["distortion"]["reverse"]
+            assert direction["chosen"] == ("reverse" if reverse < (1 - DIRECTION_MARGIN) * forward else "forward")
     one_way = landmarks["one_way"]
     assert one_way["result"] == ["FINISHED"], one_way["error"]
     assert "direction" not in one_way["report"]["details"]["targets"]["Curled"]["map"]

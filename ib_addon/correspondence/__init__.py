@@ -53,6 +53,7 @@ import numpy as np
 from ..errors import InputError
 from ..map_choice import MapChoice
 from ..shape import Shape
+from ..spectrum import check_k
 from .estimate import (
     AlignmentFigures,
     AutoChoice,
@@ -180,6 +181,9 @@ def chosen_estimate(
     around = around_choice(source, target, surface)
     if around is not None:
         return surface_estimate(source, target, k_source, k_target, surface, choice=around)
+    # past the surface transfer, the map needs the spectra
+    check_k(source.vertex_count, k_source, "source")
+    check_k(target.vertex_count, k_target, "target")
     rotation, placed = common_placement(source, target)
     if rotation is not None:
         estimate = spatial_map(source, target, k_source, k_target, align, refine, placement=rotation)
