@@ -81,6 +81,8 @@ def test_ctrl_c_is_one_line_with_exit_130_and_writes_nothing(tmp_path):
         [sys.executable, "-m", "ib_addon", "approximate", str(tmp_path / "big.obj"), "--groups", str(tmp_path / "groups.npz"),
          "--out", str(out), "--k", "100", "--progress"],
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        # a shell starts background jobs with SIGINT ignored, and Python keeps an ignored SIGINT ignored
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     seen = b""
     deadline = time.monotonic() + 240
