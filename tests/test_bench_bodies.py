@@ -60,6 +60,10 @@ def test_partial_targets_lose_what_they_should():
     assert names.index("hand.L") not in set(hand.target_labels)
     hole = body_pairs.make_pair("partial", ("base", None), ("man", "sitting"), "hole")
     assert 200 < makehuman.N_BODY_VERTICES - hole.target_vertices.shape[0] < 2000
+    # a hole, not a cut: on a smaller body the disc shrinks until the rest stays in one piece
+    small = body_pairs.make_pair("partial", ("base", None), ("girl_strong", "arms_up"), "hole")
+    assert body_pairs.piece_count(len(small.target_vertices), small.target_faces) == 1
+    assert makehuman.N_BODY_VERTICES - small.target_vertices.shape[0] > 200
 
 
 def test_mirror_figures_count_swapped_sides():

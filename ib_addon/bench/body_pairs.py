@@ -129,7 +129,23 @@ def cut(kind: str, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     area = 0.5 * np.linalg.norm(np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]],
                                          vertices[faces[:, 2]] - vertices[faces[:, 0]]), axis=1).sum()
     distance = dijkstra(edge_graph(vertices, faces), directed=False, indices=centre)
-    return distance > HOLE_RADIUS * np.sqrt(area)
+    radius = HOLE_RADIUS * np.sqrt(area)
+    while True:  # a hole, not a cut: the rest stays in one piece (a disc reaching round the neck would cut it)
+        keep = distance > radius
+        kept_faces = faces[keep[faces].all(axis=1)]
+        if piece_count(len(vertices), kept_faces) == 1 or radius < 0.02 * np.sqrt(area):
+            return keep
+        radius *= 0.8
+
+
+def piece_count(n_vertices: int, faces: np.ndarray) -> int:
+    """Connected pieces of the used vertices of a triangle mesh."""
+    from scipy.sparse.csgraph import connected_components
+
+    graph = edge_graph(np.zeros((n_vertices, 3)) + np.arange(n_vertices)[:, None], faces)
+    used = np.unique(faces)
+    labels = connected_components(graph, directed=False)[1]
+    return int(np.unique(labels[used]).size)
 
 
 def remeshed(kind: str, vertices: np.ndarray, faces: np.ndarray):
