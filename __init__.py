@@ -12,8 +12,8 @@ if __package__:
     if "operators" in locals():
         import importlib
 
+        panels = importlib.reload(panels)  # noqa: F821  (first: the operators use its property groups)
         operators = importlib.reload(operators)  # noqa: F821
-        panels = importlib.reload(panels)  # noqa: F821
     else:
         from . import operators, panels
 
@@ -21,8 +21,10 @@ if __package__:
 def register():
     panels.register()
     operators.register()
+    panels.register_menus()
 
 
 def unregister():
+    panels.unregister_menus()
     operators.unregister()
     panels.unregister()

@@ -32,6 +32,9 @@ class GroupResult:
     names: list[str]
     weights: np.ndarray
     report: dict = field(default_factory=dict)
+    #: Per output-mesh vertex, the trust in [0, 1] in the point map (:func:`output_rules.map_trust`),
+    #: where the output rule reads the map; None where it does not (the ``ib`` rule).
+    trust: np.ndarray | None = None
 
     def as_dict(self) -> dict[str, np.ndarray]:
         return {name: self.weights[:, j] for j, name in enumerate(self.names)}
@@ -317,4 +320,4 @@ def transfer_groups(
             names, source.from_input(values), weights, "on the target", source.spectrum(k_source).left_out()
         )] if w
     ]
-    return GroupResult(names, weights, report)
+    return GroupResult(names, weights, report, trust=None if trust is None else target.to_input(trust))

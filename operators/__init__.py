@@ -1,16 +1,16 @@
-"""The add-on's operators: compute basis, approximate, transfer, clear cache, list editing, mark landmarks."""
+"""The add-on's operators: compute basis, approximate, transfer, map trust, clear cache, list editing, mark landmarks."""
 
 if "bpy" in locals():
     import importlib
 
-    for _module in (bridge, options, jobs, cache, common, basis, approximate, transfer, lists, landmarks):  # noqa: F821
+    for _module in (bridge, jobs, options, finishing, trust, cache, common, basis, approximate, transfer, lists, landmarks):  # noqa: F821
         importlib.reload(_module)
 
 import bpy  # noqa: E402
 
-from . import approximate, basis, bridge, cache, common, jobs, landmarks, lists, options, transfer  # noqa: E402
+from . import approximate, basis, bridge, cache, common, finishing, jobs, landmarks, lists, options, transfer, trust  # noqa: E402
 
-_modules = (cache, basis, approximate, transfer, lists, landmarks)
+_modules = (cache, basis, approximate, transfer, trust, lists, landmarks)
 
 
 def register():

@@ -7,6 +7,7 @@ operator, after every check has passed.
 from __future__ import annotations
 
 import hashlib
+import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,13 +34,13 @@ def describe(obj) -> str:
     return f"{obj.type.title()} {obj.name!r}"
 
 
-def check_mesh_object(obj, *, writable: bool) -> None:
-    """A mesh object, in Object Mode, with faces; local data when it will be written to."""
+def check_mesh_object(obj, *, writable: bool, modes: frozenset = frozenset({'OBJECT'})) -> None:
+    """A mesh object, in one of ``modes`` (Object Mode), with faces; local data when it will be written to."""
     if obj is None:
         raise InputError("no active object; select a mesh")
     if obj.type != 'MESH':
         raise InputError(f"{describe(obj)} is not a mesh")
-    if obj.mode != 'OBJECT':
+    if obj.mode not in modes:
         raise InputError(f"{obj.name!r} is in {obj.mode.replace('_', ' ').title()} Mode; switch to Object Mode first")
     if writable and not is_local(obj):
         raise InputError(f"{obj.name!r} uses linked library data, which cannot be changed; make it local first")
@@ -148,16 +149,68 @@ def write_groups(obj, groups: dict[str, np.ndarray]) -> None:
             group.add(members[order[bounds[j]:bounds[j + 1]]].tolist(), float(value), 'REPLACE')
 
 
-def write_color_attribute(obj, name: str, colors: np.ndarray) -> None:
-    """A point-domain float color attribute from (n, 4) RGBA, made the active and render color."""
+#: Object custom property: JSON list of the color attributes this add-on wrote on the object.
+COLORS_PROPERTY = "ib_color_attributes"
+
+
+def write_color_attribute(obj, name: str, colors: np.ndarray, show: bool = True) -> None:
+    """A point-domain float color attribute from (n, 4) RGBA, recorded as this add-on's.
+
+    With ``show`` it becomes the active and render color; without, the
+    mesh's own active and render colors stay what they were (a mesh that
+    had none gets Blender's default, its only color attribute).
+    """
+    attributes = obj.data.color_attributes
+    active = attributes.active_color_name if attributes.active_color is not None else None
+    render = attributes[attributes.render_color_index].name if 0 <= attributes.render_color_index < len(attributes) else None
     existing = obj.data.attributes.get(name)
     if existing is not None:
         obj.data.attributes.remove(existing)
-    attributes = obj.data.color_attributes
     attribute = attributes.new(name=name, type='FLOAT_COLOR', domain='POINT')
     if attribute is None:  # a name Blender refuses (checked before any write: options.check_outputs)
         raise InputError(f"Blender refused the color attribute name {name!r}")
     attribute.data.foreach_set("color", np.ascontiguousarray(colors, dtype=np.float32).reshape(-1))
-    attributes.active_color = attribute
-    attributes.render_color_index = attributes.active_color_index
+    if show:
+        attributes.active_color = attribute
+        attributes.render_color_index = attributes.active_color_index
+    else:
+        restore_colors(obj, active if active != name else None, render if render != name else None)
+    record_color(obj, name)
     obj.data.update()
+
+
+def restore_colors(obj, active: str | None, render: str | None) -> None:
+    """Make the named color attributes the active and the render color again (a missing name changes nothing)."""
+    attributes = obj.data.color_attributes
+    if active is not None and attributes.get(active) is not None:
+        attributes.active_color = attributes[active]
+    if render is not None and attributes.get(render) is not None:
+        attributes.render_color_index = list(attributes.keys()).index(render)
+
+
+def recorded_colors(obj) -> list[str]:
+    """The color attributes this add-on wrote on ``obj`` (a rerun replaces them without Replace Existing)."""
+    try:
+        data = json.loads(obj.get(COLORS_PROPERTY, "[]"))
+    except (TypeError, ValueError):
+        return []
+    return [name for name in data if isinstance(name, str)] if isinstance(data, list) else []
+
+
+def record_color(obj, name: str) -> None:
+    names = recorded_colors(obj)
+    if name not in names:
+        obj[COLORS_PROPERTY] = json.dumps(names + [name])
+
+
+def show_in_viewports(screen) -> int:
+    """Solid-mode 3D Viewports of ``screen`` show the active color attribute; returns how many were switched."""
+    count = 0
+    for area in getattr(screen, "areas", ()):
+        if area.type != 'VIEW_3D':
+            continue
+        for space in area.spaces:
+            if space.type == 'VIEW_3D' and space.shading.type == 'SOLID':
+                space.shading.color_type = 'VERTEX'
+                count += 1
+    return count

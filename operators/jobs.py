@@ -38,8 +38,8 @@ class Plan:
     def compute(self, progress: Progress):
         raise NotImplementedError
 
-    def apply(self, context, outcome) -> tuple[list[str], dict]:
-        """Write the outcome; returns report lines and a JSON-ready summary."""
+    def apply(self, context, outcome) -> tuple[list, dict]:
+        """Write the outcome; returns report lines (text, or ``(level, text)``) and a JSON-ready summary."""
         raise NotImplementedError
 
 
@@ -143,9 +143,10 @@ class JobOperator:
             return self.fail(
                 context, f"writing the results failed ({type(error).__name__}: {error}); Edit > Undo removes any part written"
             )
-        for line in lines:
-            self.report({'WARNING'} if line.startswith("Warning") else {'INFO'}, line)
-        self.record(context, "FINISHED", lines, details)
+        levels = [line if isinstance(line, tuple) else ('WARNING' if line.startswith("Warning") else 'INFO', line) for line in lines]
+        for level, line in levels:
+            self.report({level}, line)
+        self.record(context, "FINISHED", [line for _level, line in levels], details)
         return {'FINISHED'}
 
     # Synchronous run.

@@ -12,6 +12,7 @@ from ..ib_addon import InputError, Settings, estimate_map
 from ..ib_addon.correspondence import IntrinsicOptions
 from ..ib_addon.landmarks import landmarks_from_groups
 from ..ib_addon.settings import DEFAULT_TAUS
+from .bridge import recorded_colors
 
 
 @dataclass(frozen=True)
@@ -34,6 +35,21 @@ class Options:
     weight_mode: str
     color_attribute: str | None
     use_evaluated: bool
+    keep_names: bool = False
+    show_colors: bool = True
+    normalize: bool = False
+    limit_count: int = 0  # 0: no limit
+    clean_threshold: float = 0.0  # 0: nothing removed
+    mix_mode: str = "replace"
+    mix_factor: float = 1.0
+    mask_group: str = ""
+    trust_preview: bool = False
+    stop_on_failure: bool = False
+
+    @property
+    def writes_into_existing(self) -> bool:
+        """Existing output groups are inputs of the mix (or kept outside the mask), so they may be there."""
+        return self.replace or self.mix_mode != "replace" or bool(self.mask_group)
 
 
 def typed(value: float) -> float:
@@ -81,6 +97,16 @@ def read_options(props) -> Options:
         weight_mode=props.weight_mode.lower(),
         color_attribute=props.color_attribute_name if props.use_color_attribute else None,
         use_evaluated=props.mesh_source == 'EVALUATED',
+        keep_names=props.keep_names,
+        show_colors=props.show_colors,
+        normalize=props.normalize,
+        limit_count=props.limit_count if props.limit_total else 0,
+        clean_threshold=typed(props.clean_threshold) if props.clean else 0.0,
+        mix_mode=props.mix_mode.lower(),
+        mix_factor=typed(props.mix_factor),
+        mask_group=props.mask_group.strip(),
+        trust_preview=props.trust_preview,
+        stop_on_failure=props.stop_on_failure,
     )
 
 
@@ -160,7 +186,17 @@ def group_names(obj, options: Options) -> list[str]:
 
 
 def output_names(names: list[str], options: Options) -> list[str]:
+    """Each result's name: the group's name and the suffix (on the mesh itself, as approximations are)."""
     return [name + options.suffix for name in names]
+
+
+def target_names(names: list[str], options: Options) -> list[str]:
+    """Each transferred group's name on a target: the source's name with Keep Names, else with the suffix."""
+    if options.keep_names:
+        return list(names)
+    if not options.suffix:
+        raise InputError("the suffix is empty: set one, or turn on Keep Names")
+    return output_names(names, options)
 
 
 def check_outputs(obj, names: list[str], options: Options) -> None:
@@ -171,7 +207,7 @@ def check_outputs(obj, names: list[str], options: Options) -> None:
     if too_long:
         raise InputError(f"the group name {too_long[0]!r} is longer than Blender allows; shorten the suffix")
     existing = [obj.vertex_groups.get(name) for name in names]
-    if not options.replace:
+    if not options.writes_into_existing:
         taken = [group.name for group in existing if group is not None]
         if taken:
             raise InputError(
@@ -195,7 +231,7 @@ def check_outputs(obj, names: list[str], options: Options) -> None:
             )
         existing = obj.data.attributes.get(name)
         if existing is not None:
-            if not options.replace:
+            if not options.replace and name not in recorded_colors(obj):
                 raise InputError(
                     f"{obj.name!r} already has an attribute {name!r}; rename it or enable Replace Existing"
                 )
@@ -239,3 +275,32 @@ def map_options(pairs: list[tuple[int, int]], options: Options) -> dict:
             proxy=options.proxy,
         )
     return {key: value for key, value in extra.items() if core_accepts(key)}
+
+
+def copy_settings(source, target, names) -> None:
+    """Copy the settings ``names`` from ``source`` to ``target`` (the scene's settings or an operator's properties).
+
+    The preset is copied first and without applying it, so the values that
+    follow are the ones copied; collections are copied item by item.
+    """
+    from ..panels.presets import applying
+
+    with applying():
+        for name in names:
+            value = getattr(source, name)
+            if isinstance(value, bpy_collection_type()):
+                items = getattr(target, name)
+                items.clear()
+                for item in value:
+                    copy = items.add()
+                    for key in item.bl_rna.properties.keys():
+                        if key != "rna_type" and not item.bl_rna.properties[key].is_readonly:
+                            setattr(copy, key, getattr(item, key))
+            else:
+                setattr(target, name, value)
+
+
+def bpy_collection_type():
+    import bpy
+
+    return bpy.types.bpy_prop_collection
