@@ -879,6 +879,7 @@ SCENARIOS = {
     "reload": scenario_reload,
     "human": scenario_human,
     "pieces": scenario_pieces,
+    "panel": lambda *args: importlib.import_module("panel").run(*args),
 }
 
 
