@@ -1,4 +1,4 @@
-"""Editing the τ list and the chosen-groups list of ``scene.ib_settings``."""
+"""Editing the spreads (τ) list and the chosen-groups list of ``scene.ib_settings``."""
 
 import bpy
 
@@ -12,10 +12,10 @@ def fill_default_taus(props) -> None:
 
 
 class SCENE_OT_ib_tau_add(bpy.types.Operator):
-    """Add a τ value (an empty list first takes the paper's values)"""
+    """Add a spread (an empty list first takes the values 0.001, 0.005 and 0.01)"""
 
     bl_idname = "scene.ib_tau_add"
-    bl_label = "Add τ"
+    bl_label = "Add Spread"
     bl_options = {'REGISTER', 'UNDO'}
 
     def execute(self, context):
@@ -29,10 +29,10 @@ class SCENE_OT_ib_tau_add(bpy.types.Operator):
 
 
 class SCENE_OT_ib_tau_remove(bpy.types.Operator):
-    """Remove the selected τ value"""
+    """Remove the selected spread"""
 
     bl_idname = "scene.ib_tau_remove"
-    bl_label = "Remove τ"
+    bl_label = "Remove Spread"
     bl_options = {'REGISTER', 'UNDO'}
 
     @classmethod
@@ -47,10 +47,10 @@ class SCENE_OT_ib_tau_remove(bpy.types.Operator):
 
 
 class SCENE_OT_ib_taus_reset(bpy.types.Operator):
-    """Set the τ list to the paper's values 0.001, 0.005, 0.01"""
+    """Set the spreads to 0.001, 0.005 and 0.01"""
 
     bl_idname = "scene.ib_taus_reset"
-    bl_label = "Reset τ Values"
+    bl_label = "Reset Spreads"
     bl_options = {'REGISTER', 'UNDO'}
 
     def execute(self, context):

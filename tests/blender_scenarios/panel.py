@@ -177,6 +177,11 @@ def levels(out: dict) -> None:
     out["unknown"] = sorted({e[1] for e in everything if not e[2]})
     out["drawn_anywhere"] = sorted({e[1] for e in everything})
     out["jargon"] = plain_language(s.bl_rna) + plain_language(bpy.ops.object.ib_transfer_groups.get_rna_type())
+    bad = re.compile(r"eq\.|[τγρα]|Batch-OMP")
+    for category, name in (("scene", "ib_tau_add"), ("scene", "ib_tau_remove"), ("scene", "ib_taus_reset"),
+                           ("object", "ib_transfer_groups"), ("object", "ib_select_untrusted"), ("object", "ib_show_trust")):
+        rna = getattr(getattr(bpy.ops, category), name).get_rna_type()
+        out["jargon"] += [f"{name}: {t}" for t in (rna.name, rna.description) if bad.search(t)]
     sphere_settings()
     result = call(bpy.ops.object.ib_transfer_groups, output_rule='IB')
     out["report_lines"] = result["report"]["messages"]
