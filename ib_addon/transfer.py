@@ -45,6 +45,9 @@ class GroupResult:
     report: dict = field(default_factory=dict)
     #: The figures of the map a transfer went through (the report holds them as JSON too).
     map_quality: MapQuality | None = None
+    #: Per output-mesh vertex, the trust in [0, 1] in the point map (:func:`output_rules.map_trust`),
+    #: where the output rule reads the map; None where it does not (the ``ib`` rule).
+    trust: np.ndarray | None = None
 
     def as_dict(self) -> dict[str, np.ndarray]:
         return {name: self.weights[:, j] for j, name in enumerate(self.names)}
@@ -374,7 +377,8 @@ def transfer_groups(
             names, source.from_input(values), weights, "on the target", source.spectrum(k_source).left_out()
         )] if w
     ]
-    return GroupResult(names, weights, report, map_estimate.quality)
+    return GroupResult(names, weights, report, map_estimate.quality,
+                       trust=None if trust is None else target.to_input(trust))
 
 
 def choice_record(estimate: MapEstimate) -> dict:

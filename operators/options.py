@@ -14,6 +14,7 @@ from ..ib_addon.correspondence.landmarks import landmarks_from_groups
 from ..ib_addon.settings import DEFAULT_TAUS
 from ..ib_addon.skin_weights import SkinOptions
 from ..ib_addon.surface_transfer import SurfaceOptions
+from .bridge import recorded_colors
 
 
 @dataclass(frozen=True)
@@ -41,6 +42,17 @@ class Options:
     keep_names: bool = False
     deform_only: bool = False
     copy_armature: bool = False
+    show_colors: bool = True
+    mix_mode: str = "replace"
+    mix_factor: float = 1.0
+    mask_group: str = ""
+    trust_preview: bool = False
+    stop_on_failure: bool = False
+
+    @property
+    def writes_into_existing(self) -> bool:
+        """Existing output groups are inputs of the mix (or kept outside the mask), so they may be there."""
+        return self.replace or self.mix_mode != "replace" or bool(self.mask_group)
 
 
 def typed(value: float) -> float:
@@ -95,6 +107,12 @@ def read_options(props) -> Options:
         keep_names=props.keep_names,
         deform_only=props.deform_only,
         copy_armature=props.copy_armature,
+        show_colors=props.show_colors,
+        mix_mode=props.mix_mode.lower(),
+        mix_factor=typed(props.mix_factor),
+        mask_group=props.mask_group.strip(),
+        trust_preview=props.trust_preview,
+        stop_on_failure=props.stop_on_failure,
     )
 
 
@@ -199,6 +217,15 @@ def deform_groups(obj, names: list[str]) -> list[str]:
     return kept
 
 
+def target_names(names: list[str], options: Options) -> list[str]:
+    """Each transferred group's name on a target: the source's name with Keep Names, else with the suffix."""
+    if options.keep_names:
+        return list(names)
+    if not options.suffix:
+        raise InputError("the suffix is empty: set one, or turn on Keep Names")
+    return output_names(names, options)
+
+
 def check_outputs(obj, names: list[str], options: Options) -> None:
     """Refuse to overwrite groups or attributes unless replacement was asked for."""
     if len(set(names)) != len(names):
@@ -207,7 +234,7 @@ def check_outputs(obj, names: list[str], options: Options) -> None:
     if too_long:
         raise InputError(f"the group name {too_long[0]!r} is longer than Blender allows; shorten the suffix")
     existing = [obj.vertex_groups.get(name) for name in names]
-    if not (options.replace or options.keep_names):
+    if not options.writes_into_existing:
         taken = [group.name for group in existing if group is not None]
         if taken:
             raise InputError(
@@ -231,7 +258,7 @@ def check_outputs(obj, names: list[str], options: Options) -> None:
             )
         existing = obj.data.attributes.get(name)
         if existing is not None:
-            if not options.replace:
+            if not options.replace and name not in recorded_colors(obj):
                 raise InputError(
                     f"{obj.name!r} already has an attribute {name!r}; rename it or enable Replace Existing"
                 )
@@ -268,3 +295,32 @@ def map_options(pairs: list[tuple[int, int]], options: Options) -> MapOptions:
         )
     surface = options.surface if options.map_mode in ("surface", "auto") else None
     return MapOptions(options.map_mode, landmarks=landmarks, align=align, intrinsic=intrinsic, surface=surface)
+
+
+def copy_settings(source, target, names) -> None:
+    """Copy the settings ``names`` from ``source`` to ``target`` (the scene's settings or an operator's properties).
+
+    The preset is copied first and without applying it, so the values that
+    follow are the ones copied; collections are copied item by item.
+    """
+    from ..panels.presets import applying
+
+    with applying():
+        for name in names:
+            value = getattr(source, name)
+            if isinstance(value, bpy_collection_type()):
+                items = getattr(target, name)
+                items.clear()
+                for item in value:
+                    copy = items.add()
+                    for key in item.bl_rna.properties.keys():
+                        if key != "rna_type" and not item.bl_rna.properties[key].is_readonly:
+                            setattr(copy, key, getattr(item, key))
+            else:
+                setattr(target, name, value)
+
+
+def bpy_collection_type():
+    import bpy
+
+    return bpy.types.bpy_prop_collection
