@@ -27,12 +27,18 @@ def failures(installed, tmp_path_factory):
 
 
 def bundled_wheel_version(name: str) -> str:
-    """The version of the wheel ``name`` that blender_manifest.toml bundles (one version for every platform)."""
+    """The version of the wheel ``name`` that blender_manifest.toml bundles for this Python line
+    (one version for every platform of the line)."""
+    import sys
     import tomllib
     from pathlib import Path
 
     manifest = tomllib.loads((Path(__file__).resolve().parents[1] / "blender_manifest.toml").read_text())
-    versions = {Path(wheel).name.split("-")[1] for wheel in manifest["wheels"] if Path(wheel).name.startswith(name + "-")}
+    tag = f"cp{sys.version_info.major}{sys.version_info.minor}"
+    versions = {
+        Path(wheel).name.split("-")[1] for wheel in manifest["wheels"]
+        if Path(wheel).name.startswith(name + "-") and Path(wheel).name.split("-")[2] == tag
+    }
     assert len(versions) == 1, versions
     return versions.pop()
 

@@ -55,7 +55,7 @@ def scenario_environment() -> dict:
 def scenario_posed_transfer() -> dict:
     """Transfer Groups from the bundled human to a posed copy through the estimated (intrinsic) map and landmarks."""
     bpy.ops.preferences.addon_enable(module=MODULE)
-    human, posed, names, labels = scenes.human_scene()
+    human, posed, names, labels, _ = scenes.human_scene()
     settings = bpy.context.scene.ib_settings
     settings.k_source = settings.k_target = 30
     settings.map_mode = 'INTRINSIC'
