@@ -5,7 +5,19 @@ remeshed copy, another body, a garment, masks or segments) and sets the
 settings listed in :data:`PRESET_VALUES`. The method's own parameters (the
 basis) are not part of any preset. The rigging presets finish the weights
 through the core's skin-weight finishing (:class:`ib_addon.skin_weights.SkinOptions`:
-partition of unity kept, lock-aware normalize, limit total, clean).
+partition of unity kept, lock-aware normalize, limit total, clean), and turn
+Deform Bones Only and Copy Armature on exactly when the source has an
+armature (:func:`rigged_source`), so a rigged body's weights arrive with
+their armature and an unrigged source still runs.
+
+Clothing takes the ``surface`` map rather than ``auto``: auto takes the
+surface transfer only when at least 97 % of the garment's area lies within
+the distance threshold of the body, and a looser garment then falls to the
+spatial or the intrinsic map, which on the loose shirt of ``bench garments``
+has a TV distance of 0.92 against the surface transfer's 0.02. The surface
+mode inpaints the far part instead. Changing a setting that a preset sets
+turns the preset back to Custom, so the panel never shows a preset whose
+values were changed afterwards.
 """
 
 from __future__ import annotations
@@ -37,7 +49,7 @@ PRESET_VALUES: dict[str, dict] = {
         **RIGGING, "map_mode": 'INTRINSIC', "use_landmarks": True,
         "automatic_landmarks": 'AUTO', "both_directions": 'AUTO',
     },
-    'CLOTHING': {**RIGGING, "map_mode": 'SPATIAL', "alignment": 'NONE'},
+    'CLOTHING': {**RIGGING, "map_mode": 'SURFACE'},
     'SEGMENTS': {
         "map_mode": 'AUTO',
         "keep_names": True,
@@ -47,6 +59,8 @@ PRESET_VALUES: dict[str, dict] = {
         "normalize": False,
         "limit_total": 0,
         "clean": 0.0,
+        "deform_only": False,
+        "copy_armature": False,
         "use_color_attribute": True,
         "color_attribute_name": "IB Segments",
         "show_colors": True,
@@ -68,14 +82,18 @@ PRESET_ITEMS = [
      "names kept, groups replaced, weights normalized"),
     ('CLOTHING', "Clothing",
      "Skin weights from the body onto a garment worn over it: each garment vertex takes the "
-     "weights of the body surface below it; names kept, groups replaced, weights normalized"),
+     "weights of the body surface below it, the rest filled in smoothly; names kept, groups replaced, "
+     "weights normalized"),
     ('SEGMENTS', "Masks or Segments",
      "Masks or body-part segments, shown at once as a color attribute; names kept, "
      "groups and the color attribute replaced on a rerun"),
 ]
 
+#: Presets that bring the source's armature along when it has one (Deform Bones Only, Copy Armature).
+RIGGING_PRESETS = frozenset({'SAME_MESH', 'REMESHED', 'OTHER_BODY', 'CLOTHING'})
+
 #: Every setting some preset sets: changing one by hand makes the preset Custom.
-PRESET_SETTINGS = sorted({name for values in PRESET_VALUES.values() for name in values})
+PRESET_SETTINGS = sorted({name for values in PRESET_VALUES.values() for name in values} | {"deform_only", "copy_armature"})
 
 _applying = False
 
@@ -91,17 +109,44 @@ def applying():
         _applying = before
 
 
-def apply_preset(props, preset: str) -> None:
-    """Write the preset's values onto ``props`` (the scene's settings or an operator's properties)."""
+def apply_preset(props, preset: str, rigged: bool = False) -> None:
+    """Write the preset's values onto ``props`` (the scene's settings or an operator's properties).
+
+    A rigging preset turns Deform Bones Only and Copy Armature on when the source is ``rigged``, off otherwise.
+    """
     with applying():
         for name, value in PRESET_VALUES.get(preset, {}).items():
             setattr(props, name, value)
+        if preset in RIGGING_PRESETS:
+            props.deform_only = props.copy_armature = rigged
 
 
-def preset_changed(self, _context) -> None:
+def preset_source(props, context):
+    """The source a transfer would take now: the Source field (or an operator's ``source``), else the active object."""
+    source = getattr(props, "source_object", None)
+    name = getattr(props, "source", "")
+    if source is None and isinstance(name, str) and name:
+        import bpy
+
+        source = bpy.data.objects.get(name)
+    active = getattr(context, "active_object", None) if context is not None else None
+    if source is None and active is not None and active.mode == 'WEIGHT_PAINT':
+        others = [o for o in context.selected_objects if o != active and o.type == 'MESH']
+        return others[0] if len(others) == 1 else None
+    return source if source is not None else active
+
+
+def rigged_source(source) -> bool:
+    """Whether ``source`` is a mesh deformed by an armature (an Armature modifier with an object, or an armature parent)."""
+    from ..operators.options import source_armature
+
+    return source is not None and source.type == 'MESH' and source_armature(source) is not None
+
+
+def preset_changed(self, context) -> None:
     """``update`` of the preset property."""
     if not _applying:
-        apply_preset(self, self.preset)
+        apply_preset(self, self.preset, rigged_source(preset_source(self, context)))
 
 
 def setting_changed(self, _context) -> None:

@@ -35,3 +35,20 @@ def test_the_skin_weights_and_surface_options_are_in_the_panels(rigged):
     assert {"keep_names", "deform_only", "copy_armature", "partition", "normalize", "limit_total", "clean",
             "surface_distance", "surface_angle", "flipped_normals", "smoothing"} <= set(rigged["panel_drawn"])
     assert rigged["panel_unknown"] == []
+
+
+def test_the_clothing_preset_rigs_each_written_target_and_nothing_of_a_skipped_one(rigged):
+    clothing = rigged["clothing"]
+    # the body has an armature: the preset brings it along; a garment takes the surface below
+    assert clothing["preset_values"] == {"copy_armature": True, "deform_only": True, "map_mode": "SURFACE",
+                                         "keep_names": True, "limit_total": 4}
+    assert clothing["result"] == ["FINISHED"], clothing
+    assert clothing["outcomes"]["Trousers"] == "done" and clothing["map"] == "surface"
+    assert clothing["outcomes"]["LockedShirt"].startswith("skipped") and "'spine03'" in clothing["outcomes"]["LockedShirt"]
+    assert clothing["trousers_armature"] == ["Rig"] and clothing["trousers_parent"] == "Rig"
+    assert clothing["trousers_max_influences"] <= 4 and clothing["trousers_sum_error"] < 1e-6
+    assert clothing["locked_modifiers"] == 0 and clothing["locked_parent"] is None
+    assert clothing["locked_groups"] == ["spine03"]  # left as it was
+    rows = {row["target"]: row for row in clothing["last_transfer"]["targets"]}
+    assert rows["LockedShirt"]["status"] == "skipped"
+    assert rows["Trousers"]["map_mode"] == "surface" and rows["Trousers"]["why"] == ""  # asked for by the preset

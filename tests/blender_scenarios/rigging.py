@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import bpy
 import numpy as np
 from mathutils import Quaternion
@@ -99,6 +101,7 @@ def scenario_rigging(enable, settings, call) -> dict:
     out["gap_p99"] = float(np.percentile(gap, 99))
     out["offset_max"] = float(rest_offset.max())
     out.update(limited_copy(body_data, body, settings, call))
+    out.update(clothing_batch(body_data, body, settings, call))
     out.update(drawn_panels())
     return out
 
@@ -129,6 +132,45 @@ def limited_copy(body_data, body, settings, call) -> dict:
         "limited_max_influences": int(np.count_nonzero(rows, axis=1).max()),
         "limited_sum_error": float(np.abs(rows.sum(axis=1) - 1.0).max()),
         "limited_modifiers": len(shirt.modifiers),
+    }
+
+
+def clothing_batch(body_data, body, settings, call) -> dict:
+    """The Clothing preset on a rigged body, in a batch with a target that is skipped (a locked bone group):
+    the preset turns Copy Armature on, the written shirt gets the armature, the skipped target nothing."""
+    from bench.garments import garment
+
+    vertices, faces, _ = garment(body_data, "trousers", "loose")
+    trousers = scenes.mesh_object("Trousers", vertices, faces)
+    locked = scenes.mesh_object("LockedShirt", *garment(body_data, "shirt", "tight")[:2])
+    locked.vertex_groups.new(name="spine03").lock_weight = True
+    s = settings()
+    s.copy_armature = s.deform_only = False
+    s.use_color_attribute = False
+    scenes.select(body, trousers, locked)
+    s.preset = 'CLOTHING'
+    preset_values = {"copy_armature": s.copy_armature, "deform_only": s.deform_only, "map_mode": s.map_mode,
+                     "keep_names": s.keep_names, "limit_total": s.limit_total}
+    result = call(bpy.ops.object.ib_transfer_groups)
+    rows = weight_rows(trousers)
+    details = result["report"].get("details") or {}
+    return {
+        "clothing": {
+            "preset_values": preset_values,
+            "result": result["result"],
+            "messages": result["report"].get("messages", []),
+            "outcomes": details.get("outcomes", {}),
+            "map": details.get("targets", {}).get("Trousers", {}).get("map", {}).get("mode"),
+            "trousers_armature": [m.object.name for m in trousers.modifiers if m.type == 'ARMATURE' and m.object],
+            "trousers_parent": trousers.parent.name if trousers.parent else None,
+            "trousers_max_influences": int(np.count_nonzero(rows, axis=1).max()),
+            "trousers_sum_error": float(np.abs(rows.sum(axis=1) - 1.0).max()),
+            "trousers_trust_attribute": "IB Map Trust" in trousers.data.color_attributes,
+            "last_transfer": json.loads(bpy.context.window_manager.ib_last_transfer or "{}"),
+            "locked_modifiers": len(locked.modifiers),
+            "locked_parent": locked.parent.name if locked.parent else None,
+            "locked_groups": sorted(g.name for g in locked.vertex_groups),
+        },
     }
 
 
