@@ -46,7 +46,8 @@ class GroupResult:
     #: The figures of the map a transfer went through (the report holds them as JSON too).
     map_quality: MapQuality | None = None
     #: Per output-mesh vertex, the trust in [0, 1] in the point map (:func:`output_rules.map_trust`),
-    #: where the output rule reads the map; None where it does not (the ``ib`` rule).
+    #: where the output rule reads the map; for the surface transfer 1 where a closest point was
+    #: accepted and 0 where the weights were inpainted; None where no map is read (the ``ib`` rule).
     trust: np.ndarray | None = None
 
     def as_dict(self) -> dict[str, np.ndarray]:
@@ -414,6 +415,9 @@ def surface_result(source: Shape, target: Shape, names: list[str], values: np.nd
         "seconds": clock.seconds,
         "groups": {name: {} for name in names},
     }
+    # the trust of the surface transfer: the share of the target's area whose closest point was accepted
+    report["trusted_share"] = result.figures["accepted_share"]
     # groups far from a target lying around part of the source come out empty by design: no warning for them
     report["warnings"] = []
-    return GroupResult(names, weights, report, estimate.quality)
+    return GroupResult(names, weights, report, estimate.quality,
+                       trust=target.to_input(result.accepted.astype(float)))

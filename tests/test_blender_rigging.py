@@ -49,6 +49,9 @@ def test_the_clothing_preset_rigs_each_written_target_and_nothing_of_a_skipped_o
     assert clothing["trousers_max_influences"] <= 4 and clothing["trousers_sum_error"] < 1e-6
     assert clothing["locked_modifiers"] == 0 and clothing["locked_parent"] is None
     assert clothing["locked_groups"] == ["spine03"]  # left as it was
+    # the surface transfer's trust: 1 where the closest point was accepted, 0 where the weights were inpainted
     rows = {row["target"]: row for row in clothing["last_transfer"]["targets"]}
     assert rows["LockedShirt"]["status"] == "skipped"
     assert rows["Trousers"]["map_mode"] == "surface" and rows["Trousers"]["why"] == ""  # asked for by the preset
+    assert 0.5 < rows["Trousers"]["trusted"] < 1.0  # a loose garment: part of it inpainted
+    assert clothing["trousers_trust_attribute"]
