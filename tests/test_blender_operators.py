@@ -361,24 +361,28 @@ def batch(installed):
     return run_scenario(installed.resources, "batch")
 
 
-def assert_batch_rule(out: dict) -> None:
-    """The rule for several targets with one bad: the run is refused whole and nothing is written to any target.
+def assert_batch_rule(out: dict, suffix: str) -> None:
+    """The rule for several targets with one bad: the bad target is reported and skipped, the others are done.
 
-    (Should the rule become "skip the bad target and report it", this is the one place to change.)
+    (Stop at First Failure turns this into "refuse the run whole": tests/test_blender_panel.py.)
     """
-    assert out["result"] == ["CANCELLED"] and out["report"]["result"] == "CANCELLED"
-    assert out["unchanged"]
+    assert out["result"] == ["FINISHED"] and out["report"]["result"] == "FINISHED"
+    assert out["good_groups"] == sorted(g + suffix for g in GROUPS)
+    assert out["bad_unchanged"]
 
 
 @pytest.mark.parametrize("case, message", [
     ("at_reading", "'Points' has no faces"),
-    ("in_computation", "'Small': k (45) must be smaller than the target's vertex count (12)"),
+    ("in_computation", "k (45) must be smaller than the target's vertex count (12)"),
 ])
 def test_several_targets_with_one_bad_name_it_and_follow_the_batch_rule(batch, case, message):
     out = batch[f"bad_{case}"]
-    assert message in out["error"], out["error"]
-    assert batch["batch_names"]["good"] not in out["error"]
-    assert_batch_rule(out)
+    bad = batch["batch_names"][case]
+    outcomes = out["report"]["details"]["outcomes"]
+    assert outcomes[batch["batch_names"]["good"]] == "done"
+    assert outcomes[bad].startswith("skipped") and message in outcomes[bad], outcomes
+    assert any(line.startswith(f"{bad!r} skipped: ") and message in line for line in out["report"]["messages"])
+    assert_batch_rule(out, {"at_reading": "_reading", "in_computation": "_computation"}[case])
 
 
 def test_a_spatial_map_between_surfaces_apart_finishes_with_a_warning(batch):
@@ -415,4 +419,4 @@ def test_a_real_transfer_runs_on_a_worker_and_writes_on_the_main_thread(batch):
     assert done["calls"] == ["timer_add", "modal_handler", "progress_begin", "timer_remove", "progress_end"]
     assert done["progress_updates"] >= 2
     assert batch["modal_groups"] == sorted(g + "_ui" for g in GROUPS)
-    assert any(level == "INFO" and "intrinsic map" in message for level, message in done["reports"])
+    assert any(level == "INFO" and "matched by shape" in message for level, message in done["reports"])

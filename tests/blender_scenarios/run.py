@@ -889,6 +889,15 @@ def scenario_landmarks(library_path: str) -> dict:
     return out
 
 
+def batch_call(good, bad, suffix: str) -> dict:
+    """Transfer to a good and a bad target: the result, which groups each got, and whether the bad one changed."""
+    before = [(g.name, g.index) for g in bad.vertex_groups], len(bad.data.attributes)
+    out = call(bpy.ops.object.ib_transfer_groups)
+    out["good_groups"] = sorted(g.name for g in good.vertex_groups if g.name.endswith(suffix))
+    out["bad_unchanged"] = ([(g.name, g.index) for g in bad.vertex_groups], len(bad.data.attributes)) == before
+    return out
+
+
 def scenario_batch() -> dict:
     """Several targets with one bad among them; the warnings a finished transfer reports; a real transfer run the
     UI way (worker thread, modal timer), once to the end and once cancelled with Esc."""
@@ -899,19 +908,23 @@ def scenario_batch() -> dict:
     s = settings()
     out = {}
 
-    # One target of three is bad: found while reading the selection (no faces), or only in the computation
-    # (fewer vertices than k); either way the message names it.
+    # One target of two is bad: found while reading the selection (no faces), or only in the computation
+    # (fewer vertices than k); either way the message names it, the bad target is skipped, the good one done.
     points = scenes.mesh_object("Points", np.random.default_rng(0).normal(size=(20, 3)), [])
     scenes.select(source, target, points)
-    out["bad_at_reading"] = checked_call(bpy.ops.object.ib_transfer_groups)
+    s.output_suffix = "_reading"
+    out["bad_at_reading"] = batch_call(target, points, "_reading")
     bpy.data.objects.remove(points)
     small_co, small_faces = scenes.icosphere(1)  # 12 vertices: k = 45 must be smaller than a mesh's vertex count
     small = scenes.mesh_object("Small", small_co, small_faces.tolist(), location=(0.0, 4.0, 0.0))
     s.k_source = s.k_target = 45
+    s.map_mode = 'SPATIAL'  # a mode asked for: the core checks k before any map is estimated
+    s.output_suffix = "_computation"
     scenes.select(source, target, small)
-    out["bad_in_computation"] = checked_call(bpy.ops.object.ib_transfer_groups)
+    out["bad_in_computation"] = batch_call(target, small, "_computation")
     bpy.data.objects.remove(small)
     sphere_settings()
+    s.output_suffix = "_ib"
     out["batch_names"] = {"good": target.name, "at_reading": "Points", "in_computation": "Small"}
 
     # Warnings: a spatial map onto a sphere far from the source (closest points mean little there); a
@@ -967,9 +980,17 @@ def real_modal_runs() -> dict:
         bl_idname = transfer.OBJECT_OT_ib_transfer_groups.bl_idname
         bl_label = transfer.OBJECT_OT_ib_transfer_groups.bl_label
 
+        #: The real operator's own properties (``source``, ``collection``) for a call given none.
+        source = collection = ""
+        target_input = transfer.OBJECT_OT_ib_transfer_groups.target_input
+
         def __init__(self):
             self.reports = []
             self.watched = None
+
+        def __getattr__(self, name):
+            # the real operator's properties mirror the scene's settings: a call given none takes the scene's
+            return getattr(bpy.context.scene.ib_settings, name)
 
         def report(self, level, message):
             self.reports.append((sorted(level)[0], message))
@@ -984,7 +1005,7 @@ def real_modal_runs() -> dict:
         context = SimpleNamespace(
             window="window", window_manager=FakeWindowManager(), workspace=FakeWorkspace(status),
             active_object=real.active_object, selected_objects=list(real.selected_objects), scene=real.scene,
-            evaluated_depsgraph_get=real.evaluated_depsgraph_get,
+            evaluated_depsgraph_get=real.evaluated_depsgraph_get, screen=getattr(real, "screen", None),
         )
         before = scenes.snapshot()
         runner = Runner()
@@ -1061,6 +1082,7 @@ SCENARIOS = {
     "human": scenario_human,
     "pieces": scenario_pieces,
     "rigging": lambda: __import__("rigging").scenario_rigging(enable, settings, call),
+    "panel": lambda *args: importlib.import_module("panel").run(*args),
 }
 
 
