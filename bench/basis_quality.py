@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ib_addon.cli import OneLineParser
+from ib_addon.cli_arguments import OneLineParser
 from ib_addon.correspondence import active_p2p
 from ib_addon.indicator_basis import IndicatorBasis
 from ib_addon.maps import functional_map_from_p2p

@@ -9,6 +9,8 @@ axis rotation (:func:`common_placement`, :mod:`.placement`).
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from ..alignment import Alignment, SurfaceIndex, icp_align
@@ -54,13 +56,21 @@ def surfaces_overlap(source: Shape, target: Shape) -> tuple[bool, GapFigures]:
     piece: mean gap below ``AUTO_SPATIAL_MEAN_GAP`` and largest gap below
     ``AUTO_SPATIAL_MAX_GAP`` (:func:`placement.gap_figures`).
     """
-    source_points, source_faces, source_mass = largest_surface(source, input_coordinates(source))
-    target_points, target_faces, target_mass = largest_surface(target, input_coordinates(target))
-    size = np.sqrt(max(source_mass.sum() * source.mesh.total_area, target_mass.sum() * target.mesh.total_area))
-    figures = gap_figures(
-        source_points, source_faces, source_mass, target_points, target_faces, target_mass, size, AUTO_SPATIAL_MAX_GAP
-    )
-    return overlapping(figures), figures
+    kept = _OVERLAPS.setdefault(target, weakref.WeakKeyDictionary())
+    if source not in kept:
+        source_points, source_faces, source_mass = largest_surface(source, input_coordinates(source))
+        target_points, target_faces, target_mass = largest_surface(target, input_coordinates(target))
+        size = np.sqrt(max(source_mass.sum() * source.mesh.total_area, target_mass.sum() * target.mesh.total_area))
+        figures = gap_figures(
+            source_points, source_faces, source_mass, target_points, target_faces, target_mass, size, AUTO_SPATIAL_MAX_GAP
+        )
+        kept[source] = (overlapping(figures), figures)
+    return kept[source]
+
+
+#: :func:`surfaces_overlap` per (target, source), for as long as both live: the command line asks it before
+#: choosing whether to compute spectra, then the automatic mode asks it again.
+_OVERLAPS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
 def overlapping(figures: GapFigures, mean_gap: float = AUTO_SPATIAL_MEAN_GAP, max_gap: float = AUTO_SPATIAL_MAX_GAP) -> bool:
