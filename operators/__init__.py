@@ -3,12 +3,14 @@
 if "bpy" in locals():
     import importlib
 
-    for _module in (bridge, jobs, options, finishing, trust, targets, cache, common, basis, approximate, transfer, lists, landmarks):  # noqa: F821
+    for _module in (bridge, jobs, options, groups, finishing, trust, targets, request, cache, common, basis, approximate, transfer, lists, landmarks):  # noqa: F821
         importlib.reload(_module)
 
 import bpy  # noqa: E402
 
-from . import approximate, basis, bridge, cache, common, finishing, jobs, landmarks, lists, options, targets, transfer, trust  # noqa: E402
+from . import (  # noqa: E402
+    approximate, basis, bridge, cache, common, finishing, groups, jobs, landmarks, lists, options, request, targets, transfer, trust,
+)
 
 _modules = (cache, basis, approximate, transfer, trust, lists, landmarks)
 

@@ -11,7 +11,8 @@ from . import cache
 from .bridge import MeshData, check_mesh_object, read_groups, read_mesh
 from .common import basis_words, object_again, shaped_output, write_result
 from .jobs import JobOperator, Plan
-from .options import Options, check_outputs, group_names, output_names, read_options
+from .groups import check_outputs, group_names, output_names
+from .options import Options, read_options
 
 
 @dataclass

@@ -10,7 +10,8 @@ from ..ib_addon import InputError
 from ..ib_addon.colors import segment_colors
 from ..ib_addon.weights import finish_weights
 from .bridge import check_mesh_object, write_color_attribute, write_groups
-from .options import Options, record_outputs
+from .groups import record_outputs
+from .options import Options
 
 
 def shaped_output(weights: np.ndarray, options: Options) -> tuple[np.ndarray, np.ndarray | None]:

@@ -18,7 +18,7 @@ from bpy.props import StringProperty
 from ..ib_addon import InputError
 from .bridge import is_local, read_groups
 from .jobs import record_report
-from .options import MAX_NAME_BYTES
+from .groups import MAX_NAME_BYTES
 
 
 def landmark_group_name(name: str, prefix: str) -> str:

@@ -26,31 +26,16 @@ from bpy.props import BoolProperty, StringProperty
 
 from ..ib_addon import InputError, transfer_groups
 from ..ib_addon.colors import segment_colors
-from ..ib_addon.correspondence import MapOptions
 from ..ib_addon.weights import finish_weights
 from ..panels.properties import MIRRORED, transfer_properties
 from . import cache
-from .bridge import MeshData, check_mesh_object, read_groups, read_mesh, show_in_viewports, write_color_attribute, write_groups
-from .finishing import masked, mix
+from .bridge import check_mesh_object, show_in_viewports, write_color_attribute, write_groups
+from .finishing import masked, mix, normalized_around_locked
+from .groups import check_outputs, locked_outputs, record_outputs
 from .jobs import JobCancelled, JobOperator, Plan, error_message
-from .options import (
-    Options, check_outputs, copy_settings, deform_groups, group_names, landmark_pairs, map_options, read_options, record_outputs,
-    source_armature, target_names,
-)
-from .targets import existing_weights, find_source, find_targets, mask_weights
+from .options import copy_settings
+from .request import TARGET_MODES, TargetRequest, TransferRequest, failure_summary, read_target, read_transfer_request
 from .trust import TRUST_ATTRIBUTE, trust_colors
-
-#: Modes a target may be in: Object Mode, and Weight Paint for the mesh being painted.
-TARGET_MODES = frozenset({'OBJECT', 'WEIGHT_PAINT'})
-
-
-@dataclass
-class TargetInput:
-    mesh: MeshData
-    map_options: MapOptions
-    landmarks: list[str]
-    existing: np.ndarray | None = None  # (n, g) the target's weights of the output groups, for the mix and the mask
-    mask: np.ndarray | None = None  # (n,) the target mask's weights
 
 
 @dataclass
@@ -63,6 +48,10 @@ class TargetOutcome:
     colors: np.ndarray | None = None
     trust: np.ndarray | None = None
     failure: str | None = None
+
+    @property
+    def reason(self) -> str | None:
+        return self.failure
 
 
 @dataclass
@@ -79,6 +68,7 @@ class TargetSummary:
     trusted: float | None = None
     received: float | None = None
     warnings: list[str] = field(default_factory=list)
+    locked: list[str] = field(default_factory=list)  # locked output groups left as they were
 
 
 MAP_WORDS = {
@@ -110,33 +100,58 @@ def patches_words(size: int, piece_atoms: int = 0) -> str:
     return f"{size} patches{pieces}"
 
 
-def finished_weights(weights: np.ndarray, target: TargetInput, options: Options) -> np.ndarray:
-    """The core's weights (already finished as skin weights by ``options.skin``) in the chosen mode, mixed
-    with the target's and masked."""
-    out = finish_weights(weights, options.weight_mode)
+def finished_weights(weights: np.ndarray, target: TargetRequest, request: TransferRequest, normalized: bool) -> np.ndarray:
+    """The core's weights (already finished as skin weights by ``options.skin``) renormalized around the target's
+    locked groups where the rows are normalized, in the chosen mode, mixed with the target's and masked."""
+    options = request.options
+    out = weights
+    if normalized and target.locked.counted:
+        out = normalized_around_locked(out, request.outputs, target.locked, options.skin)
+    out = finish_weights(out, options.weight_mode)
     if target.existing is not None:
         out = masked(target.existing, mix(target.existing, out, options.mix_mode, options.mix_factor), target.mask)
     return out
 
 
 @dataclass
+class TransferRun:
+    """What a transfer did, gathered once: the panel's Last Transfer and the report's details are read from it."""
+
+    source: str
+    outputs: dict[str, str]  # source group -> output name
+    summaries: list[TargetSummary] = field(default_factory=list)
+    reports: dict[str, dict] = field(default_factory=dict)  # per written target: the core's report and the landmarks
+
+    def panel_summary(self) -> dict:
+        """``window_manager.ib_last_transfer``: one row per target."""
+        return {"source": self.source, "targets": [asdict(s) for s in self.summaries]}
+
+    def details(self) -> dict:
+        """The operator report's details (``window_manager.ib_last_report``)."""
+        return {
+            "source": self.source,
+            "outputs": self.outputs,
+            "targets": self.reports,
+            "outcomes": {s.target: s.status if s.status == "done" else f"skipped: {s.reason}" for s in self.summaries},
+        }
+
+
+@dataclass
 class TransferPlan(Plan):
-    source: MeshData
-    targets: list[TargetInput]
-    names: list[str]
-    outputs: list[str]
-    groups: dict
-    options: Options
-    skipped: list[TargetOutcome] = field(default_factory=list)  # targets refused before the computation
+    request: TransferRequest
     screen: object = None
-    armature_name: str | None = None  # Copy Armature: the source's armature, attached to each written target
+
+    @property
+    def options(self):
+        return self.request.options
 
     def compute(self, progress):
-        source_shape = cache.shape_for(self.source)
+        request = self.request
+        source_shape = cache.shape_for(request.source)
         outcomes = []
-        count = len(self.targets)
-        for i, target in enumerate(self.targets):
-            name = target.mesh.object_name
+        count = len(request.targets)
+        for i, target in enumerate(request.targets):
+            name = target.name
 
             def target_progress(stage, fraction, i=i, name=name):
                 progress(f"{name}: {stage}", (i + fraction) / count)
@@ -145,7 +160,7 @@ class TransferPlan(Plan):
                 result = transfer_groups(
                     source_shape,
                     cache.shape_for(target.mesh),
-                    self.groups,
+                    dict(request.groups),
                     self.options.settings,
                     progress=target_progress,
                     map_options=target.map_options,
@@ -154,41 +169,47 @@ class TransferPlan(Plan):
             except JobCancelled:
                 raise
             except Exception as error:
-                if self.options.stop_on_failure or (count == 1 and not self.skipped):
+                if self.options.stop_on_failure or (count == 1 and not request.refused):
                     raise InputError(f"{name!r}: {error_message(error)}" if count > 1 else error_message(error)) from None
                 outcomes.append(TargetOutcome(name, failure=error_message(error)))
                 continue
-            weights = finished_weights(result.weights, target, self.options)
+            normalized = bool(result.report.get("skin", {}).get("normalized"))
+            weights = finished_weights(result.weights, target, request, normalized)
             colors = segment_colors(weights) if self.options.color_attribute is not None else None
             trust = trust_colors(result.trust) if self.options.trust_preview and result.trust is not None else None
             outcomes.append(TargetOutcome(name, result.report, weights, colors, trust))
         return outcomes
 
-    def target_again(self, target: TargetInput):
+    def target_again(self, target: TargetRequest):
         """The target read before the computation, unchanged and still writable."""
-        name, pointer = target.mesh.object_name, target.mesh.pointer
+        name, pointer = target.name, target.mesh.pointer
         obj = bpy.data.objects.get(name)
         if obj is None or (pointer and obj.as_pointer() != pointer):
             raise InputError(f"{name!r} was removed or renamed during the computation; nothing was changed")
         check_mesh_object(obj, writable=True, modes=TARGET_MODES)
         if len(obj.data.vertices) != target.mesh.vertex_count:
             raise InputError(f"{name!r} changed during the computation; nothing was changed")
-        check_outputs(obj, self.outputs, self.options)
+        check_outputs(obj, list(self.request.outputs), self.options, leave_locked=True)
+        if tuple(locked_outputs(obj, list(self.request.outputs))) != target.locked.left:
+            raise InputError(f"{name!r}: its groups were locked or unlocked during the computation; nothing was changed")
         return obj
 
     def armature_again(self):
         """The armature Copy Armature attaches, still there (None without Copy Armature)."""
-        if self.armature_name is None:
+        name = self.request.armature_name
+        if name is None:
             return None
-        armature = bpy.data.objects.get(self.armature_name)
+        armature = bpy.data.objects.get(name)
         if armature is None or armature.type != 'ARMATURE':
-            raise InputError(f"the armature {self.armature_name!r} was removed during the computation; nothing was changed")
+            raise InputError(f"the armature {name!r} was removed during the computation; nothing was changed")
         return armature
 
-    def write(self, obj, outcome: TargetOutcome, armature=None) -> None:
-        options = self.options
-        write_groups(obj, {name: outcome.weights[:, j] for j, name in enumerate(self.outputs)})
-        record_outputs(obj, dict(zip(self.outputs, self.names)))
+    def write(self, obj, target: TargetRequest, outcome: TargetOutcome, armature=None) -> None:
+        """The output groups (all but the locked ones), the color attributes and the armature."""
+        options, request = self.options, self.request
+        written = [(j, name) for j, name in enumerate(request.outputs) if name not in target.locked.left]
+        write_groups(obj, {name: outcome.weights[:, j] for j, name in written})
+        record_outputs(obj, {name: request.names[j] for j, name in written})
         if outcome.colors is not None:
             write_color_attribute(obj, options.color_attribute, outcome.colors, show=options.show_colors)
         if outcome.trust is not None:
@@ -197,9 +218,10 @@ class TransferPlan(Plan):
             attach_armature(obj, armature)
 
     def apply(self, context, outcome):
-        by_name = {t.mesh.object_name: t for t in self.targets}
+        request = self.request
+        by_name = {t.name: t for t in request.targets}
         armature = self.armature_again()
-        ready, skipped = [], list(self.skipped)
+        ready, skipped = [], [TargetOutcome(r.name, failure=r.reason) for r in request.refused]
         for result in outcome:
             if result.failure is not None:
                 skipped.append(result)
@@ -207,42 +229,37 @@ class TransferPlan(Plan):
             try:
                 ready.append((self.target_again(by_name[result.name]), result))
             except InputError as error:
-                if self.options.stop_on_failure or len(self.targets) + len(self.skipped) == 1:
+                if self.options.stop_on_failure or len(request.targets) + len(request.refused) == 1:
                     raise
                 skipped.append(TargetOutcome(result.name, failure=str(error)))
         if not ready:
             raise InputError(failure_summary(skipped))
-        lines, reports, summaries = [], {}, []
+        run = TransferRun(request.source.object_name, dict(zip(request.names, request.outputs)))
+        lines = []
         for obj, result in ready:
-            self.write(obj, result, armature)
             target = by_name[result.name]
+            self.write(obj, target, result, armature)
             lines.append(('INFO', self.done_line(obj, target, result.report)))
             why = auto_reason(result.report)
             if why:
                 lines.append(('INFO', f"Map {result.report['choice']['mode']}: {why}"))
+            lines += locked_lines(obj.name, target, bool(result.report.get("skin", {}).get("normalized")))
             lines += [('WARNING', f"Warning ({obj.name}): {warning}") for warning in result.report.get("warnings", [])]
-            reports[obj.name] = {**result.report, "landmarks": target.landmarks}
-            summaries.append(self.summary(obj, result))
+            run.reports[obj.name] = {**result.report, "landmarks": list(target.landmarks),
+                                     "locked": {"left": list(target.locked.left), "counted": list(target.locked.counted)}}
+            run.summaries.append(self.summary(obj, target, result))
         for result in skipped:
             lines.append(('WARNING', f"{result.name!r} skipped: {result.failure}"))
-            summaries.append(TargetSummary(result.name, "skipped", reason=result.failure))
+            run.summaries.append(TargetSummary(result.name, "skipped", reason=result.failure))
         if len(ready) + len(skipped) > 1:
             lines.append(('INFO', f"Transferred to {len(ready)} of {len(ready) + len(skipped)} targets"
                           + (f"; skipped {', '.join(repr(r.name) for r in skipped)}" if skipped else "")))
         if self.options.show_colors and self.options.color_attribute is not None:
             show_in_viewports(self.screen)
-        context.window_manager.ib_last_transfer = json.dumps(
-            {"source": self.source.object_name, "targets": [asdict(s) for s in summaries]}
-        )
-        details = {
-            "source": self.source.object_name,
-            "outputs": dict(zip(self.names, self.outputs)),
-            "targets": reports,
-            "outcomes": {s.target: s.status if s.status == "done" else f"skipped: {s.reason}" for s in summaries},
-        }
-        return lines, details
+        context.window_manager.ib_last_transfer = json.dumps(run.panel_summary())
+        return lines, run.details()
 
-    def done_line(self, obj, target: TargetInput, report: dict) -> str:
+    def done_line(self, obj, target: TargetRequest, report: dict) -> str:
         automatic = report["map"].get("automatic_landmarks", 0)
         how = MAP_WORDS.get(report["map"]["mode"], report["map"]["mode"])
         if target.landmarks:
@@ -255,27 +272,38 @@ class TransferPlan(Plan):
         trust = f", trusted on {100 * trusted:.0f} %" if trusted is not None else ""
         seconds = sum(report["seconds"].values())
         patches = f"; {patches_words(report['basis_size'], report.get('piece_atoms', 0))}" if report["basis_size"] else ""
+        written = len(self.request.names) - len(target.locked.left)
         return (
-            f"{obj.name!r}: {len(self.names)} group(s) from {self.source.object_name!r} ({how}{trust}{patches}; "
+            f"{obj.name!r}: {written} group(s) from {self.request.source.object_name!r} ({how}{trust}{patches}; "
             f"{seconds:.2f} s)"
         )
 
-    def summary(self, obj, result: TargetOutcome) -> TargetSummary:
+    def summary(self, obj, target: TargetRequest, result: TargetOutcome) -> TargetSummary:
         quality = result.report["map"]
         received = float(np.mean(result.weights.sum(axis=1) > 0)) if result.weights.size else 0.0
         return TargetSummary(
             obj.name, "done", map_mode=quality["mode"], why=auto_reason(result.report),
             coverage=quality.get("coverage"), stretch=quality.get("stretch"),
             trusted=result.report.get("trusted_share"), received=round(received, 4),
-            warnings=list(result.report.get("warnings", [])),
+            warnings=list(result.report.get("warnings", [])), locked=list(target.locked.left),
         )
 
 
-def failure_summary(skipped: list[TargetOutcome]) -> str:
-    """The error of a run in which no target could be done."""
-    if len(skipped) == 1:
-        return skipped[0].failure
-    return "no target could be done: " + "; ".join(f"{r.name!r}: {r.failure}" for r in skipped)
+def names_words(names) -> str:
+    return ", ".join(map(repr, names))
+
+
+def locked_lines(name: str, target: TargetRequest, normalized: bool) -> list[tuple[str, str]]:
+    """What the target's locks did: locked output groups left as they were (a warning: they got nothing), and
+    the locked groups the normalized rows were fitted around."""
+    lines = []
+    if target.locked.left:
+        lines.append(('WARNING', f"Warning ({name}): the locked group(s) {names_words(target.locked.left)} were left "
+                      "as they were; unlock them to transfer into them"))
+    if normalized and target.locked.counted:
+        lines.append(('INFO', f"{name!r}: weights normalized around the locked group(s) "
+                      f"{names_words(target.locked.counted)}"))
+    return lines
 
 
 def attach_armature(obj, armature) -> None:
@@ -348,52 +376,11 @@ class OBJECT_OT_ib_transfer_groups(JobOperator, bpy.types.Operator):
         return result
 
     def prepare(self, context):
-        options = read_options(self)
-        source = find_source(context, self)
-        check_mesh_object(source, writable=False)
-        targets = find_targets(context, source, self.collection.strip())
-        if not targets:
-            raise InputError("select the target mesh(es), then the source mesh last so that it is active")
-        names = group_names(source, options)
-        if options.deform_only:
-            names = deform_groups(source, names)
-        armature_name = None
-        if options.copy_armature:
-            armature = source_armature(source)
-            if armature is None:
-                raise InputError(f"{source.name!r} has no armature (an Armature modifier or an armature parent) to copy")
-            armature_name = armature.name
-        outputs = target_names(names, options)
-        depsgraph = context.evaluated_depsgraph_get()
-        source_mesh = read_mesh(source, depsgraph, options.use_evaluated)
-        inputs, skipped = [], []
-        for obj in targets:
-            try:
-                inputs.append(self.target_input(obj, source, outputs, options, depsgraph))
-            except InputError as error:
-                if options.stop_on_failure or len(targets) == 1:
-                    raise
-                skipped.append(TargetOutcome(obj.name, failure=str(error)))
-        if not inputs:
-            raise InputError(failure_summary(skipped))
-        return TransferPlan(
-            source_mesh, inputs, names, outputs, read_groups(source, names), options, skipped, context.screen, armature_name
-        )
+        return TransferPlan(read_transfer_request(context, self), context.screen)
 
-    def target_input(self, obj, source, outputs, options: Options, depsgraph) -> TargetInput:
-        check_mesh_object(obj, writable=True, modes=TARGET_MODES)
-        if obj.data == source.data:
-            raise InputError(f"{obj.name!r} shares its mesh data with the source {source.name!r}")
-        check_outputs(obj, outputs, options)
-        pairs, landmark_names = landmark_pairs(source, obj, read_groups, options)
-        chosen = map_options(pairs, options)
-        existing = mask = None
-        if options.mask_group:
-            mask = mask_weights(obj, options.mask_group)
-        if options.mix_mode != "replace" or mask is not None:
-            existing = existing_weights(obj, outputs)
-        mesh = read_mesh(obj, depsgraph, options.use_evaluated)
-        return TargetInput(mesh, chosen, landmark_names if chosen.landmarks is not None else [], existing, mask)
+    def target_input(self, obj, source, outputs, options, depsgraph) -> TargetRequest:
+        """One target read as :func:`request.read_target` reads it (for callers that read targets one by one)."""
+        return read_target(obj, source, tuple(outputs), options, depsgraph)
 
     def draw(self, context):
         from ..panels.drawing import draw_redo

@@ -138,7 +138,7 @@ def preset_source(props, context):
 
 def rigged_source(source) -> bool:
     """Whether ``source`` is a mesh deformed by an armature (an Armature modifier with an object, or an armature parent)."""
-    from ..operators.options import source_armature
+    from ..operators.groups import source_armature
 
     return source is not None and source.type == 'MESH' and source_armature(source) is not None
 

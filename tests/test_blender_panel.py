@@ -135,14 +135,14 @@ def test_a_failing_target_is_reported_and_skipped_while_the_others_are_done(out)
     assert batches["batch_failed_unchanged"]
     outcomes = batch["report"]["details"]["outcomes"]
     assert outcomes["Target"] == outcomes["Target2"] == "done"
-    assert outcomes["Locked"].startswith("skipped") and "'top_b'" in outcomes["Locked"]
+    assert outcomes["Taken"].startswith("skipped") and "already has the vertex group(s) 'top_b'" in outcomes["Taken"]
     assert outcomes["Tiny"].startswith("skipped") and "must be smaller than" in outcomes["Tiny"]
     messages = batch["report"]["messages"]
-    for name in ("Target", "Target2", "Locked", "Tiny"):
+    for name in ("Target", "Target2", "Taken", "Tiny"):
         assert any(f"'{name}'" in line for line in messages), name
     assert "Transferred to 2 of 4 targets" in messages[-1]
     panel = {row["target"]: row["status"] for row in batches["last_transfer"]["targets"]}
-    assert panel == {"Target": "done", "Target2": "done", "Locked": "skipped", "Tiny": "skipped"}
+    assert panel == {"Target": "done", "Target2": "done", "Taken": "skipped", "Tiny": "skipped"}
 
 
 def test_stop_at_first_failure_cancels_and_changes_nothing(out):
@@ -237,3 +237,15 @@ def test_the_mask_limits_which_target_vertices_receive_weights(out):
     assert mix["mask_inside_error"] < 1e-5 and mix["mask_outside_error"] < 1e-5
     missing = mix["mask_missing"]
     assert missing["result"] == ["CANCELLED"] and missing["unchanged"] and "Only Group" in missing["error"]
+
+
+def test_a_locked_output_group_is_left_as_it_was_and_named(out):
+    mix = out["mix_and_mask"]
+    assert mix["locked"]["result"] == ["FINISHED"], mix["locked"]["error"]
+    assert mix["locked_top"] == 0.0 and mix["locked_band_error"] < 1e-5
+    assert "top_l" not in mix["locked_recorded"] and "band_l" in mix["locked_recorded"]
+    messages = mix["locked"]["report"]["messages"]
+    assert any(line.startswith("Warning (Target): the locked group(s) 'top_l' were left as they were") for line in messages)
+    assert mix["locked"]["report"]["details"]["targets"]["Target"]["locked"]["left"] == ["top_l"]
+    refused = mix["all_locked"]
+    assert refused["result"] == ["CANCELLED"] and refused["unchanged"] and "are locked" in refused["error"]

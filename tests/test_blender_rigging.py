@@ -37,21 +37,38 @@ def test_the_skin_weights_and_surface_options_are_in_the_panels(rigged):
     assert rigged["panel_unknown"] == []
 
 
-def test_the_clothing_preset_rigs_each_written_target_and_nothing_of_a_skipped_one(rigged):
+def test_the_clothing_preset_rigs_each_garment(rigged):
     clothing = rigged["clothing"]
     # the body has an armature: the preset brings it along; a garment takes the surface below
     assert clothing["preset_values"] == {"copy_armature": True, "deform_only": True, "map_mode": "SURFACE",
                                          "keep_names": True, "limit_total": 4}
     assert clothing["result"] == ["FINISHED"], clothing
-    assert clothing["outcomes"]["Trousers"] == "done" and clothing["map"] == "surface"
-    assert clothing["outcomes"]["LockedShirt"].startswith("skipped") and "'spine03'" in clothing["outcomes"]["LockedShirt"]
+    assert clothing["outcomes"] == {"Trousers": "done", "LockedShirt": "done"} and clothing["map"] == "surface"
     assert clothing["trousers_armature"] == ["Rig"] and clothing["trousers_parent"] == "Rig"
     assert clothing["trousers_max_influences"] <= 4 and clothing["trousers_sum_error"] < 1e-6
-    assert clothing["locked_modifiers"] == 0 and clothing["locked_parent"] is None
-    assert clothing["locked_groups"] == ["spine03"]  # left as it was
+    assert clothing["locked_armature"] == ["Rig"]
     # the surface transfer's trust: 1 where the closest point was accepted, 0 where the weights were inpainted
     rows = {row["target"]: row for row in clothing["last_transfer"]["targets"]}
-    assert rows["LockedShirt"]["status"] == "skipped"
     assert rows["Trousers"]["map_mode"] == "surface" and rows["Trousers"]["why"] == ""  # asked for by the preset
     assert 0.5 < rows["Trousers"]["trusted"] < 1.0  # a loose garment: part of it inpainted
     assert clothing["trousers_trust_attribute"]
+
+
+def test_normalize_leaves_locked_groups_as_they_were_and_fills_what_they_leave(rigged):
+    clothing = rigged["clothing"]
+    kept = clothing["locked_kept"]
+    assert kept["spine03"] == 0.0 and kept["pin"] == 0.0 and kept["locks"] == [True, True]  # exactly as painted
+    assert clothing["locked_groups"] == 163 + 1  # every bone, spine03 not doubled, the pin mask
+    # the bone groups, the locked one among them, sum to one: the transferred weights fill 1 - 0.4 where it is painted
+    assert clothing["locked_sum_error"] < 1e-6
+    assert clothing["locked_others_on_painted"] < 1e-6
+    assert clothing["locked_max_influences"] <= 4  # Limit Total counts the locked group
+    assert rows_locked(clothing) == ["spine03"]
+    messages = clothing["messages"]
+    assert any(line.startswith("Warning (LockedShirt): the locked group(s) 'spine03' were left") for line in messages)
+    assert any("'LockedShirt': weights normalized around the locked group(s) 'spine03'" in line for line in messages)
+    assert not any("'pin'" in line for line in messages)
+
+
+def rows_locked(clothing) -> list[str]:
+    return next(row["locked"] for row in clothing["last_transfer"]["targets"] if row["target"] == "LockedShirt")

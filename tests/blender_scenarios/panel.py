@@ -291,11 +291,11 @@ def batches(out: dict, library_path: str) -> None:
     bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=2, location=(0.0, 5.0, 0.0))
     tiny = bpy.context.active_object
     tiny.name = "Tiny"  # 42 vertices: k = 30 fits, 50 does not
-    locked = scenes.mesh_object("Locked", scenes.positions(target), [tuple(p.vertices) for p in target.data.polygons])
-    locked.vertex_groups.new(name="top_b").lock_weight = True
+    taken = scenes.mesh_object("Taken", scenes.positions(target), [tuple(p.vertices) for p in target.data.polygons])
+    taken.vertex_groups.new(name="top_b")  # an output name, without Replace Existing
     s.k_target = 50
-    scenes.select(source, target, target2, tiny, locked)
-    before = {name: scenes.snapshot()["objects"][name] for name in ("Tiny", "Locked")}
+    scenes.select(source, target, target2, tiny, taken)
+    before = {name: scenes.snapshot()["objects"][name] for name in ("Tiny", "Taken")}
     out["batch"] = call(bpy.ops.object.ib_transfer_groups)
     after = scenes.snapshot()["objects"]
     out["batch_failed_unchanged"] = all(after[name] == before[name] for name in before)
@@ -307,7 +307,7 @@ def batches(out: dict, library_path: str) -> None:
     s.stop_on_failure, s.k_target = False, 30
     # every target failing: cancelled, nothing changed
     s.output_suffix = "_b"
-    scenes.select(source, locked, target)
+    scenes.select(source, taken, target)
     out["all_failed"] = checked_call(bpy.ops.object.ib_transfer_groups, k_target=50, output_rule='IB')
     # a collection as the targets
     clothes = bpy.data.collections.new("Clothes")
@@ -442,6 +442,18 @@ def mix_and_mask(out: dict) -> None:
     out["mask_inside_error"] = float(np.abs(got[inside] - source_top[inside]).max())
     out["mask_outside_error"] = float(np.abs(got[~inside] - 0.3).max())
     out["mask_missing"] = checked_call(bpy.ops.object.ib_transfer_groups, output_suffix="_k", mask_group="nowhere")
+    # a locked output group, rows not normalized: left exactly as it was, the other groups written
+    locked = target.vertex_groups.new(name="top_l")
+    locked.add(list(range(len(co))), 0.3, 'REPLACE')
+    locked.lock_weight = True
+    out["locked"] = call(bpy.ops.object.ib_transfer_groups, output_suffix="_l", partition='OFF', normalize=False, mask_group="")
+    out["locked_top"] = float(np.abs(weights(target, "top_l") - np.float32(0.3)).max())
+    out["locked_band_error"] = float(np.abs(weights(target, "band_l") - source_top).max())
+    out["locked_recorded"] = sorted(json.loads(target.get("ib_outputs", "{}")))
+    # every output group locked: refused, nothing changed
+    for name in ("band_l", "bottom_l", "side_l"):
+        target.vertex_groups[name].lock_weight = True
+    out["all_locked"] = checked_call(bpy.ops.object.ib_transfer_groups, output_suffix="_l", replace_existing=True)
 
 
 def run(library_path: str = "") -> dict:

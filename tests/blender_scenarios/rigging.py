@@ -135,15 +135,27 @@ def limited_copy(body_data, body, settings, call) -> dict:
     }
 
 
+#: The weight of the locked bone group painted on the locked shirt.
+LOCKED_WEIGHT = 0.4
+
+
 def clothing_batch(body_data, body, settings, call) -> dict:
-    """The Clothing preset on a rigged body, in a batch with a target that is skipped (a locked bone group):
-    the preset turns Copy Armature on, the written shirt gets the armature, the skipped target nothing."""
+    """The Clothing preset on a rigged body, in a batch of two garments; the second has a locked bone group
+    (painted on a third of its vertices) and a locked mask: the locked groups stay exactly as they were, the
+    bone group counts in the normalized rows, the mask does not, and both garments get the armature."""
     from bench.garments import garment
 
     vertices, faces, _ = garment(body_data, "trousers", "loose")
     trousers = scenes.mesh_object("Trousers", vertices, faces)
     locked = scenes.mesh_object("LockedShirt", *garment(body_data, "shirt", "tight")[:2])
-    locked.vertex_groups.new(name="spine03").lock_weight = True
+    count = len(locked.data.vertices)
+    painted = np.arange(count) % 3 == 0  # a bone group the rigger painted and locked, on a third of the vertices
+    spine = locked.vertex_groups.new(name="spine03")
+    spine.add(np.flatnonzero(painted).tolist(), LOCKED_WEIGHT, 'REPLACE')
+    spine.lock_weight = True
+    pin = locked.vertex_groups.new(name="pin")  # a locked mask, not a bone: neither changed nor counted
+    pin.add(list(range(count)), 1.0, 'REPLACE')
+    pin.lock_weight = True
     s = settings()
     s.copy_armature = s.deform_only = False
     s.use_color_attribute = False
@@ -154,6 +166,10 @@ def clothing_batch(body_data, body, settings, call) -> dict:
     result = call(bpy.ops.object.ib_transfer_groups)
     rows = weight_rows(trousers)
     details = result["report"].get("details") or {}
+    bones = {b.name for b in body.parent.data.bones if b.use_deform}
+    locked_rows = weight_rows(locked)
+    bone_columns = [g.index for g in locked.vertex_groups if g.name in bones]
+    spine_column, pin_column = locked.vertex_groups["spine03"].index, locked.vertex_groups["pin"].index
     return {
         "clothing": {
             "preset_values": preset_values,
@@ -167,9 +183,17 @@ def clothing_batch(body_data, body, settings, call) -> dict:
             "trousers_sum_error": float(np.abs(rows.sum(axis=1) - 1.0).max()),
             "trousers_trust_attribute": "IB Map Trust" in trousers.data.color_attributes,
             "last_transfer": json.loads(bpy.context.window_manager.ib_last_transfer or "{}"),
-            "locked_modifiers": len(locked.modifiers),
-            "locked_parent": locked.parent.name if locked.parent else None,
-            "locked_groups": sorted(g.name for g in locked.vertex_groups),
+            "locked_armature": [m.object.name for m in locked.modifiers if m.type == 'ARMATURE' and m.object],
+            "locked_groups": len(locked.vertex_groups),
+            "locked_kept": {
+                "spine03": float(np.abs(locked_rows[:, spine_column] - np.where(painted, np.float32(LOCKED_WEIGHT), 0.0)).max()),
+                "pin": float(np.abs(locked_rows[:, pin_column] - 1.0).max()),
+                "locks": [locked.vertex_groups["spine03"].lock_weight, locked.vertex_groups["pin"].lock_weight],
+            },
+            "locked_sum_error": float(np.abs(locked_rows[:, bone_columns].sum(axis=1) - 1.0).max()),
+            "locked_max_influences": int(np.count_nonzero(locked_rows[:, bone_columns], axis=1).max()),
+            "locked_others_on_painted": float(np.abs(locked_rows[np.ix_(painted, [c for c in bone_columns if c != spine_column])]
+                                                     .sum(axis=1) - (1.0 - LOCKED_WEIGHT)).max()),
         },
     }
 
