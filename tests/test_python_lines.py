@@ -5,7 +5,8 @@ later Python 3.13 with numpy 2.x. The suite runs on one of them (``.venv``,
 bpy 5.0.1); this test runs, under each other line's environment
 (``.venv313``: bpy 5.2.3, numpy 2.x, scipy 1.18), the Blender checks of that
 line's zip (build, install into an isolated user folder, Transfer on a posed
-pair) and a fast part of the core library's tests. ``make test`` sets the
+pair, the panel and the rigging scenarios) and a fast part of the core
+library's tests. ``make test`` sets the
 environments up and passes their interpreters as ``IB_PYTHON<tag>``
 (``IB_PYTHON313``). Without one the test is skipped with the reason, and
 fails under CI.
@@ -24,10 +25,15 @@ from blender_harness import REPO, build_extension, this_python
 OTHER_LINES = [line for line in build_extension.PYTHON_LINES if line.python != this_python()]
 
 #: Run under each other line: its Blender checks (whose Transfer reaches the
-#: spectrum solver, the intrinsic map and the basis on 13K vertices), then the
-#: core tests of the numerical layers that take seconds.
+#: spectrum solver, the intrinsic map and the basis on 13K vertices), the
+#: artist's panel (presets, redo, menus, Weight Paint, the trust preview,
+#: batches, mix and mask, locked groups) and the rigging of garments from an
+#: armature-deformed body, then the core tests of the numerical layers that
+#: take seconds.
 LINE_TESTS = [
     "tests/test_blender_python_line.py",
+    "tests/test_blender_panel.py",
+    "tests/test_blender_rigging.py",
     "tests/test_laplacian.py",
     "tests/test_sampling.py",
     "tests/test_basis.py",
