@@ -27,6 +27,7 @@ from bpy.props import BoolProperty, StringProperty
 from ..ib_addon import InputError, transfer_groups
 from ..ib_addon.colors import segment_colors
 from ..ib_addon.weights import finish_weights
+from ..panels.presets import PRESET_SETTINGS, applying, apply_preset, preset_source, rigged_source
 from ..panels.properties import MIRRORED, transfer_properties
 from . import cache
 from .bridge import check_mesh_object, show_in_viewports, write_color_attribute, write_groups
@@ -319,6 +320,9 @@ def attach_armature(obj, armature) -> None:
         obj.matrix_world = world
 
 
+PRESET_NAMES = frozenset(PRESET_SETTINGS)
+
+
 class OBJECT_OT_ib_transfer_groups(JobOperator, bpy.types.Operator):
     """Transfer vertex groups (skin weights, masks, segments) from the source mesh to the target meshes"""
 
@@ -345,13 +349,22 @@ class OBJECT_OT_ib_transfer_groups(JobOperator, bpy.types.Operator):
         return cls.ready(has_source, "Make the source mesh the active object, or set the Source field")
 
     def take_scene_settings(self, context) -> None:
-        """Properties not given (by the call, or by a preset given with it) take the scene's values."""
+        """Properties not given (by the call, or by a preset given with it) take the scene's values; From
+        Selection then sets, of the properties not given, those it decides from the source."""
         scene = context.scene.ib_settings
-        copy_settings(scene, self, [name for name in MIRRORED if not self.properties.is_property_set(name)])
+        given = {name for name in MIRRORED if self.properties.is_property_set(name)}
+        copy_settings(scene, self, [name for name in MIRRORED if name not in given])
         if not self.properties.is_property_set("source") and scene.source_object is not None:
             self.source = scene.source_object.name
         if not self.properties.is_property_set("collection") and scene.collection is not None:
             self.collection = scene.collection.name
+        if self.preset != 'FROM_SELECTION':
+            return
+        if "preset" not in given and given & PRESET_NAMES:
+            with applying():  # a setting given with the call is an edit by hand: the preset is Custom
+                self.preset = 'CUSTOM'
+        else:
+            apply_preset(self, 'FROM_SELECTION', rigged_source(preset_source(self, context)), keep=given)
 
     def remember(self, context) -> None:
         """The scene keeps the values of a run that finished (a failed run changes nothing)."""

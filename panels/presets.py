@@ -18,6 +18,11 @@ has a TV distance of 0.92 against the surface transfer's 0.02. The surface
 mode inpaints the far part instead. Changing a setting that a preset sets
 turns the preset back to Custom, so the panel never shows a preset whose
 values were changed afterwards.
+
+From Selection, the first-run choice, is decided at each run from the
+source (:func:`selection_values`): the suffix that would hide skin weights
+from the Armature modifier is used only for a source without an armature,
+and existing groups are replaced only when Replace Existing is on.
 """
 
 from __future__ import annotations
@@ -69,7 +74,15 @@ PRESET_VALUES: dict[str, dict] = {
     },
 }
 
+#: Output settings of From Selection for a rigged source: the rigging presets' without replacing
+#: existing groups (a group of the same name stops the run with a message unless Replace Existing is on).
+SELECTION_RIGGED = {**RIGGING, "replace_existing": False}
+
 PRESET_ITEMS = [
+    ('FROM_SELECTION', "From Selection",
+     "Chosen from the source at each run: a source deformed by an armature gets skin-weight settings "
+     "(names kept, weights normalized and limited to 4 bones, its armature copied; groups that already exist "
+     "are replaced only with Replace Existing), any other source the defaults (results named with the suffix)"),
     ('CUSTOM', "Custom", "Every setting as chosen below"),
     ('SAME_MESH', "Same Mesh",
      "Skin weights between copies of one mesh (same vertices in the same order, any pose or sculpt): "
@@ -93,7 +106,8 @@ PRESET_ITEMS = [
 RIGGING_PRESETS = frozenset({'SAME_MESH', 'REMESHED', 'OTHER_BODY', 'CLOTHING'})
 
 #: Every setting some preset sets: changing one by hand makes the preset Custom.
-PRESET_SETTINGS = sorted({name for values in PRESET_VALUES.values() for name in values} | {"deform_only", "copy_armature"})
+PRESET_SETTINGS = sorted({name for values in (*PRESET_VALUES.values(), SELECTION_RIGGED) for name in values}
+                         | {"deform_only", "copy_armature"})
 
 _applying = False
 
@@ -109,16 +123,30 @@ def applying():
         _applying = before
 
 
-def apply_preset(props, preset: str, rigged: bool = False) -> None:
-    """Write the preset's values onto ``props`` (the scene's settings or an operator's properties).
+def selection_values(rigged: bool) -> dict:
+    """The values From Selection sets: :data:`SELECTION_RIGGED` with Deform Bones Only and Copy Armature for a
+    ``rigged`` source, else the same settings' defaults."""
+    if rigged:
+        return {**SELECTION_RIGGED, "deform_only": True, "copy_armature": True}
+    from .properties import transfer_properties
 
-    A rigging preset turns Deform Bones Only and Copy Armature on when the source is ``rigged``, off otherwise.
+    declared = transfer_properties(False)
+    return {name: declared[name].keywords["default"] for name in (*SELECTION_RIGGED, "deform_only", "copy_armature")}
+
+
+def apply_preset(props, preset: str, rigged: bool = False, keep=frozenset()) -> None:
+    """Write the preset's values onto ``props`` (the scene's settings or an operator's properties), except ``keep``.
+
+    A rigging preset turns Deform Bones Only and Copy Armature on when the source is ``rigged``, off otherwise;
+    From Selection sets :func:`selection_values`.
     """
+    values = selection_values(rigged) if preset == 'FROM_SELECTION' else dict(PRESET_VALUES.get(preset, {}))
+    if preset in RIGGING_PRESETS:
+        values["deform_only"] = values["copy_armature"] = rigged
     with applying():
-        for name, value in PRESET_VALUES.get(preset, {}).items():
-            setattr(props, name, value)
-        if preset in RIGGING_PRESETS:
-            props.deform_only = props.copy_armature = rigged
+        for name, value in values.items():
+            if name not in keep:
+                setattr(props, name, value)
 
 
 def preset_source(props, context):
@@ -154,3 +182,13 @@ def setting_changed(self, _context) -> None:
     if not _applying and self.preset != 'CUSTOM':
         with applying():
             self.preset = 'CUSTOM'
+
+
+def selection_summary(source) -> str:
+    """What From Selection will use for ``source``, in a line for the panel."""
+    from ..operators.groups import source_armature
+
+    armature = source_armature(source) if source is not None and source.type == 'MESH' else None
+    if armature is not None:
+        return f"Skin weights: {armature.name} deforms {source.name}, names kept"
+    return "Default settings: no armature deforms the source"

@@ -114,7 +114,7 @@ def transfer_properties(skip_save: bool) -> dict:
             name="Preset",
             description="Set the map, the output and the finishing for a kind of transfer at once",
             items=PRESET_ITEMS,
-            default='CUSTOM',
+            default='FROM_SELECTION',
             options=options,
             update=preset_changed,
         ),

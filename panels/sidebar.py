@@ -10,6 +10,7 @@ import json
 
 import bpy
 
+from .presets import selection_summary
 from .drawing import (
     draw_advanced, draw_basis, draw_essentials, draw_groups, draw_map_details, draw_output, draw_skin, split,
 )
@@ -75,6 +76,8 @@ class VIEW3D_PT_ib_main(IBPanel, bpy.types.Panel):
         else:
             col.label(text="Select the target(s), then the source", icon='INFO')
         draw_essentials(layout, props)
+        if props.preset == 'FROM_SELECTION':
+            layout.label(text=selection_summary(bpy.data.objects.get(source) if source else None), icon='INFO')
         if props.use_landmarks and props.landmark_prefix:
             obj = context.active_object
             if obj is not None and obj.type == 'MESH':

@@ -86,7 +86,8 @@ def test_the_redo_panel_draws_the_operators_properties(out):
 
 def test_each_preset_sets_its_values_and_an_edit_makes_it_custom(out):
     presets = out["presets"]
-    assert set(presets["preset_items"]) == {"CUSTOM", "SAME_MESH", "REMESHED", "OTHER_BODY", "CLOTHING", "SEGMENTS"}
+    assert set(presets["preset_items"]) == {"FROM_SELECTION", "CUSTOM", "SAME_MESH", "REMESHED", "OTHER_BODY", "CLOTHING",
+                                            "SEGMENTS"}
     assert all(len(text) > 30 for key, text in presets["preset_items"].items() if key != "CUSTOM")
     assert all(presets["preset_applied"].values()), presets["preset_applied"]
     assert presets["edited_preset"] == "CUSTOM"
@@ -249,3 +250,42 @@ def test_a_locked_output_group_is_left_as_it_was_and_named(out):
     assert mix["locked"]["report"]["details"]["targets"]["Target"]["locked"]["left"] == ["top_l"]
     refused = mix["all_locked"]
     assert refused["result"] == ["CANCELLED"] and refused["unchanged"] and "are locked" in refused["error"]
+
+
+# The first run: From Selection.
+
+
+def test_the_first_run_names_results_with_the_suffix_only_for_a_source_without_an_armature(out):
+    first = out["first_run"]
+    assert first["default_preset"] == "FROM_SELECTION"
+    assert first["unrigged"]["result"] == ["FINISHED"], first["unrigged"]["error"]
+    assert first["unrigged_groups"] == sorted(g + "_ib" for g in GROUPS)
+    assert first["unrigged_settings"] == ["FROM_SELECTION", False, False]
+
+
+def test_the_first_run_from_a_rigged_source_gives_skin_weights_the_armature_finds(out):
+    first = out["first_run"]
+    assert first["rigged"]["result"] == ["FINISHED"], first["rigged"]["error"]
+    rigged = first["rigged_result"]
+    assert rigged["map"] == "spatial"  # another topology: the method ran
+    assert rigged["groups"] == sorted(GROUPS)  # the bones' names, no suffix
+    assert rigged["sum_error"] < 1e-6 and rigged["most_per_vertex"] <= 4
+    assert rigged["armature"] == ["SphereRig"] and rigged["active_color"] == "Paint"
+    assert rigged["scene"] == ["FROM_SELECTION", True, False, True]
+
+
+def test_a_rerun_replaces_existing_groups_only_when_asked(out):
+    first = out["first_run"]
+    rerun = first["rerun"]
+    assert rerun["result"] == ["CANCELLED"] and rerun["unchanged"]
+    assert "already has the vertex group(s) 'top', 'bottom', 'side', 'band'" in rerun["error"] and "enable Replace Existing" in rerun["error"]
+    assert first["rerun_replacing"]["result"] == ["FINISHED"], first["rerun_replacing"]["error"]
+    assert first["rerun_replacing_groups"] == sorted(GROUPS)
+    assert first["preset_after_given"] == "CUSTOM"
+
+
+def test_picking_from_selection_sets_the_rigging_values_and_the_panel_says_why(out):
+    first = out["first_run"]
+    assert first["picked"] == [True, True, True, False]
+    assert first["main_unknown"] == []
+    assert "Skin weights: SphereRig deforms Source, names kept" in first["main_labels"]

@@ -68,6 +68,9 @@ class Layout:
         self.log.append(("operator", idname, known))
         return Layout(self.log)
 
+    def label(self, text="", **kwargs):
+        self.log.append(("label", text, True))
+
     def template_list(self, list_type, list_id, data, prop, active_data, active_prop, **kwargs):
         ok = hasattr(bpy.types, list_type) and prop in data.bl_rna.properties and active_prop in active_data.bl_rna.properties
         self.log.append(("template_list", prop, ok))
@@ -456,14 +459,85 @@ def mix_and_mask(out: dict) -> None:
     out["all_locked"] = checked_call(bpy.ops.object.ib_transfer_groups, output_suffix="_l", replace_existing=True)
 
 
+# 8. The first run: From Selection.
+
+
+def rig_source(source, bone_names) -> object:
+    """An armature with one deforming bone per name, deforming ``source`` through an Armature modifier."""
+    data = bpy.data.armatures.new("SphereRig")
+    rig = bpy.data.objects.new("SphereRig", data)
+    bpy.context.scene.collection.objects.link(rig)
+    scenes.select(rig)
+    bpy.ops.object.mode_set(mode='EDIT')
+    for i, name in enumerate(bone_names):
+        bone = data.edit_bones.new(name)
+        bone.head, bone.tail = (0.0, 0.0, 0.2 * i), (0.0, 0.0, 0.2 * i + 0.1)
+    bpy.ops.object.mode_set(mode='OBJECT')
+    modifier = source.modifiers.new("Armature", 'ARMATURE')
+    modifier.object = rig
+    return rig
+
+
+def uv_sphere(name: str, location) -> object:
+    """A UV sphere over the icosphere's surface: another topology, so the method's spatial map runs."""
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=32, ring_count=16, radius=1.0, location=location)
+    obj = bpy.context.active_object
+    obj.name = name
+    return obj
+
+
+def first_run(out: dict) -> None:
+    source, _target, _ = scenes.sphere_scene(subdivisions=3)
+    sphere_settings()
+    s = bpy.context.scene.ib_settings
+    out["default_preset"] = s.preset
+    plain = uv_sphere("Plain", (0.0, 0.0, 0.0))
+    scenes.select(source, plain)
+    out["unrigged"] = call(bpy.ops.object.ib_transfer_groups)
+    out["unrigged_groups"] = sorted(g.name for g in plain.vertex_groups)
+    out["unrigged_settings"] = [s.preset, s.keep_names, s.copy_armature]
+    rig_source(source, GROUPS)
+    garment = uv_sphere("Garment", (0.0, 0.0, 0.0))
+    paint = garment.data.color_attributes.new("Paint", 'FLOAT_COLOR', 'POINT')
+    garment.data.color_attributes.active_color = paint
+    scenes.select(source, garment)
+    out["rigged"] = call(bpy.ops.object.ib_transfer_groups)
+    w = np.stack([weights(garment, g) if garment.vertex_groups.get(g) else np.zeros(len(garment.data.vertices))
+                  for g in GROUPS], axis=1)
+    details = (out["rigged"]["report"] or {}).get("details") or {}
+    out["rigged_result"] = {
+        "groups": sorted(g.name for g in garment.vertex_groups),
+        "map": details.get("targets", {}).get("Garment", {}).get("map", {}).get("mode"),
+        "sum_error": float(np.abs(w.sum(axis=1) - 1.0).max()),
+        "most_per_vertex": int((w > 0).sum(axis=1).max()),
+        "armature": [m.object.name for m in garment.modifiers if m.type == 'ARMATURE' and m.object],
+        "active_color": garment.data.color_attributes.active_color_name,
+        "scene": [s.preset, s.keep_names, s.replace_existing, s.copy_armature],
+    }
+    # a rerun: the groups exist and Replace Existing is off, so nothing is changed and the message says how
+    out["rerun"] = checked_call(bpy.ops.object.ib_transfer_groups)
+    out["rerun_replacing"] = call(bpy.ops.object.ib_transfer_groups, replace_existing=True)
+    out["rerun_replacing_groups"] = sorted(g.name for g in garment.vertex_groups)
+    out["preset_after_given"] = s.preset  # a setting given with the call is an edit by hand
+    # picked in the panel, From Selection sets the rigging values at once
+    s.keep_names = False
+    scenes.select(source)
+    s.preset = 'FROM_SELECTION'
+    out["picked"] = [s.keep_names, s.normalize, s.copy_armature, s.replace_existing]
+    sidebar = importlib.import_module(f"{MODULE}.panels.sidebar")
+    log = drawn(sidebar.VIEW3D_PT_ib_main.draw, bpy.context)
+    out["main_unknown"] = sorted({e[1] for e in log if not e[2]})
+    out["main_labels"] = [e[1] for e in log if e[0] == "label"]
+
+
 def run(library_path: str = "") -> dict:
     """Each part on its own scene; a part that raises records its error (its tests then fail) and the others still run."""
     import traceback
 
     bpy.ops.preferences.addon_enable(module=MODULE)
     out: dict = {}
-    parts = (redo, levels, presets, menus, preview, mix_and_mask, lambda o: batches(o, library_path))
-    for name, part in zip(("redo", "levels", "presets", "menus", "preview", "mix_and_mask", "batches"), parts):
+    parts = (redo, levels, presets, menus, preview, mix_and_mask, lambda o: batches(o, library_path), first_run)
+    for name, part in zip(("redo", "levels", "presets", "menus", "preview", "mix_and_mask", "batches", "first_run"), parts):
         out[name] = {}
         try:
             part(out[name])
