@@ -80,7 +80,6 @@ class TransferRequest:
     refused: tuple[Refusal, ...]
     options: Options
     armature_name: str | None = None  # Copy Armature: the source's armature, attached to each written target
-    skin_names: frozenset[str] = frozenset()  # names a target's locked group counts under (see LockedGroups)
 
 
 def landmark_pairs(source, target, options: Options) -> tuple[list[tuple[int, int]], list[str]]:
@@ -180,7 +179,7 @@ def read_transfer_request(context, props) -> TransferRequest:
         raise InputError(failure_summary(refused))
     return TransferRequest(
         source_mesh, tuple(names), outputs, read_groups(source, names), tuple(targets), tuple(refused), options,
-        armature_name, skin_names,
+        armature_name,
     )
 
 
