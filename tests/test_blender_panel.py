@@ -86,7 +86,8 @@ def test_the_redo_panel_draws_the_operators_properties(out):
 
 def test_each_preset_sets_its_values_and_an_edit_makes_it_custom(out):
     presets = out["presets"]
-    assert set(presets["preset_items"]) == {"CUSTOM", "SAME_MESH", "REMESHED", "OTHER_BODY", "CLOTHING", "SEGMENTS"}
+    assert set(presets["preset_items"]) == {"FROM_SELECTION", "CUSTOM", "SAME_MESH", "REMESHED", "OTHER_BODY", "CLOTHING",
+                                            "SEGMENTS"}
     assert all(len(text) > 30 for key, text in presets["preset_items"].items() if key != "CUSTOM")
     assert all(presets["preset_applied"].values()), presets["preset_applied"]
     assert presets["edited_preset"] == "CUSTOM"
@@ -135,14 +136,14 @@ def test_a_failing_target_is_reported_and_skipped_while_the_others_are_done(out)
     assert batches["batch_failed_unchanged"]
     outcomes = batch["report"]["details"]["outcomes"]
     assert outcomes["Target"] == outcomes["Target2"] == "done"
-    assert outcomes["Locked"].startswith("skipped") and "'top_b'" in outcomes["Locked"]
+    assert outcomes["Taken"].startswith("skipped") and "already has the vertex group(s) 'top_b'" in outcomes["Taken"]
     assert outcomes["Tiny"].startswith("skipped") and "must be smaller than" in outcomes["Tiny"]
     messages = batch["report"]["messages"]
-    for name in ("Target", "Target2", "Locked", "Tiny"):
+    for name in ("Target", "Target2", "Taken", "Tiny"):
         assert any(f"'{name}'" in line for line in messages), name
     assert "Transferred to 2 of 4 targets" in messages[-1]
     panel = {row["target"]: row["status"] for row in batches["last_transfer"]["targets"]}
-    assert panel == {"Target": "done", "Target2": "done", "Locked": "skipped", "Tiny": "skipped"}
+    assert panel == {"Target": "done", "Target2": "done", "Taken": "skipped", "Tiny": "skipped"}
 
 
 def test_stop_at_first_failure_cancels_and_changes_nothing(out):
@@ -237,3 +238,54 @@ def test_the_mask_limits_which_target_vertices_receive_weights(out):
     assert mix["mask_inside_error"] < 1e-5 and mix["mask_outside_error"] < 1e-5
     missing = mix["mask_missing"]
     assert missing["result"] == ["CANCELLED"] and missing["unchanged"] and "Only Group" in missing["error"]
+
+
+def test_a_locked_output_group_is_left_as_it_was_and_named(out):
+    mix = out["mix_and_mask"]
+    assert mix["locked"]["result"] == ["FINISHED"], mix["locked"]["error"]
+    assert mix["locked_top"] == 0.0 and mix["locked_band_error"] < 1e-5
+    assert "top_l" not in mix["locked_recorded"] and "band_l" in mix["locked_recorded"]
+    messages = mix["locked"]["report"]["messages"]
+    assert any(line.startswith("Warning (Target): the locked group(s) 'top_l' were left as they were") for line in messages)
+    assert mix["locked"]["report"]["details"]["targets"]["Target"]["locked"]["left"] == ["top_l"]
+    refused = mix["all_locked"]
+    assert refused["result"] == ["CANCELLED"] and refused["unchanged"] and "are locked" in refused["error"]
+
+
+# The first run: From Selection.
+
+
+def test_the_first_run_names_results_with_the_suffix_only_for_a_source_without_an_armature(out):
+    first = out["first_run"]
+    assert first["default_preset"] == "FROM_SELECTION"
+    assert first["unrigged"]["result"] == ["FINISHED"], first["unrigged"]["error"]
+    assert first["unrigged_groups"] == sorted(g + "_ib" for g in GROUPS)
+    assert first["unrigged_settings"] == ["FROM_SELECTION", False, False]
+
+
+def test_the_first_run_from_a_rigged_source_gives_skin_weights_the_armature_finds(out):
+    first = out["first_run"]
+    assert first["rigged"]["result"] == ["FINISHED"], first["rigged"]["error"]
+    rigged = first["rigged_result"]
+    assert rigged["map"] == "spatial"  # another topology: the method ran
+    assert rigged["groups"] == sorted(GROUPS)  # the bones' names, no suffix
+    assert rigged["sum_error"] < 1e-6 and rigged["most_per_vertex"] <= 4
+    assert rigged["armature"] == ["SphereRig"] and rigged["active_color"] == "Paint"
+    assert rigged["scene"] == ["FROM_SELECTION", True, False, True]
+
+
+def test_a_rerun_replaces_existing_groups_only_when_asked(out):
+    first = out["first_run"]
+    rerun = first["rerun"]
+    assert rerun["result"] == ["CANCELLED"] and rerun["unchanged"]
+    assert "already has the vertex group(s) 'top', 'bottom', 'side', 'band'" in rerun["error"] and "enable Replace Existing" in rerun["error"]
+    assert first["rerun_replacing"]["result"] == ["FINISHED"], first["rerun_replacing"]["error"]
+    assert first["rerun_replacing_groups"] == sorted(GROUPS)
+    assert first["preset_after_given"] == "CUSTOM"
+
+
+def test_picking_from_selection_sets_the_rigging_values_and_the_panel_says_why(out):
+    first = out["first_run"]
+    assert first["picked"] == [True, True, True, False]
+    assert first["main_unknown"] == []
+    assert "Skin weights: SphereRig deforms Source, names kept" in first["main_labels"]
