@@ -63,6 +63,16 @@ def run_scenario(resources: Path, name: str, *args: str, timeout: float = 600, r
     return json.loads(lines[-1][len("IB_RESULT "):])
 
 
+def check_passed(result: dict, name: str) -> None:
+    """Fail with the Blender side's message unless the scenario's check ``name`` ran and passed
+    (a scenario that asserts in Blender: ``{"checks": {name: None | message}}``)."""
+    checks = result["checks"]
+    if name not in checks:
+        raise AssertionError(f"the scenario ran no check {name!r}; it ran {sorted(checks)}")
+    if checks[name] is not None:
+        raise AssertionError(f"{name} failed in Blender:\n{checks[name]}")
+
+
 def installed_extension(base: Path) -> Installed:
     """Build and install once; later calls in the same session reuse the result."""
     root = base / "ib_extension"

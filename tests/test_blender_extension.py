@@ -7,7 +7,7 @@ import zipfile
 
 import pytest
 
-from blender_harness import REPO, build_extension, installed_extension, run_scenario
+from blender_harness import REPO, build_extension, check_passed, installed_extension, run_scenario
 
 MANIFEST = tomllib.loads((REPO / "blender_manifest.toml").read_text())
 
@@ -135,32 +135,24 @@ def test_zip_installs_and_enables_with_its_wheels(installed):
     assert "__init__.py" in install["files"] and not any(f.startswith("tests/") for f in install["files"])
 
 
-def test_disable_enable_and_reload_register_cleanly(installed):
-    out = run_scenario(installed.resources, "reload")
-    on = {"scene_property": True, "operators": [True, True], "panel": True, "load_handlers": 1}
-    off = {"scene_property": False, "operators": [False, False], "panel": False, "load_handlers": 0}
-    assert out["enabled"] == on
-    assert out["disabled"] == off
-    assert out["enabled_again"] == on
-    assert out["reloaded"] == on
-    assert out["new_classes"]
-    assert out["transfer_after_reload"]["result"] == ["FINISHED"]
+@pytest.mark.parametrize("check", ["disable_enable_and_reload_register_cleanly", "a_transfer_runs_after_the_reload"])
+def test_reload(installed, check):
+    check_passed(scenario_result(installed, "reload"), check)
 
 
-def test_sidebar_draws_only_known_properties_and_operators(installed):
-    out = run_scenario(installed.resources, "panels")
-    assert out["panels"] == [True, True, True, True]
-    assert out["unknown"] == []
-    for name in ("object.ib_transfer_groups", "object.ib_approximate_groups", "object.ib_compute_basis",
-                 "object.ib_clear_cache", "taus", "gamma", "k_source", "k_target", "map_mode", "weight_mode",
-                 "group_filter", "group_list", "output_suffix", "replace_existing", "use_color_attribute", "mesh_source",
-                 "object.ib_mark_landmark", "object.ib_mark_landmark.landmark_name", "landmark_name"):
-        assert name in out["drawn"], name
-    lists = out["lists"]
-    assert lists["add_to_empty"] == [0.001, 0.005, 0.01]
-    assert lists["add"] == [0.001, 0.005, 0.01, 0.02]
-    assert lists["remove_first"] == [0.005, 0.01, 0.02]
-    assert lists["reset"] == [0.001, 0.005, 0.01]
-    names = [name for name, _ in lists["group_list"]]
-    assert names == ["top", "bottom", "side", "band", "landmark_north", "landmark_south"]
-    assert dict(lists["group_list"])["top"] is False and dict(lists["group_list"])["bottom"] is True
+@pytest.mark.parametrize("check", [
+    "sidebar_draws_only_known_properties_and_operators", "the_spread_list_adds_removes_and_resets",
+    "the_group_list_loads_the_sources_groups_keeping_choices",
+])
+def test_sidebar(installed, check):
+    check_passed(scenario_result(installed, "panels"), check)
+
+
+RESULTS: dict = {}
+
+
+def scenario_result(installed, name: str) -> dict:
+    """The result of a scenario, run once for this module's tests."""
+    if name not in RESULTS:
+        RESULTS[name] = run_scenario(installed.resources, name)
+    return RESULTS[name]

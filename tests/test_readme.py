@@ -32,16 +32,11 @@ def test_the_core_example_prints_a_good_approximation_and_the_transfers_shape():
 
 
 def test_the_blender_example_transfers_the_groups(tmp_path_factory):
-    from blender_harness import installed_extension, run_scenario
+    from blender_harness import check_passed, installed_extension, run_scenario
 
     _, blender = python_blocks()
     script = tmp_path_factory.mktemp("readme") / "example.py"
     script.write_text(blender[0])
     installed = installed_extension(tmp_path_factory.getbasetemp())
     out = run_scenario(installed.resources, "readme", str(script))
-    assert out["result"] == "FINISHED", out
-    assert out["printed"].startswith("[\"'Scan': 4 group(s) from 'Body' (matched by shape, 2 landmark(s)"), out["printed"]
-    assert out["scan_groups"] == ["landmark_north", "landmark_south", "top_ib", "bottom_ib", "side_ib", "band_ib"]
-    # the two landmarks are the poles: the map may turn about the axis through them, so only the groups
-    # that are round about it (caps and band) are checked against the source's, vertex for vertex
-    assert min(out["correlation"][g] for g in ("top", "bottom", "band")) > 0.5, out["correlation"]
+    check_passed(out, "the_blender_example_transfers_the_groups")
