@@ -88,6 +88,36 @@ def call(operator, *args, **properties) -> dict:
     }
 
 
+def reported_call(operator, *args, **properties) -> dict:
+    """:func:`call`, with ``reports``: each ``(level, message)`` the operator passed to ``self.report``, as
+    Blender in background mode prints them (``Warning: message``) on the process's standard output, which is
+    read from a file for the call."""
+    import ctypes
+    import os
+    import sys
+    import tempfile
+
+    libc = ctypes.CDLL(None)
+    sys.stdout.flush()
+    libc.fflush(None)
+    saved = os.dup(1)
+    with tempfile.TemporaryFile(mode="w+b") as printed:
+        os.dup2(printed.fileno(), 1)
+        try:
+            out = call(operator, *args, **properties)
+        finally:
+            sys.stdout.flush()
+            libc.fflush(None)
+            os.dup2(saved, 1)
+            os.close(saved)
+        printed.seek(0)
+        lines = printed.read().decode("utf-8", "replace").splitlines()
+    levels = {"Info": "INFO", "Warning": "WARNING", "Error": "ERROR"}
+    out["reports"] = [(levels[line.split(": ", 1)[0]], line.split(": ", 1)[1]) for line in lines
+                      if line.split(": ", 1)[0] in levels and ": " in line]
+    return out
+
+
 def checked_call(operator, *args, **properties) -> dict:
     """A call whose scene must stay unchanged (for failures): ``unchanged`` compares snapshots before and after."""
     before = scenes.snapshot()
@@ -117,9 +147,12 @@ def warnings_of(out: dict, target: str) -> list[str]:
 
 
 def warning_naming(out: dict, target: str, phrase: str) -> str:
-    """The one WARNING line of ``target`` that contains ``phrase``."""
+    """The one warning line of ``target`` that contains ``phrase``; reported at WARNING level when the call
+    recorded its reports (:func:`reported_call`)."""
     lines = [line for line in warnings_of(out, target) if phrase in line]
     assert len(lines) == 1, (phrase, out["report"]["messages"])
+    if "reports" in out:
+        assert ('WARNING', lines[0]) in out["reports"], out["reports"]
     return lines[0]
 
 

@@ -18,7 +18,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 import scenes
-from common import Checks, assert_finished, call, core, enable, settings, sphere_settings, warning_naming, warnings_of
+from common import Checks, assert_finished, core, reported_call, enable, settings, sphere_settings, warning_naming, warnings_of
 
 
 @contextmanager
@@ -38,6 +38,11 @@ def given_intrinsic_map(p2p: np.ndarray):
         correspondence.intrinsic_map = estimated
 
 
+def transfer() -> dict:
+    """``object.ib_transfer_groups`` with its reports recorded."""
+    return reported_call(bpy.ops.object.ib_transfer_groups)
+
+
 def scenario_warnings(check: Checks) -> None:
     enable()
     source, target, _ = scenes.sphere_scene(subdivisions=3)
@@ -52,7 +57,7 @@ def scenario_warnings(check: Checks) -> None:
     far = scenes.mesh_object("Far", far_co, far_faces.tolist(), location=(0.0, 0.0, 6.0))
     s.map_mode, s.output_suffix = 'SPATIAL', "_far"
     scenes.select(source, far)
-    apart = call(bpy.ops.object.ib_transfer_groups)
+    apart = transfer()
     bpy.data.objects.remove(far)
 
     @check
@@ -67,7 +72,7 @@ def scenario_warnings(check: Checks) -> None:
     scenes.add_group(source, "speck", speck)
     s.map_mode, s.output_rule, s.rho, s.output_suffix = 'IDENTITY', 'IB', 1e9, "_costly"
     scenes.select(source, target)
-    empty = call(bpy.ops.object.ib_transfer_groups)
+    empty = transfer()
     source.vertex_groups.remove(source.vertex_groups["speck"])
     s.output_rule, s.rho = 'HYBRID', 0.75
 
@@ -84,7 +89,7 @@ def scenario_warnings(check: Checks) -> None:
     rng = np.random.default_rng(0)
     with given_intrinsic_map(rng.choice(pole, n)):
         s.output_suffix = "_collapsed"
-        collapsed = call(bpy.ops.object.ib_transfer_groups)
+        collapsed = transfer()
 
     @check
     def a_collapsed_map_is_reported():
@@ -95,7 +100,7 @@ def scenario_warnings(check: Checks) -> None:
     # A torn map: every target vertex sent to a source vertex at random.
     with given_intrinsic_map(rng.integers(n, size=n)):
         s.output_suffix = "_torn"
-        torn = call(bpy.ops.object.ib_transfer_groups)
+        torn = transfer()
 
     @check
     def a_torn_map_is_reported():
@@ -113,9 +118,9 @@ def scenario_warnings(check: Checks) -> None:
     scenes.select(human, posed)
     with given_intrinsic_map(mirror):
         s.output_suffix = "_mirrored"
-        mirrored = call(bpy.ops.object.ib_transfer_groups)
+        mirrored = transfer()
         s.swap_sides, s.output_suffix = True, "_swapped"
-        swapped = call(bpy.ops.object.ib_transfer_groups)
+        swapped = transfer()
         s.swap_sides = False
 
     @check
