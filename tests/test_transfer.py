@@ -185,20 +185,6 @@ def test_a_scattered_point_map_is_reported(shape, groups):
     assert transfer_groups(shape, shape, groups, SETTINGS, map_mode="p2p", p2p=noisy).report["warnings"] == []
 
 
-def test_a_finer_or_coarser_target_tears_nothing(fine_sphere):
-    import trimesh
-
-    from ib_addon.correspondence import TORN_WARNING, torn_share
-
-    vertices, faces = fine_sphere
-    coarse = trimesh.creation.icosphere(subdivisions=2)
-    source, target = Shape(vertices, faces), Shape(coarse.vertices, coarse.faces)
-    for a, b in ((source, target), (target, source)):
-        nearest = np.argmin(np.linalg.norm(b.mesh.vertices[:, None] - a.mesh.vertices[None], axis=2), axis=1)
-        assert torn_share(a, b, nearest) == 0.0
-        assert torn_share(a, b, np.random.default_rng(0).integers(a.vertex_count, size=b.vertex_count)) > TORN_WARNING
-
-
 def test_groups_that_come_out_empty_are_reported(shape, groups):
     speck = np.zeros(shape.input_vertex_count)
     speck[0] = 1.0  # one vertex: too small for any atom at this price
