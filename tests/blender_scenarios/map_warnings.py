@@ -18,7 +18,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 import scenes
-from common import Checks, assert_finished, core, reported_call, enable, settings, sphere_settings, warning_naming, warnings_of
+from common import Checks, assert_finished, core, enable, reported_call, settings, sphere_settings, warning_naming, warnings_of
 
 
 @contextmanager
