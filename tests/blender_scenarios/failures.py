@@ -108,12 +108,18 @@ def scenario_failures(check: Checks, library_path: str) -> None:
     s.group_list.clear()
     s.group_selection = 'ALL'
 
-    # An output group that exists and is locked, with Replace Existing on.
+    # The only output group exists and is locked, with Replace Existing on: nothing is left to write.
+    # (With other outputs free, the locked one is left as it was and named; tests/test_blender_panel.py.)
     locked = target.vertex_groups.new(name="top_ib")
     locked.lock_weight = True
     s.replace_existing = True
+    s.group_selection = 'LIST'
+    s.group_list.clear()
+    s.group_list.add().name = "top"
     scenes.select(source, target)
     refused("a_locked_output_group", "'top_ib' of 'Target' are locked")
+    s.group_list.clear()
+    s.group_selection = 'ALL'
     s.replace_existing = False
     target.vertex_groups.remove(locked)
 
