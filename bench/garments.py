@@ -12,7 +12,13 @@ mean total-variation distance of weight rows (½ Σ|w - w*|), strongest-bone
 accuracy, partition-of-unity error (max |Σ w - 1|), and the deformation
 error: the mean distance between the garment skinned (linear blend skinning
 with the body's rig) with the transferred and with the true weights, over
-``POSES``, in mm and as a share of the body's height.
+``DEFORM_POSES``, in mm and as a share of the body's height.
+
+The skirt (:mod:`bench.skirt`) is one surface around both legs, not cut
+from the body: it has truth only where it lies on the body (scored as
+above, on those vertices); over the bridge between the legs it is scored by
+its edge stretch, its largest weight jump and how it keeps its distance to
+the posed body (``stretch``, ``seam``, ``gap mm`` in the last column).
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ import argparse
 import os
 import sys
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import trimesh
@@ -28,7 +35,8 @@ import trimesh
 from ib_addon import Shape, transfer_groups
 from ib_addon.alignment import SurfaceIndex
 from ib_addon.settings import Settings
-from .makehuman import POSES, Body, bone_transforms, body_part_weights, load_body
+from . import skirt as skirt_garment
+from .makehuman import POSES, Body, bone_transforms, body_part_weights, load_body, pose_body
 
 #: Poses of the deformation error.
 DEFORM_POSES = ("arms_up", "left_leg_raised", "sitting", "torso_twist", "walking", "bend_forward", "head_turned")
@@ -41,9 +49,13 @@ GARMENTS = {
     "dress": ("chest", "abdomen", "pelvis", "thigh.L", "thigh.R"),
     "hood": ("head", "neck"),
 }
+#: Garments built around the body rather than cut from it.
+BUILT = ("skirt",)
+#: Offsets: tight, loose, and looser still (for auto's choice, :mod:`bench.map_choice`).
+OFFSETS = ("tight", "loose", "looser")
 
 #: (garment, offset) cases run by default and by --quick.
-CASES = [(g, o) for g in GARMENTS for o in ("tight", "loose")]
+CASES = [(g, o) for g in (*GARMENTS, *BUILT) for o in ("tight", "loose")]
 QUICK_CASES = [("shirt", "tight"), ("trousers", "loose")]
 
 
@@ -64,15 +76,42 @@ def cut(body: Body, parts: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def offset_of(kind: str, points: np.ndarray) -> np.ndarray:
-    """1 cm (tight), or 2 to 5 cm varying smoothly over the garment (loose)."""
+    """1 cm (tight), 2 to 5 cm (loose) or 4 to 9 cm (looser) varying smoothly over the garment."""
     if kind == "tight":
         return np.full(points.shape[0], 0.01)
+    if kind not in ("loose", "looser"):
+        raise ValueError(f"unknown offset {kind!r}; choose one of {', '.join(OFFSETS)}")
     wave = 0.5 + 0.5 * np.sin(9.0 * points[:, 1] + 5.0 * points[:, 0]) * np.cos(7.0 * points[:, 2])
-    return 0.02 + 0.03 * wave
+    return 0.02 + 0.03 * wave if kind == "loose" else 0.04 + 0.05 * wave
+
+
+@dataclass(frozen=True)
+class Garment:
+    """A garment at rest: positions, faces, true weights (n × 163) and the rows that have a truth
+    (``scored``: all but a built garment's vertices away from the body)."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    truth: np.ndarray
+    scored: np.ndarray
+
+    @property
+    def bridges(self) -> bool:
+        return not bool(np.all(self.scored))
+
+
+def garment_case(body: Body, name: str, kind: str, subdivisions: int = 1) -> Garment:
+    """The :class:`Garment` of a case: cut from the body (:func:`garment`) or built around it (the skirt)."""
+    if name == "skirt":
+        names, weights = body_part_weights(body)
+        vertices, faces, truth, on_body = skirt_garment.skirt(body, names, np.argmax(weights, axis=1), offset_of, kind)
+        return Garment(vertices, faces, truth, on_body)
+    vertices, faces, truth = garment(body, name, kind, subdivisions)
+    return Garment(vertices, faces, truth, np.ones(vertices.shape[0], dtype=bool))
 
 
 def garment(body: Body, name: str, kind: str, subdivisions: int = 1):
-    """Rest positions, faces and true weights (n × 163) of a garment; see the module docstring."""
+    """Rest positions, faces and true weights (n × 163) of a garment cut from the body; see the module docstring."""
     vertices, faces = cut(body, GARMENTS[name])
     for _ in range(subdivisions):
         vertices, faces = trimesh.remesh.subdivide(vertices, faces)
@@ -92,17 +131,29 @@ def skinned(body: Body, vertices: np.ndarray, weights: np.ndarray, pose: str) ->
     return np.einsum("nij,nj->ni", blended, vertices) + weights @ offset
 
 
-def scores(body: Body, vertices, weights, truth, height: float) -> dict:
-    """TV distance, strongest-bone accuracy, partition-of-unity error, deformation error (mm, share of height)."""
-    deform = np.mean([np.linalg.norm(skinned(body, vertices, weights, p) - skinned(body, vertices, truth, p), axis=1).mean()
+def scores(body: Body, vertices, weights, truth, height: float, scored: np.ndarray | None = None) -> dict:
+    """TV distance, strongest-bone accuracy, deformation error (mm, share of height) on the ``scored`` rows
+    (all by default), partition-of-unity error on all rows."""
+    rows = slice(None) if scored is None else scored
+    kept, weights_kept, truth_kept = vertices[rows], weights[rows], truth[rows]
+    deform = np.mean([np.linalg.norm(skinned(body, kept, weights_kept, p) - skinned(body, kept, truth_kept, p), axis=1).mean()
                       for p in DEFORM_POSES])
     return {
-        "tv": float(0.5 * np.abs(weights - truth).sum(axis=1).mean()),
-        "accuracy": float(np.mean(np.argmax(weights, axis=1) == np.argmax(truth, axis=1))),
+        "tv": float(0.5 * np.abs(weights_kept - truth_kept).sum(axis=1).mean()),
+        "accuracy": float(np.mean(np.argmax(weights_kept, axis=1) == np.argmax(truth_kept, axis=1))),
         "partition": float(np.max(np.abs(weights.sum(axis=1) - 1.0))),
         "deform_mm": float(1000 * deform),
         "deform_height": float(deform / height),
     }
+
+
+def bridge_words(body: Body, case: Garment, weights: np.ndarray) -> tuple[str, dict]:
+    """The skirt's bridge scores (:func:`skirt.bridge_scores`) in words and figures; nothing for other garments."""
+    if not case.bridges:
+        return "", {}
+    figures = skirt_garment.bridge_scores(body, case.vertices, case.faces, weights, case.scored, DEFORM_POSES, skinned,
+                                          lambda pose: pose_body(body, POSES[pose]))
+    return (f"stretch {figures['stretch']:.4f} seam {figures['seam']:.3f} gap mm {figures['bridge_gap_mm']:.2f}", figures)
 
 
 def blender_available() -> bool:
@@ -119,29 +170,37 @@ def row(case: str, method: str, figures: dict, seconds: float, extra: str = "") 
     return {"case": case, "method": method, **figures, "seconds": seconds}
 
 
-def run_case(body, source, groups, case, vertices, faces, truth, height, use_blender, use_intrinsic, combine=False) -> list[dict]:
+def run_case(body, source, groups, case, vertices, faces, truth, height, use_blender, use_intrinsic, combine=False,
+             scored: Garment | None = None) -> list[dict]:
+    """Ours (auto), Data Transfer and the intrinsic route on one target, each a printed and returned row.
+    ``scored``: the :class:`Garment`, for its scored rows and a skirt's bridge scores."""
     rows = []
+    mask = None if scored is None else scored.scored
+
+    def scored_row(method, weights, seconds, extra=""):
+        words, bridge = bridge_words(body, scored, weights) if scored is not None else ("", {})
+        figures = {**scores(body, vertices, weights, truth, height, mask), **bridge}
+        return row(case, method, figures, seconds, " ".join(w for w in (extra, words) if w))
+
     target = Shape(vertices, faces)
     start = time.perf_counter()
     result = transfer_groups(source, target, groups, Settings(), map_mode="auto")
-    ours = result.weights
-    rows.append(row(case, "ours (auto)", scores(body, vertices, ours, truth, height), time.perf_counter() - start,
-                    result.report["choice"]["mode"]))
+    rows.append(scored_row("ours (auto)", result.weights, time.perf_counter() - start, result.report["choice"]["mode"]))
     if use_blender:
         from .blender_baseline import data_transfer
 
         start = time.perf_counter()
         dt = data_transfer(body.vertices, body.faces, groups, vertices, faces)
-        rows.append(row(case, "data transfer", scores(body, vertices, dt, truth, height), time.perf_counter() - start))
+        rows.append(scored_row("data transfer", dt, time.perf_counter() - start))
     if use_intrinsic:
         start = time.perf_counter()
         intrinsic_target = Shape(vertices, faces)
         intrinsic = transfer_groups(source, intrinsic_target, groups, Settings(), map_mode="intrinsic").weights
-        rows.append(row(case, "intrinsic", scores(body, vertices, intrinsic, truth, height), time.perf_counter() - start))
+        rows.append(scored_row("intrinsic", intrinsic, time.perf_counter() - start))
         if combine:
             start = time.perf_counter()
             both = combined(source, intrinsic_target, groups, intrinsic)
-            rows.append(row(case, "surface+intr.", scores(body, vertices, both, truth, height), time.perf_counter() - start))
+            rows.append(scored_row("surface+intr.", both, time.perf_counter() - start))
     return rows
 
 
@@ -218,9 +277,9 @@ def main(argv=None) -> int:
         if unknown:
             parser.error(f"unknown cases {unknown}; choose from {', '.join(':'.join(c) for c in CASES)}")
     for name, kind in cases:
-        vertices, faces, truth = garment(body, name, kind)
-        rows += run_case(body, source, groups, f"{name} {kind}", vertices, faces, truth, height, use_blender,
-                         not args.no_intrinsic and not args.quick)
+        case = garment_case(body, name, kind)
+        rows += run_case(body, source, groups, f"{name} {kind}", case.vertices, case.faces, case.truth, height, use_blender,
+                         not args.no_intrinsic and not args.quick, scored=case)
     if not args.quick and not args.no_characters:
         rows += other_characters(body, source, groups, height, use_blender)
     print(f"body height {height:.3f} m; deformation over {', '.join(DEFORM_POSES)}", file=sys.stderr)
