@@ -49,6 +49,13 @@ GARMENTS = {
     "dress": ("chest", "abdomen", "pelvis", "thigh.L", "thigh.R"),
     "hood": ("head", "neck"),
 }
+#: Garments that cover nearly the whole body, measured by auto's choice only (:mod:`bench.map_choice`).
+SUITS = {
+    "jumpsuit": ("chest", "abdomen", "pelvis", "upper_arm.L", "upper_arm.R", "forearm.L", "forearm.R",
+                 "thigh.L", "thigh.R", "shin.L", "shin.R"),
+    "bodysuit": ("neck", "chest", "abdomen", "pelvis", "upper_arm.L", "upper_arm.R", "forearm.L", "forearm.R",
+                 "thigh.L", "thigh.R", "shin.L", "shin.R", "foot.L", "foot.R"),
+}
 #: Garments built around the body rather than cut from it.
 BUILT = ("skirt",)
 #: Offsets: tight, loose, and looser still (for auto's choice, :mod:`bench.map_choice`).
@@ -112,7 +119,7 @@ def garment_case(body: Body, name: str, kind: str, subdivisions: int = 1) -> Gar
 
 def garment(body: Body, name: str, kind: str, subdivisions: int = 1):
     """Rest positions, faces and true weights (n × 163) of a garment cut from the body; see the module docstring."""
-    vertices, faces = cut(body, GARMENTS[name])
+    vertices, faces = cut(body, {**GARMENTS, **SUITS}[name])
     for _ in range(subdivisions):
         vertices, faces = trimesh.remesh.subdivide(vertices, faces)
     hit = SurfaceIndex(body.vertices, body.faces).closest(vertices)

@@ -5,6 +5,18 @@ part of the source: its distance to the source surface is small over
 nearly all of its area, however far the rest of the source is from it
 (a shirt is far from the body's head and legs). Such a target takes the
 surface transfer (:mod:`ib_addon.surface_transfer`).
+
+Two shares within the surface transfer's distance threshold t tell it
+apart from another pose or another character: the target's area *outside*
+t of the source, and the source's area the target leaves *uncovered*
+(farther than t from it). A garment leaves much of the source uncovered
+and little of itself outside; a posed body has its moved limbs outside on
+both sides alike (the arm that moved is outside on the target, and where it
+was is uncovered on the source); another character at rest covers all of
+the source. The test (:attr:`AroundFigures.lies_around`):
+``uncovered ≥ UNCOVERED_SHARE`` and ``uncovered ≥ OUTSIDE_RATIO · outside``.
+The thresholds lie in the middle of the gaps measured by
+``python -m bench map_choice`` (docs/rigging.md).
 """
 
 from __future__ import annotations
@@ -13,12 +25,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .alignment import SurfacePoints
+from .alignment import SurfaceIndex, SurfacePoints
 from .surface_transfer import SurfaceOptions, bounding_diagonal, closest_matches, input_points
 
-#: A target lies around part of the source when at least this share of its area lies within the surface
-#: transfer's distance threshold of the source surface …
-AROUND_SHARE = 0.97
+#: A target lies around part of the source when it leaves at least this share of the source's area uncovered …
+UNCOVERED_SHARE = 0.025
+#: … and at least this many times the share of its own area that lies outside the threshold.
+OUTSIDE_RATIO = 10.0
+#: Source vertices (evenly spread over the vertex order) on which the source's covered share is measured.
+COVER_SAMPLES = 4000
 
 
 @dataclass(frozen=True)
@@ -44,7 +59,8 @@ class AroundFigures:
 
     ``share``: share of the target's area within ``threshold`` of the source surface; ``distance``: the
     distance within which that share lies (the area-weighted quantile of the distances at ``share``);
-    ``threshold``: the surface transfer's distance threshold, ``diagonal`` the source's bounding-box diagonal.
+    ``threshold``: the surface transfer's distance threshold, ``diagonal`` the source's bounding-box diagonal;
+    ``covered``: the share of the source's area within ``threshold`` of the target surface (the other way).
     """
 
     share: float
@@ -52,25 +68,43 @@ class AroundFigures:
     threshold: float
     diagonal: float
     size_ratio: float
+    covered: float = float("nan")
+
+    @property
+    def outside(self) -> float:
+        """Share of the target's area farther than the threshold from the source: ``1 - share``
+        (rounding below 1e-12 taken as 0)."""
+        outside = 1.0 - self.share
+        return outside if outside > 1e-12 else 0.0
+
+    @property
+    def uncovered(self) -> float:
+        """Share of the source's area farther than the threshold from the target: ``1 - covered``
+        (rounding below 1e-12 taken as 0)."""
+        uncovered = 1.0 - self.covered
+        return uncovered if uncovered > 1e-12 else 0.0
 
     @property
     def lies_around(self) -> bool:
-        return self.share >= AROUND_SHARE
+        """``uncovered ≥ UNCOVERED_SHARE`` and ``uncovered ≥ OUTSIDE_RATIO · outside`` (module docstring)."""
+        return self.uncovered >= UNCOVERED_SHARE and self.uncovered >= OUTSIDE_RATIO * self.outside
 
     def as_dict(self) -> dict:
         return {
             "around_share": round(self.share, 4), "around_distance": round(self.distance, 6),
             "distance_threshold": round(self.threshold, 6), "source_diagonal": round(self.diagonal, 6),
-            "size_ratio": round(self.size_ratio, 4),
+            "size_ratio": round(self.size_ratio, 4), "covered_share": round(self.covered, 4),
         }
 
     def words(self, metres: bool = False) -> str:
-        """``the target lies within D of the source on S % of its area``; D in cm when the units are metres."""
+        """``the target lies within D of the source on S % of its area and covers C % of the source``; D in cm
+        when the units are metres."""
         if metres:
             distance = f"{100 * self.distance:.1f} cm"
         else:
             distance = f"{self.distance:.3g} ({100 * self.distance / max(self.diagonal, 1e-300):.1f} % of the source's size)"
-        return f"the target lies within {distance} of the source on {100 * self.share:.0f} % of its area"
+        return (f"the target lies within {distance} of the source on {100 * self.share:.0f} % of its area "
+                f"and covers {100 * self.covered:.0f} % of the source")
 
 
 def weighted_quantile(values: np.ndarray, weights: np.ndarray, share: float) -> float:
@@ -87,7 +121,8 @@ def around_figures(source, target, options: SurfaceOptions = SurfaceOptions(), h
     """:class:`AroundFigures` of the target's active vertices (``hit``: their closest source points, if known).
 
     ``share = Σ_{y: d(y) ≤ t} A_y / Σ_y A_y`` with ``t = options.distance · diag(M)`` and A the target's
-    masses; ``size_ratio = diag(N) / diag(M)``.
+    masses; ``size_ratio = diag(N) / diag(M)``; ``covered`` the same share the other way
+    (:func:`covered_share`).
     """
     if hit is None:
         hit = closest_matches(source, target)
@@ -97,4 +132,13 @@ def around_figures(source, target, options: SurfaceOptions = SurfaceOptions(), h
     share = float(mass @ (hit.distance <= threshold) / mass.sum())
     distance = weighted_quantile(hit.distance, mass, share) if share > 0 else float(hit.distance.min())
     ratio = bounding_diagonal(input_points(target)) / max(diagonal, 1e-300)
-    return AroundFigures(share, distance, threshold, diagonal, ratio)
+    return AroundFigures(share, distance, threshold, diagonal, ratio, covered_share(source, target, threshold))
+
+
+def covered_share(source, target, threshold: float, samples: int = COVER_SAMPLES) -> float:
+    """``Σ_{x: d(x, N) ≤ t} A_x / Σ_x A_x`` over up to ``samples`` source vertices x (evenly spread over the
+    vertex order), d the distance to the target surface: how much of the source the target covers."""
+    rows = np.unique(np.linspace(0, source.vertex_count - 1, min(samples, source.vertex_count)).astype(np.int64))
+    distance = SurfaceIndex(input_points(target), target.mesh.faces).closest(input_points(source)[rows]).distance
+    mass = source.mass[rows]
+    return float(mass @ (distance <= threshold) / max(float(mass.sum()), 1e-300))

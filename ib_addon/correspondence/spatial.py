@@ -25,8 +25,10 @@ from .quality import map_quality
 from .refinement import search_cells
 
 #: Auto picks spatial when the mean gap between the surfaces is below this share of √area
-#: and the largest gap below ``AUTO_SPATIAL_MAX_GAP``.
-AUTO_SPATIAL_MEAN_GAP = 0.01
+#: and the largest gap below ``AUTO_SPATIAL_MAX_GAP``: the surfaces coincide. Remeshed, decimated and
+#: scan-noisy copies of the body reach 0.0013 at most, other characters at rest 0.0052 and more
+#: (``python -m bench map_choice``); 0.0025 lies in the middle (a factor of two either side).
+AUTO_SPATIAL_MEAN_GAP = 0.0025
 AUTO_SPATIAL_MAX_GAP = 0.1
 #: The same for surfaces brought together by :func:`common_placement` (unit area, centred, turned).
 PLACED_MEAN_GAP = 0.003
