@@ -88,7 +88,7 @@ def test_auto_takes_the_surface_transfer_for_a_cap_around_the_sphere_and_keeps_t
 
 def test_whole_sphere_pairs_do_not_take_the_surface_transfer():
     v, f = sphere(3)
-    other = v * [1.0, 1.0, 1.6]  # stretched: not around the source on 97 % of its area
+    other = v * [1.0, 1.0, 1.6]  # stretched: outside at the poles, covering all of the source
     figures = around_figures(Shape(v, f), Shape(other, f))
     assert not figures.lies_around
 

@@ -1,0 +1,81 @@
+"""Auto's choice: around part of the source (surface), coincident (spatial), or another shape (intrinsic).
+
+The three kinds of target, on spheres: a cap pushed out around the source
+(a garment), a whole copy with a part moved (a posed body: what is outside
+on the target is uncovered on the source), a whole copy inflated or reshaped
+(another character at rest: all of the source covered, but not coincident) and a
+remeshed copy (coincident).
+"""
+
+import numpy as np
+import trimesh
+
+from ib_addon import Shape
+from ib_addon.correspondence import chosen_estimate
+from ib_addon.correspondence.spatial import AUTO_SPATIAL_MEAN_GAP, surfaces_overlap
+from ib_addon.map_choice import OUTSIDE_RATIO, UNCOVERED_SHARE, around_figures
+
+from test_surface_transfer import cap, sphere
+
+
+def bent(vertices, above=0.5, angle=1.2):
+    """The part above ``above`` (z) turned about the x axis through (0, 0, above): a limb moved to another pose."""
+    out = vertices.copy()
+    top = vertices[:, 2] > above
+    c, s = np.cos(angle), np.sin(angle)
+    local = vertices[top] - [0.0, 0.0, above]
+    out[top] = local @ np.array([[1, 0, 0], [0, c, -s], [0, s, c]]).T + [0.0, 0.0, above]
+    return out
+
+
+def elongated(subdivisions=4):
+    v, f = sphere(subdivisions)
+    return v * [0.4, 0.4, 1.6], f
+
+
+def test_a_cap_around_the_source_lies_around_it():
+    v, f = sphere(3)
+    shell = cap(*sphere(4, radius=1.06), above=0.2)
+    figures = around_figures(Shape(v, f), Shape(*shell))
+    assert figures.outside == 0.0 and 0.3 < figures.uncovered < 0.6
+    assert figures.lies_around
+    assert "covers" in figures.words() and "% of its area" in figures.words()
+
+
+def test_a_moved_part_is_outside_on_one_side_and_uncovered_on_the_other():
+    v, f = elongated()
+    figures = around_figures(Shape(v, f), Shape(bent(v), f))
+    assert figures.outside > 0.05 and figures.uncovered > 0.05
+    assert figures.uncovered < OUTSIDE_RATIO * figures.outside  # alike on both sides: not a garment
+    assert not figures.lies_around
+
+
+def test_an_inflated_whole_copy_covers_all_of_the_source():
+    v, f = elongated()
+    figures = around_figures(Shape(v, f), Shape(*trimesh.remesh.subdivide(v * 1.03, f)))
+    assert figures.uncovered < UNCOVERED_SHARE and not figures.lies_around
+
+
+def test_auto_takes_intrinsic_for_a_reshaped_copy_and_spatial_for_a_remeshed_one():
+    v, f = elongated(3)
+    source = Shape(v, f)
+    reshaped = v.copy()
+    reshaped[:, :2] *= 1.0 + 0.12 * v[:, 2:3] / 1.6  # thicker above, thinner below: other proportions
+    other = Shape(*trimesh.remesh.subdivide(reshaped, f))
+    overlap, gaps = surfaces_overlap(source, other)
+    assert not overlap and gaps.mean_gap > AUTO_SPATIAL_MEAN_GAP and gaps.max_gap < 0.1  # overlaps, not coincident
+    assert around_figures(source, other).uncovered < UNCOVERED_SHARE
+    assert chosen_estimate(source, other, 20, 20, "auto").choice.mode == "intrinsic"
+    fine = trimesh.creation.icosphere(4)
+    remeshed = Shape(np.asarray(fine.vertices) * [0.4, 0.4, 1.6], fine.faces)
+    estimate = chosen_estimate(source, remeshed, 20, 20, "auto")
+    assert estimate.choice.mode == "spatial"
+
+
+def test_auto_takes_the_surface_transfer_for_a_loose_cap_and_says_how_much_it_covers():
+    v, f = sphere(3)
+    source = Shape(v, f)
+    shell = Shape(*cap(*sphere(4, radius=1.12), above=-0.3))
+    estimate = chosen_estimate(source, shell, 20, 20, "auto")
+    assert estimate.choice.mode == "surface"
+    assert "covers" in estimate.choice.reason and estimate.choice.figures["covered_share"] < 0.9
