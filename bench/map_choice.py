@@ -56,7 +56,7 @@ def cases(body, use_blender: bool, quick: bool):
     """``(family, name, want, vertices, faces)`` of every target (module docstring)."""
     names, weights = makehuman.body_part_weights(body)
     strongest = np.argmax(weights, axis=1)
-    garment_names = ("shirt", "trousers") if quick else (*garments.GARMENTS, *garments.BUILT, *garments.SUITS)
+    garment_names = ("shirt", "skirt") if quick else (*garments.GARMENTS, *garments.BUILT, *garments.SUITS)
     for name in garment_names:
         for kind in garments.OFFSETS:
             case = garments.garment_case(body, name, kind)
@@ -110,7 +110,7 @@ def figures_of(source: Shape, target: Shape) -> dict:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench map_choice", description=__doc__.split("\n\n")[0])
     parser.add_argument("--no-blender", action="store_true", help="skip Blender's remeshed copies")
-    parser.add_argument("--quick", action="store_true", help="two garments, two poses, one character")
+    parser.add_argument("--quick", action="store_true", help="the shirt and the skirt, two poses, one character, no suits")
     args = parser.parse_args(argv)
     body = load_body()
     source = Shape(body.vertices, body.faces)

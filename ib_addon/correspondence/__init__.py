@@ -16,8 +16,10 @@ Modes:
   (:mod:`ib_addon.surface_transfer`); the weights are made there, not
   through C.
 - ``auto``: identity when the topology matches, spatial when the surfaces
-  overlap closely as placed, surface when the target lies around part of
-  the source (:mod:`ib_addon.map_choice`), spatial when they overlap at unit
+  coincide as placed (:func:`.spatial.surfaces_overlap`: other characters
+  at rest overlap but do not coincide), surface when the target lies around
+  part of the source, leaving much of it uncovered and little of itself
+  outside (:mod:`ib_addon.map_choice`), spatial when they overlap at unit
   area about their centroids under an axis rotation
   (:func:`.spatial.common_placement`), intrinsic otherwise. The choice and
   its reason in words are :attr:`MapEstimate.choice`.
