@@ -25,3 +25,24 @@ def test_quick_map_choice_takes_the_wanted_map_on_every_kind_of_target(capsys):
     assert any(line.startswith("garment") and "skirt looser" in line for line in out.splitlines())
     assert "0 targets where auto takes another map than wanted" in out
     assert all(row[-1] in ("surface", "spatial", "intrinsic") for row in rows)
+
+
+def test_the_skirt_bridges_the_legs_and_ours_does_not_tear_there_like_data_transfer():
+    import numpy as np
+
+    from bench.blender_baseline import data_transfer
+    from bench.makehuman import load_body
+    from ib_addon import Shape, transfer_groups
+
+    body = load_body()
+    case = garments.garment_case(body, "skirt", "loose")
+    assert 0.3 < case.scored.mean() < 0.7  # half on the body, half over the gap between the legs
+    bridge = case.vertices[~case.scored]
+    assert np.any(np.abs(bridge[:, 0]) < 0.02)  # the middle, between the legs
+    groups = {name: body.bone_weights[:, j] for j, name in enumerate(body.bone_names)}
+    result = transfer_groups(Shape(body.vertices, body.faces), Shape(case.vertices, case.faces), groups, map_mode="auto")
+    assert result.report["choice"]["mode"] == "surface"
+    dt = data_transfer(body.vertices, body.faces, groups, case.vertices, case.faces)
+    ours, theirs = (garments.bridge_words(body, case, w)[1] for w in (result.weights, dt))
+    assert theirs["seam"] > 0.99 and ours["seam"] < 0.9
+    assert ours["stretch"] < 0.8 * theirs["stretch"]
