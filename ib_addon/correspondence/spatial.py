@@ -26,9 +26,10 @@ from .refinement import search_cells
 
 #: Auto picks spatial when the mean gap between the surfaces is below this share of √area
 #: and the largest gap below ``AUTO_SPATIAL_MAX_GAP``: the surfaces coincide. Remeshed, decimated and
-#: scan-noisy copies of the body reach 0.0013 at most, other characters at rest 0.0052 and more
-#: (``python -m bench map_choice``); 0.0025 lies in the middle (a factor of two either side).
-AUTO_SPATIAL_MEAN_GAP = 0.0025
+#: scan-noisy copies of the body reach 0.0013 at most (``python -m bench map_choice``), a coarse UV sphere
+#: (24 × 12) against an icosphere of 642 vertices 0.0026, other characters at rest 0.0052 and more; 0.0036
+#: lies in the middle (the geometric mean of 0.0026 and 0.0052).
+AUTO_SPATIAL_MEAN_GAP = 0.0036
 AUTO_SPATIAL_MAX_GAP = 0.1
 #: The same for surfaces brought together by :func:`common_placement` (unit area, centred, turned).
 PLACED_MEAN_GAP = 0.003
