@@ -199,7 +199,7 @@ def takes_surface_transfer(args, source, target) -> bool:
 
     if same_topology(source, target) or surfaces_overlap(source, target)[0]:
         return False
-    return around_choice(source, target, surface_options_from(args)) is not None
+    return around_choice(source, target, surface_options_from(args))[0] is not None
 
 
 def point_map_of(estimate, source, target):
@@ -214,8 +214,9 @@ def point_map_of(estimate, source, target):
 def run_match(args) -> None:
     import time
 
+    from .correspondence import map_warning
     from .shape import Shape
-    from .transfer import check_k
+    from .transfer import check_k, choice_doubt, choice_record
 
     check_output_paths(args.out, args.report)
     if args.k < 2:
@@ -226,11 +227,15 @@ def run_match(args) -> None:
     check_k(target, args.k, "target")
     start = time.perf_counter()
     estimate = estimate_for(args, source, target, args.k, args.k)
+    warnings = [w for w in (map_warning(estimate, source, target), choice_doubt(estimate)) if w]
+    for warning in warnings:
+        print(f"warning: {warning}", file=sys.stderr)
     io.save_array(args.out, point_map_of(estimate, source, target))
     if args.report:
         io.save_json(args.report, {
             "command": "match", "source": args.source, "target": args.target, "k": args.k,
-            "map": {"mode": estimate.mode, **estimate.quality.as_dict()}, "seconds": round(time.perf_counter() - start, 3),
+            "map": {"mode": estimate.mode, **estimate.quality.as_dict()}, "choice": choice_record(estimate),
+            "warnings": warnings, "seconds": round(time.perf_counter() - start, 3),
         })
 
 

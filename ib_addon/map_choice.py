@@ -32,6 +32,10 @@ from .surface_transfer import SurfaceOptions, bounding_diagonal, closest_matches
 UNCOVERED_SHARE = 0.025
 #: … and at least this many times the share of its own area that lies outside the threshold.
 OUTSIDE_RATIO = 10.0
+#: A target that auto takes for another body, but that leaves at least ``UNCOVERED_SHARE`` of the source
+#: uncovered and this many times the share of its own area outside, is in doubt: it may be a loose garment
+#: (posed bodies measure at most 1.9, garments at least 19.9; ``python -m bench map_choice``).
+DOUBT_RATIO = 3.0
 #: Source vertices (evenly spread over the vertex order) on which the source's covered share is measured.
 COVER_SAMPLES = 4000
 
@@ -43,9 +47,12 @@ class MapChoice:
     mode: str
     reason: str
     figures: dict = field(default_factory=dict)
+    #: Why the choice may be wrong, in words (a warning of the report), or "".
+    doubt: str = ""
 
     def as_dict(self) -> dict:
-        return {"mode": self.mode, "reason": self.reason, **self.figures}
+        doubt = {"doubt": self.doubt} if self.doubt else {}
+        return {"mode": self.mode, "reason": self.reason, **self.figures, **doubt}
 
     @property
     def message(self) -> str:
@@ -88,6 +95,20 @@ class AroundFigures:
     def lies_around(self) -> bool:
         """``uncovered ≥ UNCOVERED_SHARE`` and ``uncovered ≥ OUTSIDE_RATIO · outside`` (module docstring)."""
         return self.uncovered >= UNCOVERED_SHARE and self.uncovered >= OUTSIDE_RATIO * self.outside
+
+    @property
+    def looks_worn(self) -> bool:
+        """Not :attr:`lies_around`, yet ``uncovered ≥ UNCOVERED_SHARE`` and ``uncovered ≥ DOUBT_RATIO · outside``:
+        a target between a posed body and a garment, such as a garment looser than the distance threshold."""
+        return (not self.lies_around and self.uncovered >= UNCOVERED_SHARE
+                and self.uncovered >= DOUBT_RATIO * self.outside)
+
+    def worn_doubt(self) -> str:
+        """The warning for a target that :attr:`looks_worn` but was taken for another body."""
+        return (f"the target was taken for another body, but it leaves {100 * self.uncovered:.0f} % of the source "
+                f"uncovered with only {100 * self.outside:.0f} % of its own area farther than "
+                f"{self.threshold:.3g} from it, as a loose garment would: if it is worn on the source, take the "
+                "surface map (--map surface with a larger --surface-distance; in Blender Map → Surface Transfer)")
 
     def as_dict(self) -> dict:
         return {

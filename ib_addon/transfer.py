@@ -385,12 +385,17 @@ def transfer_groups(
     if sides is not None:
         report["sides"] = sides
     report["warnings"] = [
-        w for w in [map_warning(map_estimate, source, target), side_note, empty_groups_warning(
+        w for w in [map_warning(map_estimate, source, target), choice_doubt(map_estimate), side_note, empty_groups_warning(
             names, source.from_input(values), weights, "on the target", source.spectrum(k_source).left_out()
         )] if w
     ]
     return GroupResult(names, weights, report, map_estimate.quality,
                        trust=None if trust is None else target.to_input(trust))
+
+
+def choice_doubt(estimate: MapEstimate) -> str:
+    """Auto's doubt about its own choice (:attr:`~ib_addon.map_choice.MapChoice.doubt`), or ""."""
+    return estimate.choice.doubt if estimate.choice is not None else ""
 
 
 def choice_record(estimate: MapEstimate) -> dict:

@@ -86,8 +86,9 @@ def auto_reason(report: dict) -> str:
         return ""
     figures = report["map"].get("auto", {})
     if choice["mode"] == "surface" and isinstance(figures, dict) and "around_share" in figures and scene_in_metres():
+        covers = f" and covers {100 * figures['covered_share']:.0f} % of the source" if "covered_share" in figures else ""
         return (f"the target lies within {100 * figures['around_distance']:.1f} cm of the source "
-                f"on {100 * figures['around_share']:.0f} % of its area")
+                f"on {100 * figures['around_share']:.0f} % of its area{covers}")
     return str(choice.get("reason", ""))
 
 

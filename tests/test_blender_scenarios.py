@@ -34,6 +34,7 @@ CHECKS = {
         "a_group_that_comes_out_empty_is_named",
         "a_collapsed_map_is_reported",
         "a_torn_map_is_reported",
+        "a_loose_garment_taken_for_another_body_is_reported",
         "a_mirrored_map_is_reported_naming_swap_sides",
         "swap_sides_undoes_the_mirrored_map",
     ],

@@ -79,3 +79,30 @@ def test_auto_takes_the_surface_transfer_for_a_loose_cap_and_says_how_much_it_co
     estimate = chosen_estimate(source, shell, 20, 20, "auto")
     assert estimate.choice.mode == "surface"
     assert "covers" in estimate.choice.reason and estimate.choice.figures["covered_share"] < 0.9
+
+
+def flared_cap():
+    """A cap around the sphere whose top lies far out: a garment looser than the distance threshold there."""
+    v, f = cap(*sphere(4, radius=1.06), above=0.2)
+    top = v[:, 2] > 0.98
+    v = v.copy()
+    v[top] *= 1.3 / 1.06
+    return v, f
+
+
+def test_a_garment_partly_beyond_the_threshold_is_in_doubt_not_a_posed_body():
+    source = Shape(*sphere(3))
+    figures = around_figures(source, Shape(*flared_cap()))
+    assert not figures.lies_around and figures.looks_worn
+    v, f = elongated()
+    assert not around_figures(Shape(v, f), Shape(bent(v), f)).looks_worn  # a moved part: outside ≈ uncovered
+
+
+def test_auto_warns_when_it_takes_a_loose_garment_for_another_body():
+    source = Shape(*sphere(3))
+    estimate = chosen_estimate(source, Shape(*flared_cap()), 20, 20, "auto")
+    assert estimate.choice.mode == "intrinsic"
+    assert "taken for another body" in estimate.choice.doubt and "--map surface" in estimate.choice.doubt
+    v, f = elongated(3)
+    posed = chosen_estimate(Shape(v, f), Shape(*trimesh.remesh.subdivide(bent(v), f)), 20, 20, "auto")
+    assert posed.choice.mode == "intrinsic" and posed.choice.doubt == ""

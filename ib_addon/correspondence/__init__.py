@@ -180,7 +180,7 @@ def chosen_estimate(
         estimate.quality = replace(estimate.quality, auto=AutoChoice("surfaces overlap", figures))
         estimate.choice = MapChoice("spatial", "the surfaces overlap", figures.as_dict())
         return estimate
-    around = around_choice(source, target, surface)
+    around, around_figures = around_choice(source, target, surface)
     if around is not None:
         return surface_estimate(source, target, k_source, k_target, surface, choice=around)
     # past the surface transfer, the map needs the spectra
@@ -197,7 +197,8 @@ def chosen_estimate(
         return estimate
     estimate = intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
     estimate.quality = replace(estimate.quality, auto=AutoChoice("surfaces apart", figures, placed=placed))
-    estimate.choice = MapChoice("intrinsic", "the surfaces lie apart (another pose or another body)", figures.as_dict())
+    estimate.choice = MapChoice("intrinsic", "the surfaces lie apart (another pose or another body)", figures.as_dict(),
+                                doubt=around_figures.worn_doubt() if around_figures.looks_worn else "")
     return estimate
 
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..alignment import SurfacePoints
 from ..errors import InputError
-from ..map_choice import MapChoice, around_figures
+from ..map_choice import AroundFigures, MapChoice, around_figures
 from ..maps import functional_map_from_matrix
 from ..surface_transfer import MIN_ACCEPTED_SHARE, SurfaceMatch, SurfaceOptions, closest_matches, input_points, match_surfaces
 from .estimate import AutoChoice, MapEstimate, MapQuality
@@ -35,14 +35,14 @@ def closest_on(source, target) -> SurfacePoints:
     return kept[key]
 
 
-def around_choice(source, target, options: SurfaceOptions | None = None) -> MapChoice | None:
+def around_choice(source, target, options: SurfaceOptions | None = None) -> tuple[MapChoice | None, AroundFigures]:
     """``MapChoice("surface", …)`` when the target lies around part of the source
-    (:attr:`map_choice.AroundFigures.lies_around`), else None."""
+    (:attr:`map_choice.AroundFigures.lies_around`), else None; and the figures that decided it."""
     options = options or SurfaceOptions()
     figures = around_figures(source, target, options, closest_on(source, target))
     if not figures.lies_around:
-        return None
-    return MapChoice("surface", figures.words(), figures.as_dict())
+        return None, figures
+    return MapChoice("surface", figures.words(), figures.as_dict()), figures
 
 
 def surface_estimate(source, target, k_source: int, k_target: int, options: SurfaceOptions | None = None,

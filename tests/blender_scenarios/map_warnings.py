@@ -1,6 +1,6 @@
 """The warnings a finished transfer reports (WARNING level, one line per warning, naming the target): a spatial
-map between surfaces apart, a collapsed map, a torn map, a map with left and right swapped, and a group that
-comes out empty.
+map between surfaces apart, a collapsed map, a torn map, a map with left and right swapped, a loose garment
+that auto took for another body, and a group that comes out empty.
 
 The spatial map and the empty group come from the method as it is. The intrinsic estimator finds the right map
 on the pairs a test can afford (a mirrored copy of the bundled human included: it keeps the sides, and nothing
@@ -36,6 +36,21 @@ def given_intrinsic_map(p2p: np.ndarray):
         yield
     finally:
         correspondence.intrinsic_map = estimated
+
+
+def flared_cap(sphere_co: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A cap above z = 0.2 about the unit sphere, 6 % out, with its top (z > 0.98) 30 % out: a garment lying
+    around part of the source but, at its top, farther than the surface transfer's distance threshold."""
+    co, faces = scenes.icosphere(4)
+    co = co * 1.06
+    keep = np.all(co[faces, 2] > 0.2, axis=1)
+    used = np.unique(faces[keep])
+    remap = -np.ones(len(co), dtype=np.int64)
+    remap[used] = np.arange(used.size)
+    co, faces = co[used], remap[faces[keep]]
+    top = co[:, 2] > 0.98
+    co[top] *= 1.3 / 1.06
+    return co, faces
 
 
 def transfer() -> dict:
@@ -107,6 +122,22 @@ def scenario_warnings(check: Checks) -> None:
         assert_finished(torn)
         warning = warning_naming(torn, "Target", "the intrinsic map sends neighbouring vertices far apart on")
         assert "of the target's edges: it is torn" in warning, warning
+
+    # A garment looser than the distance threshold at its top: auto takes it for another body, and says so.
+    cap_co, cap_faces = flared_cap(scenes.positions(source))
+    garment = scenes.mesh_object("Cape", cap_co, cap_faces.tolist())
+    s.map_mode, s.output_suffix = 'AUTO', "_cape"
+    scenes.select(source, garment)
+    cape = transfer()
+    bpy.data.objects.remove(garment)
+    s.map_mode = 'INTRINSIC'
+
+    @check
+    def a_loose_garment_taken_for_another_body_is_reported():
+        assert_finished(cape)
+        assert cape["report"]["details"]["targets"]["Cape"]["choice"]["mode"] == "intrinsic"
+        warning = warning_naming(cape, "Cape", "the target was taken for another body")
+        assert "as a loose garment would" in warning and "Map → Surface Transfer" in warning, warning
 
     # Left and right swapped: the bundled human onto its posed copy through the mirror map (each vertex sent to
     # its mirror image across the body's plane of symmetry, x = 0).
