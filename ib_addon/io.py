@@ -28,8 +28,6 @@ def load_mesh(path) -> tuple[np.ndarray, np.ndarray]:
     file order. OBJ files are read by :func:`read_obj` (trimesh copies the
     vertex list once per material), the other formats by trimesh.
     """
-    import trimesh
-
     path = Path(path)
     if path.is_dir():
         raise InputError(f"the mesh path is a folder, not a file: {path}")
@@ -38,6 +36,8 @@ def load_mesh(path) -> tuple[np.ndarray, np.ndarray]:
     if path.suffix.lower() == ".obj":
         vertices, faces = read_obj(path)
     else:
+        import trimesh  # only here: an OBJ file needs none of it (the import takes about half a second)
+
         try:
             mesh = trimesh.load(str(path), process=False, maintain_order=True, force="mesh")
         except Exception as exc:  # trimesh raises many types for unreadable files
