@@ -138,7 +138,10 @@ class MapQuality:
     target's area, the ``distance_threshold`` (input units) and the
     ``angle_threshold`` (degrees). ``sides_swapped``: the share of the
     target's area whose left and right were swapped on request
-    (:func:`.symmetry.swapped_estimate`). ``auto``: why the automatic mode chose.
+    (:func:`.symmetry.swapped_estimate`). ``second_estimate``: how the automatic landmarks' second estimate ran
+    (``"pinned tips"``, :mod:`.pinned_tips`, or ``"full"``). ``sides_by_placement``: left and right swapped by
+    the automatic mode itself where the meshes' shared axes doubted them (:class:`.placed_sides.SideDecision`).
+    ``auto``: why the automatic mode chose.
     """
 
     mean_gap: float | None = None
@@ -161,6 +164,8 @@ class MapQuality:
     distance_threshold: float | None = None
     angle_threshold: float | None = None
     sides_swapped: float | None = None
+    second_estimate: str | None = None
+    sides_by_placement: object | None = None
     auto: AutoChoice | None = None
 
     @classmethod

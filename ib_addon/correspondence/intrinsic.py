@@ -31,6 +31,7 @@ from .landmarks import MIN_AUTOMATIC_LANDMARKS, automatic_landmarks, local_landm
 from .options import SWITCH_CHOICES, IntrinsicOptions, switched_on
 from .orientation import outward_faces
 from .other_pieces import map_other_pieces
+from .pinned_tips import pinned_tips_map
 from .proxies import proxy_map, uses_proxy
 from .quality import map_quality
 from .reflections import repair_reflections
@@ -88,7 +89,9 @@ def one_way_map(
     (up to ``options.automatic_landmark_vertices`` for ``auto``), the first map pairs the shapes'
     extremities (:func:`automatic_landmarks`) and with at least
     ``MIN_AUTOMATIC_LANDMARKS`` pairs a second estimate uses them as
-    landmarks (:func:`intrinsic_active_map` both times).
+    landmarks: when the first map is settled (:func:`.symmetry.forward_settled`)
+    that map refined with the tips pinned (:func:`.pinned_tips.pinned_tips_map`),
+    else a whole estimate from a new start (:func:`intrinsic_active_map`).
     """
     twice = not landmarks.size and switched_on(options.automatic_landmarks, source, target, options.automatic_landmark_vertices)
     first = progress if progress is None or not twice else (lambda stage, f: progress(stage, 0.5 * f))
@@ -96,7 +99,11 @@ def one_way_map(
     automatic = automatic_landmarks(source, target, p2p) if twice else np.zeros((0, 2), dtype=np.int64)
     if automatic.shape[0] >= MIN_AUTOMATIC_LANDMARKS:
         second = None if progress is None else (lambda stage, f: progress(f"{stage} (landmarks)", 0.5 + 0.5 * f))
-        p2p, quality = intrinsic_active_map(source, target, size, automatic, options, second)
+        if forward_settled(source, target, p2p, quality):  # a new start would land where the first map is
+            p2p, quality = pinned_tips_map(source, target, size, automatic, p2p, quality, options, second)
+        else:
+            p2p, quality = intrinsic_active_map(source, target, size, automatic, options, second)
+            quality = replace(quality, second_estimate="full")
     else:
         automatic = automatic[:0]
     return p2p, replace(quality, automatic_landmarks=int(automatic.shape[0]))
