@@ -19,7 +19,8 @@ Modes:
   overlap closely as placed, surface when the target lies around part of
   the source (:mod:`ib_addon.map_choice`), spatial when they overlap at unit
   area about their centroids under an axis rotation
-  (:func:`.spatial.common_placement`), intrinsic otherwise. The choice and
+  (:func:`.spatial.common_placement`), intrinsic otherwise (left and right
+  swapped where the meshes' shared axes doubt them, :mod:`.placed_sides`). The choice and
   its reason in words are :attr:`MapEstimate.choice`.
 
 Every mode ends with a point map over the target's input vertices and the
@@ -40,6 +41,7 @@ The modules, in the order of the pipeline:
 - :mod:`.directions`: the map estimated both ways;
 - :mod:`.proxies`: coarse stand-ins for large meshes;
 - :mod:`.symmetry`: left and right against the meshes' placement (the mirror warning, Swap Sides);
+- :mod:`.placed_sides`: auto's own swap where the meshes share their axes;
 - :mod:`.other_pieces`, :mod:`.intrinsic`: the whole intrinsic map;
 - :mod:`.quality`: figures without ground truth, and the warnings.
 """
@@ -80,6 +82,7 @@ from .options import (
 from .quality import COLLAPSED_COVERAGE, SPATIAL_GAP_WARNING, TORN_WARNING, map_quality, map_warning, torn_share
 from .spatial import common_placement, spatial_map, surfaces_overlap
 from .surface import around_choice, surface_estimate
+from .placed_sides import placed_sides
 from .symmetry import side_report, swapped_estimate
 
 __all__ = [
@@ -194,6 +197,8 @@ def chosen_estimate(
         estimate.choice = MapChoice("spatial", "the surfaces overlap at unit area about their centroids", placed.as_dict())
         return estimate
     estimate = intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
+    if landmarks is None or not np.size(landmarks):  # the meshes' shared axes decide the side (.placed_sides)
+        estimate = placed_sides(source, target, estimate, k_source, k_target)
     estimate.quality = replace(estimate.quality, auto=AutoChoice("surfaces apart", figures, placed=placed))
     estimate.choice = MapChoice("intrinsic", "the surfaces lie apart (another pose or another body)", figures.as_dict())
     return estimate

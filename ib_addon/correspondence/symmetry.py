@@ -294,7 +294,9 @@ def swapped_estimate(source, target, estimate, k_source: int, k_target: int):
 
 def side_report(source, target, estimate, names: list[str], weights: np.ndarray) -> tuple[dict | None, str | None]:
     """The figures of :func:`estimate_check` for a transfer's report and its warning (naming the groups with
-    most weight where the sides are in doubt, ``weights`` over the target's input vertices), or Nones."""
+    most weight where the sides are in doubt, ``weights`` over the target's input vertices), or Nones. When
+    the automatic map swapped the sides itself (:mod:`.placed_sides`) and nothing is in doubt after it, the
+    warning is the sentence saying so."""
     check = estimate_check(source, target, estimate)
     if check is None:
         return None, None
@@ -302,8 +304,11 @@ def side_report(source, target, estimate, names: list[str], weights: np.ndarray)
         "handedness": round(check.handedness, 4), "shared_axes": check.shared_axes, "decided": check.decided,
         "mirrored": check.whole_mirrored, "mirrored_share": round(check.mirrored_share, 4),
     }
+    decision = estimate.quality.sides_by_placement  # auto's own swap (.placed_sides)
+    if decision is not None:
+        figures["by_placement"] = decision.as_dict()
     if not check.suspect:
-        return figures, None
+        return figures, None if decision is None else decision.note
     doubted = check.suspect_vertices(target.vertex_count)
     rows = np.flatnonzero(np.isin(target.mesh.active_of_input, doubted))
     return figures, side_warning(check, involved_groups(names, weights, rows))

@@ -1,0 +1,108 @@
+"""Left and right decided by the placement: the automatic map swaps the sides itself where the shared axes doubt them.
+
+Characters in one scene usually share the scene's up and forward axes.
+When they do (:func:`.symmetry.shared_turn`: the strong case of
+:func:`.symmetry.check_sides`), a target vertex whose image lies clearly on
+the other side of the source's plane of symmetry is on the wrong side, and
+the placement, not the intrinsic estimate, can say which side is right.
+:func:`placed_sides` then applies the one-step fix the warning offers
+(the doubted parts' images sent through the source's reflection,
+:func:`.symmetry.reflection_map`), refines the result at full resolution
+(:func:`~ib_addon.zoomout.refine_at_size`) and checks it again: the swap is
+kept only when the check then doubts nothing. Otherwise (the fallback:
+axes not shared; or unsure: the swapped map is still doubted) the map is
+left as estimated and the warning of :func:`.symmetry.side_report` stays.
+
+A right map is never doubted under shared axes (``tests/test_symmetry.py``:
+walking, sitting, arms up and waving, as placed), so it is never swapped.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..maps import functional_map_from_p2p, surface_patches
+from ..shape import Shape
+from ..zoomout import refine_at_size
+from .estimate import MapEstimate
+from .known import input_p2p
+from .symmetry import SideCheck, check_sides, estimate_check, reflection_map
+
+#: Most full-resolution rounds after the swap (:func:`~ib_addon.zoomout.refine_at_size`).
+SWAP_REFINE_ROUNDS = 4
+
+
+@dataclass(frozen=True)
+class SideDecision:
+    """What :func:`placed_sides` did: ``swapped`` whether the swap was kept, ``whole`` a whole mirror image
+    (else parts), ``doubted_share`` the share of the target's area the placement doubted before, and
+    ``after_share`` after the swap (the swap is kept only at 0)."""
+
+    swapped: bool
+    whole: bool
+    doubted_share: float
+    after_share: float
+
+    def as_dict(self) -> dict:
+        return {"swapped": self.swapped, "whole": self.whole, "doubted_share": round(self.doubted_share, 4),
+                "after_share": round(self.after_share, 4)}
+
+    @property
+    def note(self) -> str | None:
+        """The report's sentence when the sides were swapped, else None."""
+        if not self.swapped:
+            return None
+        what = "the whole map was mirrored" if self.whole else f"{100 * self.doubted_share:.0f} % of the target"
+        return (f"left and right were swapped by the meshes' placement (their shared up and forward axes): {what}; "
+                "run with --map intrinsic to keep the estimate as it was")
+
+
+def side_checked(source: Shape, target: Shape, p2p: np.ndarray) -> SideCheck:
+    """:func:`.symmetry.check_sides` of a point map over the shapes' active vertices."""
+    return check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass, target.mesh.faces, p2p)
+
+
+def swapped_sides(source: Shape, target: Shape, p2p: np.ndarray, check: SideCheck, size: int) -> np.ndarray:
+    """``π'(t) = r(π(t))`` on the doubted target vertices (all of them for a whole mirror image), r the source's
+    :func:`.symmetry.reflection_map`, then rounds of ``C = Φ_Nᵀ A_N Π Φ_M``, ``π = NN(Φ_N, Φ_M Cᵀ)`` near the
+    swapped map (:func:`~ib_addon.zoomout.refine_at_size` at ``size``), which mend the seams."""
+    swapped = p2p.copy()
+    rows = check.suspect_vertices(target.vertex_count)
+    swapped[rows] = reflection_map(source.mesh.vertices, source.mass)[swapped[rows]]
+    phi_m, phi_n = source.spectrum(size).eigenvectors, target.spectrum(size).eigenvectors
+    refined, _, _ = refine_at_size(swapped, phi_m, phi_n, target.mass, SWAP_REFINE_ROUNDS, patches=surface_patches(source))
+    return refined
+
+
+def placed_sides(source: Shape, target: Shape, estimate: MapEstimate, k_source: int, k_target: int) -> MapEstimate:
+    """The intrinsic estimate with left and right swapped where the shared axes doubt them (module docstring).
+
+    Returns ``estimate`` itself when nothing is in doubt or the axes are
+    not shared; else with :attr:`MapQuality.sides_by_placement` set, and,
+    when the swap is kept, a new point map, its C and (when the estimate
+    had one) its pull-back into the source's triangles.
+    """
+    check = estimate_check(source, target, estimate)
+    if check is None or not check.shared_axes or not check.suspect:
+        return estimate
+    size = min(k_source, k_target)
+    p2p = swapped_sides(source, target, estimate.point_map, check, size)
+    after = side_checked(source, target, p2p)
+    kept = after.shared_axes and not after.suspect
+    decision = SideDecision(kept, check.whole_mirrored, check.mirrored_share, after.mirrored_share)
+    if not kept:
+        estimate.quality = replace(estimate.quality, sides_by_placement=decision)
+        return estimate
+    phi_m, phi_n = source.spectrum(k_source).eigenvectors, target.spectrum(k_target).eigenvectors
+    functional_map = functional_map_from_p2p(phi_n, target.mass, phi_m, p2p)
+    pull_back = None
+    if estimate.pull_back is not None:
+        from .intrinsic import triangle_pull_back
+
+        pull_back = triangle_pull_back(source, target, p2p, k_source, k_target, functional_map)
+    return MapEstimate(
+        functional_map, estimate.mode, p2p=input_p2p(source, target, p2p), point_map=p2p, pull_back=pull_back,
+        quality=replace(estimate.quality, sides_by_placement=decision), choice=estimate.choice,
+    )
