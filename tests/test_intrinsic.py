@@ -100,3 +100,42 @@ def test_several_components_get_a_map_for_every_vertex():
     assert source.main_piece[0] is source  # connected: the shape itself
     again = estimate_map(source, target, 40, 40, "intrinsic")
     assert np.array_equal(again.p2p, estimate.p2p)
+
+
+def test_a_body_symmetric_as_placed_is_its_own_reflection_and_a_walking_one_is_not():
+    from scipy.spatial import cKDTree
+
+    from bench import makehuman
+    from ib_addon.correspondence.reflections import placed_reflection
+
+    body = makehuman.load_body()
+    twin = cKDTree(body.vertices).query(body.vertices * [-1.0, 1.0, 1.0])[1]
+    reflection = placed_reflection(Shape(body.vertices, body.faces))
+    assert reflection is not None and np.mean(reflection == twin) > 0.95
+    walking = Shape(makehuman.pose_body(body, makehuman.POSES["walking"]), body.faces)
+    assert placed_reflection(walking) is None  # its limbs are not each other's mirror image: the estimate is used
+
+
+def test_the_pinned_tips_keep_the_tips_where_the_landmarks_put_them():
+    from bench import makehuman
+    from ib_addon.correspondence.pinned_tips import pinned_tips_map
+    from ib_addon.correspondence.estimate import MapQuality
+
+    body = makehuman.load_body()
+    source = Shape(body.vertices, body.faces).main_piece[0]
+    target = Shape(makehuman.pose_body(body, makehuman.POSES["sitting"]), body.faces).main_piece[0]
+    for shape in (source, target):
+        shape.spectrum(30)
+    n = target.vertex_count
+    rng = np.random.default_rng(0)
+    first = np.arange(n)
+    first[rng.choice(n, size=n // 5, replace=False)] = rng.integers(0, n, size=n // 5)  # a fifth scattered
+    tips = np.array([[v, v] for v in rng.choice(n, size=5, replace=False)])
+    p2p, quality = pinned_tips_map(source, target, 30, tips, first, MapQuality(orientation_candidate="preserving"),
+                                   IntrinsicOptions())
+    assert np.array_equal(p2p[tips[:, 1]], tips[:, 0])
+    assert quality.second_estimate == "pinned tips" and quality.orientation_candidate == "preserving"
+    gap = np.linalg.norm(source.mesh.vertices[p2p] - source.mesh.vertices, axis=1)
+    first_gap = np.linalg.norm(source.mesh.vertices[first] - source.mesh.vertices, axis=1)
+    height = np.ptp(source.mesh.vertices[:, 1])
+    assert np.mean(gap < 0.03 * height) > 0.9 > np.mean(first_gap < 0.03 * height)

@@ -92,3 +92,92 @@ def test_transfer_warns_of_a_mirror_image_and_swap_sides_fixes_it(body_pair):
     assert not any("mirrored" in w or "swapped" in w for w in fixed.report["warnings"])
     right = np.mean(np.argmax(fixed.weights, axis=1) == labels)
     assert right > 0.95 > wrong + 0.3
+
+
+# --------------------------------------------------------------------------
+# the automatic map's own swap where the shared axes doubt the sides
+# --------------------------------------------------------------------------
+
+from ib_addon.correspondence import placed_sides as placed  # noqa: E402
+
+K = 20
+
+
+@pytest.fixture(scope="module")
+def posed_pairs():
+    """The bundled body at rest → itself walking, sitting, arms up and waving (the truth is the identity), and
+    each vertex's mirror twin and the arms' vertices."""
+    body = makehuman.load_body()
+    names, labels, _ = makehuman.body_part_segments(body)
+    source = Shape(body.vertices, body.faces)
+    mirror = cKDTree(body.vertices).query(body.vertices * [-1.0, 1.0, 1.0])[1]
+    arms = np.isin(labels, [names.index(p) for p in names if p.split(".")[0] in ("upper_arm", "forearm", "hand")])
+    targets = {pose: Shape(makehuman.pose_body(body, makehuman.POSES[pose]), body.faces)
+               for pose in ("walking", "sitting", "arms_up", "waving")}
+    return source, targets, mirror, arms
+
+
+def placed_estimate(source, target, p2p):
+    return placed.swap_by_placement(source, target, map_from_p2p(source, target, p2p, K, K, "intrinsic"), K, K)
+
+
+def right_share(source, estimate) -> float:
+    """Share of target vertices matched within 3 % of the body's height of their true vertex (the identity)."""
+    gap = np.linalg.norm(source.mesh.vertices[estimate.point_map] - source.mesh.vertices, axis=1)
+    return float(np.mean(gap < 0.03 * np.ptp(source.mesh.vertices[:, 1])))
+
+
+def test_the_placement_never_swaps_a_right_map(posed_pairs):
+    source, targets, _, _ = posed_pairs
+    for pose, target in targets.items():
+        estimate = placed_estimate(source, target, np.arange(target.vertex_count))
+        assert estimate.quality.sides_by_placement is None, pose
+        assert np.array_equal(estimate.point_map, np.arange(target.vertex_count)), pose
+
+
+def test_the_placement_swaps_a_whole_mirror_image_back(posed_pairs):
+    source, targets, mirror, _ = posed_pairs
+    for pose, target in targets.items():
+        before = map_from_p2p(source, target, mirror, K, K, "intrinsic")
+        estimate = placed_estimate(source, target, mirror)
+        decision = estimate.quality.sides_by_placement
+        assert decision.swapped and decision.whole, pose
+        assert right_share(source, estimate) > 0.85 > right_share(source, before) + 0.5, pose  # refined at k = 20
+        assert not symmetry.estimate_check(source, target, estimate).suspect, pose
+
+
+def test_the_placement_swaps_mirrored_arms_back(posed_pairs):
+    source, targets, mirror, arms = posed_pairs
+    for pose in ("walking", "arms_up"):
+        target = targets[pose]
+        estimate = placed_estimate(source, target, np.where(arms, mirror, np.arange(target.vertex_count)))
+        decision = estimate.quality.sides_by_placement
+        assert decision.swapped and not decision.whole and 0.1 < decision.doubted_share < 0.3, pose
+        gap = np.linalg.norm(source.mesh.vertices[estimate.point_map] - source.mesh.vertices, axis=1)
+        assert np.median(gap[arms]) < 0.03 * np.ptp(source.mesh.vertices[:, 1]), pose
+
+
+def test_without_shared_axes_the_map_is_kept_and_warned(posed_pairs):
+    source, targets, mirror, arms = posed_pairs
+    body = makehuman.load_body()
+    turned = Shape(targets["waving"].mesh.vertices @ makehuman.rotation_matrix((0, 1, 0), 90.0).T, body.faces)
+    p2p = np.where(arms, mirror, np.arange(turned.vertex_count))
+    estimate = placed_estimate(source, turned, p2p)
+    assert estimate.quality.sides_by_placement is None
+    assert np.array_equal(estimate.point_map, p2p)
+    check = symmetry.estimate_check(source, turned, estimate)
+    assert not check.shared_axes and check.suspect  # the fallback still doubts them: the warning stays
+
+
+def test_the_report_says_the_placement_swapped_the_sides(posed_pairs):
+    from ib_addon.settings import Settings
+    from ib_addon.transfer import transfer_groups
+
+    source, targets, mirror, _ = posed_pairs
+    names, labels, indicator = makehuman.body_part_segments()
+    groups = {name: indicator[:, j] for j, name in enumerate(names)}
+    result = transfer_groups(source, targets["sitting"], groups, Settings(k=K, output_rule="pointmap"),
+                             map_estimate=placed_estimate(source, targets["sitting"], mirror))
+    assert result.report["sides"]["by_placement"]["swapped"]
+    assert any("swapped by the meshes' placement" in w for w in result.report["warnings"])
+    assert np.mean(np.argmax(result.weights, axis=1) == labels) > 0.95

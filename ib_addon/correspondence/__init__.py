@@ -82,7 +82,7 @@ from .options import (
 from .quality import COLLAPSED_COVERAGE, SPATIAL_GAP_WARNING, TORN_WARNING, map_quality, map_warning, torn_share
 from .spatial import common_placement, spatial_map, surfaces_overlap
 from .surface import around_choice, surface_estimate
-from .placed_sides import placed_sides
+from .placed_sides import swap_by_placement
 from .symmetry import side_report, swapped_estimate
 
 __all__ = [
@@ -198,7 +198,7 @@ def chosen_estimate(
         return estimate
     estimate = intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
     if landmarks is None or not np.size(landmarks):  # the meshes' shared axes decide the side (.placed_sides)
-        estimate = placed_sides(source, target, estimate, k_source, k_target)
+        estimate = swap_by_placement(source, target, estimate, k_source, k_target)
     estimate.quality = replace(estimate.quality, auto=AutoChoice("surfaces apart", figures, placed=placed))
     estimate.choice = MapChoice("intrinsic", "the surfaces lie apart (another pose or another body)", figures.as_dict())
     return estimate

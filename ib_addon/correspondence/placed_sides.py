@@ -5,7 +5,7 @@ When they do (:func:`.symmetry.shared_turn`: the strong case of
 :func:`.symmetry.check_sides`), a target vertex whose image lies clearly on
 the other side of the source's plane of symmetry is on the wrong side, and
 the placement, not the intrinsic estimate, can say which side is right.
-:func:`placed_sides` then applies the one-step fix the warning offers
+:func:`swap_by_placement` then applies the one-step fix the warning offers
 (the doubted parts' images sent through the source's reflection,
 :func:`.symmetry.reflection_map`), refines the result at full resolution
 (:func:`~ib_addon.zoomout.refine_at_size`) and checks it again: the swap is
@@ -36,7 +36,7 @@ SWAP_REFINE_ROUNDS = 4
 
 @dataclass(frozen=True)
 class SideDecision:
-    """What :func:`placed_sides` did: ``swapped`` whether the swap was kept, ``whole`` a whole mirror image
+    """What :func:`swap_by_placement` did: ``swapped`` whether the swap was kept, ``whole`` a whole mirror image
     (else parts), ``doubted_share`` the share of the target's area the placement doubted before, and
     ``after_share`` after the swap (the swap is kept only at 0)."""
 
@@ -76,7 +76,7 @@ def swapped_sides(source: Shape, target: Shape, p2p: np.ndarray, check: SideChec
     return refined
 
 
-def placed_sides(source: Shape, target: Shape, estimate: MapEstimate, k_source: int, k_target: int) -> MapEstimate:
+def swap_by_placement(source: Shape, target: Shape, estimate: MapEstimate, k_source: int, k_target: int) -> MapEstimate:
     """The intrinsic estimate with left and right swapped where the shared axes doubt them (module docstring).
 
     Returns ``estimate`` itself when nothing is in doubt or the axes are
