@@ -58,6 +58,7 @@ import numpy as np
 
 from . import makehuman
 from .body_pairs import FAMILIES, Pair, make_pair, pair_plan, sized_pair
+from .paths import REPOSITORY
 
 #: Share of the sided parts' vertices sent to the other side beyond which a result counts as mirrored.
 MIRRORED_SHARE = 0.25
@@ -148,7 +149,7 @@ def run_ours(pair: Pair, folder: Path, with_landmarks: bool, extra: tuple[str, .
     for stale in ("out.npz", "report.json"):
         (folder / stale).unlink(missing_ok=True)
     start = time.perf_counter()
-    done = subprocess.run(command, capture_output=True, text=True, cwd=Path(__file__).resolve().parents[2])
+    done = subprocess.run(command, capture_output=True, text=True, cwd=REPOSITORY)  # this checkout's ib_addon
     seconds = time.perf_counter() - start
     method = "ours + 5 lm" if with_landmarks else "ours"
     if done.returncode != 0:
