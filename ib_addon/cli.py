@@ -144,7 +144,7 @@ def estimate_for(args, source, target, k_source: int, k_target: int):
 def run_transfer(args) -> None:
     from .stage_seconds import StageSeconds
 
-    clock = StageSeconds()
+    clock = StageSeconds(from_process_start=True)  # the interpreter's start and imports are the stage "start"
     with clock.stage("load"):
         from .shape import Shape
         from .transfer import check_k, pulls_back_through_known_map, transfer_groups

@@ -42,3 +42,25 @@ def test_transfer_report_counts_the_map_and_spectra(tmp_path):
     stages = sum(value for name, value in seconds.items() if name != "total")
     assert abs(stages - seconds["total"]) < 0.01
     assert {"load", "write", "basis", "transfer"} <= set(seconds)
+
+
+def test_the_total_counts_from_the_process_start(tmp_path):
+    """The report's total is the command's time as its caller measures it, the interpreter's start included."""
+    import subprocess
+    import sys
+    import time
+
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    sphere.export(tmp_path / "mesh.obj")
+    np.savez(tmp_path / "groups.npz", top=(sphere.vertices[:, 2] > 0).astype(float))
+    report = tmp_path / "report.json"
+    begin = time.perf_counter()
+    done = subprocess.run([sys.executable, "-m", "ib_addon", "transfer", tmp_path / "mesh.obj", tmp_path / "mesh.obj",
+                           "--groups", tmp_path / "groups.npz", "--out", tmp_path / "out.npz", "--report", report,
+                           "--k", "20"], capture_output=True, text=True)
+    wall = time.perf_counter() - begin
+    assert done.returncode == 0, done.stderr
+    seconds = json.loads(report.read_text())["seconds"]
+    assert seconds["start"] > 0.05  # the interpreter and the imports before the clock
+    assert 0.8 * wall - 0.1 < seconds["total"] <= wall + 0.02
+    assert abs(sum(v for k, v in seconds.items() if k != "total") - seconds["total"]) < 0.01
