@@ -15,10 +15,15 @@ with the body's rig) with the transferred and with the true weights, over
 ``DEFORM_POSES``, in mm and as a share of the body's height.
 
 The skirt (:mod:`bench.skirt`) is one surface around both legs, not cut
-from the body: it has truth only where it lies on the body (scored as
-above, on those vertices); over the bridge between the legs it is scored by
-its edge stretch, its largest weight jump and how it keeps its distance to
-the posed body (``stretch``, ``seam``, ``gap mm`` in the last column).
+from the body. Where it lies on the body its truth is the body's weights
+there; over the bridge between the legs no body point lies under it, and
+its reference is what a rigger might paint: along each ring, the weights
+blend linearly from where the skirt leaves one leg to where it meets the
+other (:func:`bench.skirt.ring_blend`). It is scored as above on all its
+vertices, and over the bridge alone by its edge stretch, its largest
+weight jump, how it keeps its distance to the posed body, and its TV
+distance and deformation against the blend (``stretch``, ``seam``,
+``gap mm``, ``blend TV``, ``blend mm`` in the last column).
 """
 
 from __future__ import annotations
@@ -94,17 +99,17 @@ def offset_of(kind: str, points: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Garment:
-    """A garment at rest: positions, faces, true weights (n × 163) and the rows that have a truth
-    (``scored``: all but a built garment's vertices away from the body)."""
+    """A garment at rest: positions, faces, true (or reference) weights (n × 163), and the vertices that lie on
+    the body (``on_body``: all but a built garment's bridge, whose rows are a reference)."""
 
     vertices: np.ndarray
     faces: np.ndarray
     truth: np.ndarray
-    scored: np.ndarray
+    on_body: np.ndarray
 
     @property
     def bridges(self) -> bool:
-        return not bool(np.all(self.scored))
+        return not bool(np.all(self.on_body))
 
 
 def garment_case(body: Body, name: str, kind: str, subdivisions: int = 1) -> Garment:
@@ -112,7 +117,7 @@ def garment_case(body: Body, name: str, kind: str, subdivisions: int = 1) -> Gar
     if name == "skirt":
         names, weights = body_part_weights(body)
         vertices, faces, truth, on_body = skirt_garment.skirt(body, names, np.argmax(weights, axis=1), offset_of, kind)
-        return Garment(vertices, faces, truth, on_body)
+        return Garment(vertices, faces, skirt_garment.ring_blend(vertices, truth, on_body), on_body)
     vertices, faces, truth = garment(body, name, kind, subdivisions)
     return Garment(vertices, faces, truth, np.ones(vertices.shape[0], dtype=bool))
 
@@ -138,11 +143,9 @@ def skinned(body: Body, vertices: np.ndarray, weights: np.ndarray, pose: str) ->
     return np.einsum("nij,nj->ni", blended, vertices) + weights @ offset
 
 
-def scores(body: Body, vertices, weights, truth, height: float, scored: np.ndarray | None = None) -> dict:
-    """TV distance, strongest-bone accuracy, deformation error (mm, share of height) on the ``scored`` rows
-    (all by default), partition-of-unity error on all rows."""
-    rows = slice(None) if scored is None else scored
-    kept, weights_kept, truth_kept = vertices[rows], weights[rows], truth[rows]
+def scores(body: Body, vertices, weights, truth, height: float) -> dict:
+    """TV distance, strongest-bone accuracy, deformation error (mm, share of height), partition-of-unity error."""
+    kept, weights_kept, truth_kept = vertices, weights, truth
     deform = np.mean([np.linalg.norm(skinned(body, kept, weights_kept, p) - skinned(body, kept, truth_kept, p), axis=1).mean()
                       for p in DEFORM_POSES])
     return {
@@ -158,9 +161,10 @@ def bridge_words(body: Body, case: Garment, weights: np.ndarray) -> tuple[str, d
     """The skirt's bridge scores (:func:`skirt.bridge_scores`) in words and figures; nothing for other garments."""
     if not case.bridges:
         return "", {}
-    figures = skirt_garment.bridge_scores(body, case.vertices, case.faces, weights, case.scored, DEFORM_POSES, skinned,
-                                          lambda pose: pose_body(body, POSES[pose]))
-    return (f"stretch {figures['stretch']:.4f} seam {figures['seam']:.3f} gap mm {figures['bridge_gap_mm']:.2f}", figures)
+    figures = skirt_garment.bridge_scores(body, case.vertices, case.faces, weights, case.on_body, DEFORM_POSES, skinned,
+                                          lambda pose: pose_body(body, POSES[pose]), case.truth)
+    return (f"stretch {figures['stretch']:.4f} seam {figures['seam']:.3f} gap mm {figures['bridge_gap_mm']:.2f} "
+            f"blend TV {figures['blend_tv']:.4f} blend mm {figures['blend_mm']:.2f}", figures)
 
 
 def blender_available() -> bool:
@@ -178,15 +182,14 @@ def row(case: str, method: str, figures: dict, seconds: float, extra: str = "") 
 
 
 def run_case(body, source, groups, case, vertices, faces, truth, height, use_blender, use_intrinsic, combine=False,
-             scored: Garment | None = None) -> list[dict]:
+             garment: Garment | None = None) -> list[dict]:
     """Ours (auto), Data Transfer and the intrinsic route on one target, each a printed and returned row.
-    ``scored``: the :class:`Garment`, for its scored rows and a skirt's bridge scores."""
+    ``garment``: the :class:`Garment`, for a skirt's bridge scores."""
     rows = []
-    mask = None if scored is None else scored.scored
 
     def scored_row(method, weights, seconds, extra=""):
-        words, bridge = bridge_words(body, scored, weights) if scored is not None else ("", {})
-        figures = {**scores(body, vertices, weights, truth, height, mask), **bridge}
+        words, bridge = bridge_words(body, garment, weights) if garment is not None else ("", {})
+        figures = {**scores(body, vertices, weights, truth, height), **bridge}
         return row(case, method, figures, seconds, " ".join(w for w in (extra, words) if w))
 
     target = Shape(vertices, faces)
@@ -286,7 +289,7 @@ def main(argv=None) -> int:
     for name, kind in cases:
         case = garment_case(body, name, kind)
         rows += run_case(body, source, groups, f"{name} {kind}", case.vertices, case.faces, case.truth, height, use_blender,
-                         not args.no_intrinsic and not args.quick, scored=case)
+                         not args.no_intrinsic and not args.quick, garment=case)
     if not args.quick and not args.no_characters:
         rows += other_characters(body, source, groups, height, use_blender)
     print(f"body height {height:.3f} m; deformation over {', '.join(DEFORM_POSES)}", file=sys.stderr)

@@ -21,7 +21,13 @@ for every method alike, over the deformation poses:
   at rest (a seam is a jump of nearly 1 between neighbours);
 - ``bridge_gap``: the mean change of the bridge vertices' distance to the
   body, ``mean |d(x', posed body) - d(x, rest body)|`` in mm: a skirt
-  that follows the legs keeps its distance to them.
+  that follows the legs keeps its distance to them;
+- ``blend_tv`` and ``blend_mm``: the TV distance of the bridge's weight
+  rows, and the mean distance of the bridge skinned with them over the
+  poses, against a reference a rigger might paint (:func:`ring_blend`):
+  along each ring, the weights blend linearly, by arc length, from where
+  the skirt leaves the body on one side of the gap to where it meets it on
+  the other.
 """
 
 from __future__ import annotations
@@ -93,24 +99,54 @@ def skirt(body, part_names, strongest, offset_of, kind: str):
     return vertices + offset_of(kind, vertices)[:, None] * normal, faces, truth, hit.distance <= ON_BODY
 
 
+def ring_blend(vertices: np.ndarray, truth: np.ndarray, on_body: np.ndarray) -> np.ndarray:
+    """The reference rows of the whole skirt: ``truth`` on the body; on a bridge vertex at arc length s between
+    the ring's on-body vertices a (at s_a) and b (at s_b) on either side, ``((s_b - s) w_a + (s - s_a) w_b) /
+    (s_b - s_a)``. Rings are ``ANGLES`` consecutive vertices (:func:`skirt_surface`); a ring with no vertex on
+    the body keeps ``truth``."""
+    reference = truth.copy()
+    for start in range(0, len(vertices), ANGLES):
+        ring = slice(start, start + ANGLES)
+        points, rows, known = vertices[ring], truth[ring], on_body[ring]
+        if known.all() or not known.any():
+            continue
+        step = np.linalg.norm(np.roll(points, -1, axis=0) - points, axis=1)
+        arc = np.concatenate([[0.0], np.cumsum(step)])  # arc[i]: from vertex 0 to vertex i, arc[ANGLES]: the loop
+        anchors = np.flatnonzero(known)
+        # the anchors unrolled once more, so every bridge vertex lies between two of them
+        position = np.concatenate([arc[anchors] - arc[-1], arc[anchors], arc[anchors] + arc[-1]])
+        anchor_rows = np.concatenate([rows[anchors]] * 3)
+        for i in np.flatnonzero(~known):
+            after = np.searchsorted(position, arc[i])
+            s_a, s_b = position[after - 1], position[after]
+            share = (arc[i] - s_a) / max(s_b - s_a, 1e-12)
+            reference[start + i] = (1.0 - share) * anchor_rows[after - 1] + share * anchor_rows[after]
+    return reference
+
+
 def edges_of(faces: np.ndarray) -> np.ndarray:
     """Unique undirected edges (i < j)."""
     edges = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
     return np.unique(edges, axis=0)
 
 
-def bridge_scores(body, vertices, faces, weights, on_body, poses, skinned, posed_body) -> dict:
-    """``stretch``, ``seam`` and ``bridge_gap_mm`` of the module docstring, for ``weights`` on the skirt."""
+def bridge_scores(body, vertices, faces, weights, on_body, poses, skinned, posed_body, reference_rows) -> dict:
+    """``stretch``, ``seam``, ``bridge_gap_mm``, ``blend_tv`` and ``blend_mm`` of the module docstring, for
+    ``weights`` on the skirt (``reference_rows``: its truth rows, read on the body only)."""
     edges = edges_of(faces)
     rest_length = np.linalg.norm(vertices[edges[:, 0]] - vertices[edges[:, 1]], axis=1)
     bridge = ~on_body
     rest_gap = SurfaceIndex(body.vertices, body.faces).closest(vertices[bridge]).distance
-    stretch, gap = [], []
+    reference = ring_blend(vertices, reference_rows, on_body)
+    blend_tv = 0.5 * np.abs(weights[bridge] - reference[bridge]).sum(axis=1)
+    stretch, gap, blend = [], [], []
     for pose in poses:
         moved = skinned(body, vertices, weights, pose)
+        blend.append(np.mean(np.linalg.norm(moved[bridge] - skinned(body, vertices, reference, pose)[bridge], axis=1)))
         length = np.linalg.norm(moved[edges[:, 0]] - moved[edges[:, 1]], axis=1)
         stretch.append(np.mean(np.abs(length / rest_length - 1.0)))
         posed = SurfaceIndex(posed_body(pose), body.faces).closest(moved[bridge]).distance
         gap.append(np.mean(np.abs(posed - rest_gap)))
     jump = 0.5 * np.abs(weights[edges[:, 0]] - weights[edges[:, 1]]).sum(axis=1)
-    return {"stretch": float(np.mean(stretch)), "seam": float(jump.max()), "bridge_gap_mm": float(1000 * np.mean(gap))}
+    return {"stretch": float(np.mean(stretch)), "seam": float(jump.max()), "bridge_gap_mm": float(1000 * np.mean(gap)),
+            "blend_tv": float(np.mean(blend_tv)), "blend_mm": float(1000 * np.mean(blend))}

@@ -36,8 +36,8 @@ def test_the_skirt_bridges_the_legs_and_ours_does_not_tear_there_like_data_trans
 
     body = load_body()
     case = garments.garment_case(body, "skirt", "loose")
-    assert 0.3 < case.scored.mean() < 0.7  # half on the body, half over the gap between the legs
-    bridge = case.vertices[~case.scored]
+    assert 0.3 < case.on_body.mean() < 0.7  # half on the body, half over the gap between the legs
+    bridge = case.vertices[~case.on_body]
     assert np.any(np.abs(bridge[:, 0]) < 0.02)  # the middle, between the legs
     groups = {name: body.bone_weights[:, j] for j, name in enumerate(body.bone_names)}
     result = transfer_groups(Shape(body.vertices, body.faces), Shape(case.vertices, case.faces), groups, map_mode="auto")
@@ -46,3 +46,25 @@ def test_the_skirt_bridges_the_legs_and_ours_does_not_tear_there_like_data_trans
     ours, theirs = (garments.bridge_words(body, case, w)[1] for w in (result.weights, dt))
     assert theirs["seam"] > 0.99 and ours["seam"] < 0.9
     assert ours["stretch"] < 0.8 * theirs["stretch"]
+    # against the rigger's blend across the gap: Data Transfer's one-leg halves are far from it
+    assert ours["blend_tv"] < 0.7 * theirs["blend_tv"] and ours["blend_mm"] < 0.7 * theirs["blend_mm"]
+
+
+def test_the_ring_blend_is_linear_by_arc_length_across_each_gap():
+    import numpy as np
+
+    from bench.skirt import ANGLES, ring_blend
+
+    angles = np.linspace(0.0, 2 * np.pi, ANGLES, endpoint=False)
+    ring = np.column_stack([np.cos(angles), np.zeros(ANGLES), np.sin(angles)])  # one ring, even steps
+    on_body = np.zeros(ANGLES, dtype=bool)
+    on_body[[0, 10]] = True
+    truth = np.zeros((ANGLES, 2))
+    truth[0], truth[10] = [1.0, 0.0], [0.0, 1.0]
+    blend = ring_blend(ring, truth, on_body)
+    assert np.allclose(blend[5], [0.5, 0.5]) and np.allclose(blend[2], [0.8, 0.2])
+    # the long way round, from vertex 10 back to vertex 0 (ANGLES - 10 steps)
+    far, gap = 10 + (ANGLES - 10) // 4, ANGLES - 10
+    share = (far - 10) / gap
+    assert np.allclose(blend[far], [share, 1.0 - share])
+    assert np.array_equal(blend[on_body], truth[on_body])
