@@ -14,6 +14,7 @@ import os
 import platform
 import subprocess
 import sys
+import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -41,6 +42,18 @@ def this_platform() -> str:
 def this_python() -> str:
     """The running Python's ``major.minor``, the line whose zip the tests build."""
     return f"{sys.version_info.major}.{sys.version_info.minor}"
+
+
+def bundled_version(distribution: str, python: str | None = None) -> str:
+    """The version of the manifest's wheel of ``distribution`` for a Python line (the running one by default)."""
+    line = build_extension.python_line(python or this_python())
+    manifest = tomllib.loads((build_extension.ROOT / build_extension.MANIFEST).read_text())
+    (version,) = {
+        build_extension.wheel_tags(name)[1]
+        for name in (w.rsplit("/", 1)[-1] for w in manifest["wheels"])
+        if name.startswith(distribution + "-") and build_extension.wheel_serves_line(name, line)
+    }
+    return version
 
 
 def run_scenario(resources: Path, name: str, *args: str, timeout: float = 600, runner: Path = RUNNER) -> dict:

@@ -7,7 +7,7 @@ import zipfile
 
 import pytest
 
-from blender_harness import REPO, build_extension, check_passed, installed_extension, run_scenario
+from blender_harness import REPO, build_extension, bundled_version, check_passed, installed_extension, run_scenario
 
 MANIFEST = tomllib.loads((REPO / "blender_manifest.toml").read_text())
 
@@ -131,7 +131,8 @@ def test_zip_installs_and_enables_with_its_wheels(installed):
     assert install["result"] == ["FINISHED"]
     assert install["enabled"]
     assert all(install["operators"])
-    assert {"scipy-1.15.3.dist-info", "trimesh-5.2.4.dist-info"} <= set(install["site_packages"])
+    wheels = {f"{name}-{bundled_version(name)}.dist-info" for name in ("scipy", "trimesh")}
+    assert wheels <= set(install["site_packages"]), install["site_packages"]
     assert "__init__.py" in install["files"] and not any(f.startswith("tests/") for f in install["files"])
 
 

@@ -10,20 +10,10 @@ import zipfile
 
 import pytest
 
-from blender_harness import PYTHON_LINE_RUNNER, build_extension, installed_extension, run_scenario, this_python
+from blender_harness import PYTHON_LINE_RUNNER, build_extension, bundled_version, installed_extension, run_scenario, this_python
 
 LINE = build_extension.python_line(this_python())
 MANIFEST = tomllib.loads((build_extension.ROOT / "blender_manifest.toml").read_text())
-
-
-def bundled_version(distribution: str) -> str:
-    """The version of the manifest's wheel of ``distribution`` for this Python line."""
-    (version,) = {
-        build_extension.wheel_tags(name)[1]
-        for name in (w.rsplit("/", 1)[-1] for w in MANIFEST["wheels"])
-        if name.startswith(distribution + "-") and build_extension.wheel_serves_line(name, LINE)
-    }
-    return version
 
 
 @pytest.fixture(scope="module")

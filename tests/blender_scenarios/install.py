@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import bpy
@@ -16,7 +17,8 @@ def scenario_install(zip_path: str) -> dict:
     result = sorted(bpy.ops.extensions.package_install_files(filepath=zip_path, repo="user_default", enable_on_install=True))
     repo = next(r for r in bpy.context.preferences.extensions.repos if r.module == "user_default")
     package = Path(repo.directory) / PACKAGE
-    site = Path(repo.directory).parent / ".local" / "lib" / "python3.11" / "site-packages"
+    python = f"python{sys.version_info.major}.{sys.version_info.minor}"
+    site = Path(repo.directory).parent / ".local" / "lib" / python / "site-packages"
     return {
         "result": result,
         "enabled": MODULE in bpy.context.preferences.addons,
