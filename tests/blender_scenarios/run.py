@@ -8,7 +8,8 @@ this starts (the caller sets it). The last line printed is
 asserts in this process, check by check (:class:`common.Checks`): the line
 carries ``{"checks": {name: None | message}}``, and the pytest side asks
 for each check by name (``blender_harness.check_passed``). The others
-(:data:`DATA`) return the data their pytest side asserts on.
+(:data:`DATA`: the installation) return the data their pytest side checks
+against the zip.
 """
 
 from __future__ import annotations
@@ -45,13 +46,13 @@ CHECKED = {
     "human": pieces.scenario_human,
     "readme": readme.scenario_readme,
     "panels": sidebar.scenario_panels,
+    "panel": lambda check, *args: importlib.import_module("panel").scenario_panel(check, *args),
+    "rigging": lambda check: importlib.import_module("rigging").scenario(check, enable, settings, call),
 }
 
 #: Scenarios that return data for their pytest side.
 DATA = {
     "install": install.scenario_install,
-    "rigging": lambda: importlib.import_module("rigging").scenario_rigging(enable, settings, call),
-    "panel": lambda *args: importlib.import_module("panel").run(*args),
 }
 
 
