@@ -33,9 +33,10 @@ UNCOVERED_SHARE = 0.025
 #: … and at least this many times the share of its own area that lies outside the threshold.
 OUTSIDE_RATIO = 10.0
 #: A target that auto takes for another body, but that leaves at least ``UNCOVERED_SHARE`` of the source
-#: uncovered and this many times the share of its own area outside, is in doubt: it may be a loose garment
-#: (posed bodies measure at most 1.9, garments at least 19.9; ``python -m bench map_choice``).
-DOUBT_RATIO = 3.0
+#: uncovered and this many times the share of its own area outside, is in doubt: it may be a loose garment.
+#: Bodies measure at most 4.6 (a thin girl at rest; posed bodies at most 1.9, a posed body with a hole in the
+#: back 3.05), garments at least 19.9 (``python -m bench map_choice``, ``bench bodies``' pairs).
+DOUBT_RATIO = 6.5
 #: Source vertices (evenly spread over the vertex order) on which the source's covered share is measured.
 COVER_SAMPLES = 4000
 

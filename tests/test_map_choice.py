@@ -81,18 +81,18 @@ def test_auto_takes_the_surface_transfer_for_a_loose_cap_and_says_how_much_it_co
     assert "covers" in estimate.choice.reason and estimate.choice.figures["covered_share"] < 0.9
 
 
-def flared_cap():
-    """A cap around the sphere whose top lies far out: a garment looser than the distance threshold there."""
+def cap_with_pendant():
+    """A cap around the sphere and a pendant hanging far above it: a garment with a part beyond the distance
+    threshold (uncovered / outside about 7.8, between bodies' 4.6 and garments' 19.9)."""
     v, f = cap(*sphere(4, radius=1.06), above=0.2)
-    top = v[:, 2] > 0.98
-    v = v.copy()
-    v[top] *= 1.3 / 1.06
-    return v, f
+    bead = trimesh.creation.icosphere(2, radius=0.18)
+    vertices = np.vstack([v, np.asarray(bead.vertices) + [0.0, 0.0, 1.8]])
+    return vertices, np.vstack([f, np.asarray(bead.faces) + len(v)])
 
 
 def test_a_garment_partly_beyond_the_threshold_is_in_doubt_not_a_posed_body():
     source = Shape(*sphere(3))
-    figures = around_figures(source, Shape(*flared_cap()))
+    figures = around_figures(source, Shape(*cap_with_pendant()))
     assert not figures.lies_around and figures.looks_worn
     v, f = elongated()
     assert not around_figures(Shape(v, f), Shape(bent(v), f)).looks_worn  # a moved part: outside ≈ uncovered
@@ -100,7 +100,7 @@ def test_a_garment_partly_beyond_the_threshold_is_in_doubt_not_a_posed_body():
 
 def test_auto_warns_when_it_takes_a_loose_garment_for_another_body():
     source = Shape(*sphere(3))
-    estimate = chosen_estimate(source, Shape(*flared_cap()), 20, 20, "auto")
+    estimate = chosen_estimate(source, Shape(*cap_with_pendant()), 20, 20, "auto")
     assert estimate.choice.mode == "intrinsic"
     assert "taken for another body" in estimate.choice.doubt and "--map surface" in estimate.choice.doubt
     v, f = elongated(3)

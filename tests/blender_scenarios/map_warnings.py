@@ -38,9 +38,9 @@ def given_intrinsic_map(p2p: np.ndarray):
         correspondence.intrinsic_map = estimated
 
 
-def flared_cap(sphere_co: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """A cap above z = 0.2 about the unit sphere, 6 % out, with its top (z > 0.98) 30 % out: a garment lying
-    around part of the source but, at its top, farther than the surface transfer's distance threshold."""
+def cap_with_pendant() -> tuple[np.ndarray, np.ndarray]:
+    """A cap above z = 0.2 about the unit sphere, 6 % out, and a pendant (a sphere of radius 0.18) hanging 0.8
+    above it: a garment lying around part of the source with a part far beyond the distance threshold."""
     co, faces = scenes.icosphere(4)
     co = co * 1.06
     keep = np.all(co[faces, 2] > 0.2, axis=1)
@@ -48,9 +48,8 @@ def flared_cap(sphere_co: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     remap = -np.ones(len(co), dtype=np.int64)
     remap[used] = np.arange(used.size)
     co, faces = co[used], remap[faces[keep]]
-    top = co[:, 2] > 0.98
-    co[top] *= 1.3 / 1.06
-    return co, faces
+    bead, bead_faces = scenes.icosphere(2)
+    return np.vstack([co, bead * 0.18 + [0.0, 0.0, 1.8]]), np.vstack([faces, bead_faces + len(co)])
 
 
 def transfer() -> dict:
@@ -123,8 +122,8 @@ def scenario_warnings(check: Checks) -> None:
         warning = warning_naming(torn, "Target", "the intrinsic map sends neighbouring vertices far apart on")
         assert "of the target's edges: it is torn" in warning, warning
 
-    # A garment looser than the distance threshold at its top: auto takes it for another body, and says so.
-    cap_co, cap_faces = flared_cap(scenes.positions(source))
+    # A garment with a part far beyond the distance threshold: auto takes it for another body, and says so.
+    cap_co, cap_faces = cap_with_pendant()
     garment = scenes.mesh_object("Cape", cap_co, cap_faces.tolist())
     s.map_mode, s.output_suffix = 'AUTO', "_cape"
     scenes.select(source, garment)
