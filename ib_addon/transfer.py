@@ -360,15 +360,7 @@ def transfer_groups(
         raw = target.to_input(finished)
     clock.done()
     report = {
-        "command": "transfer",
-        "parameters": settings.as_dict(),
-        "source_vertices": source.input_vertex_count,
-        "target_vertices": target.input_vertex_count,
-        "basis_size": basis.size,
-        "samples": int(basis.samples.size),
-        "piece_atoms": basis.piece_atoms,
-        "map": {"mode": map_estimate.mode, **map_estimate.quality.as_dict()},
-        "choice": choice_record(map_estimate),
+        **report_head(source, target, settings, map_estimate, basis.size, int(basis.samples.size), basis.piece_atoms),
         "output_rule": settings.output_rule,
         "skin": skin_figures,
         "seconds": clock.seconds,
@@ -393,6 +385,23 @@ def transfer_groups(
                        trust=None if trust is None else target.to_input(trust))
 
 
+def report_head(source: Shape, target: Shape, settings: Settings, estimate: MapEstimate, basis_size: int,
+                samples: int, piece_atoms: int) -> dict:
+    """What every transfer report opens with: the command, its parameters, the meshes' sizes, the basis, and the
+    map with its figures and the reason it was chosen."""
+    return {
+        "command": "transfer",
+        "parameters": settings.as_dict(),
+        "source_vertices": source.input_vertex_count,
+        "target_vertices": target.input_vertex_count,
+        "basis_size": basis_size,
+        "samples": samples,
+        "piece_atoms": piece_atoms,
+        "map": {"mode": estimate.mode, **estimate.quality.as_dict()},
+        "choice": choice_record(estimate),
+    }
+
+
 def choice_doubt(estimate: MapEstimate) -> str:
     """Auto's doubt about its own choice (:attr:`~ib_addon.map_choice.MapChoice.doubt`), or ""."""
     return estimate.choice.doubt if estimate.choice is not None else ""
@@ -415,15 +424,7 @@ def surface_result(source: Shape, target: Shape, names: list[str], values: np.nd
         weights = np.clip(target.to_input(finished), 0.0, 1.0)
     clock.done()
     report = {
-        "command": "transfer",
-        "parameters": settings.as_dict(),
-        "source_vertices": source.input_vertex_count,
-        "target_vertices": target.input_vertex_count,
-        "basis_size": 0,
-        "samples": 0,
-        "piece_atoms": 0,
-        "map": {"mode": estimate.mode, **estimate.quality.as_dict()},
-        "choice": choice_record(estimate),
+        **report_head(source, target, settings, estimate, 0, 0, 0),
         "output_rule": "surface",
         "surface": {**result.figures, "smoothing": estimate.surface.options.smoothing,
                     "flipped_normals": estimate.surface.options.flipped_normals},

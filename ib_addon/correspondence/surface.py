@@ -16,6 +16,9 @@ from .estimate import AutoChoice, MapEstimate, MapQuality
 
 #: :func:`closest_on` kept per target shape and source geometry, for as long as the target lives.
 _CLOSEST: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+#: :func:`around_choice`'s figures per target shape, source geometry and options: the command line asks for
+#: them before choosing whether to compute spectra, then the automatic mode asks again.
+_AROUND: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
 def geometry_key(shape) -> str:
@@ -39,7 +42,11 @@ def around_choice(source, target, options: SurfaceOptions | None = None) -> tupl
     """``MapChoice("surface", …)`` when the target lies around part of the source
     (:attr:`map_choice.AroundFigures.lies_around`), else None; and the figures that decided it."""
     options = options or SurfaceOptions()
-    figures = around_figures(source, target, options, closest_on(source, target))
+    kept = _AROUND.setdefault(target, {})
+    key = (geometry_key(source), options)
+    if key not in kept:
+        kept[key] = around_figures(source, target, options, closest_on(source, target))
+    figures = kept[key]
     if not figures.lies_around:
         return None, figures
     return MapChoice("surface", figures.words(), figures.as_dict()), figures
