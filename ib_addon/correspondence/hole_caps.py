@@ -16,6 +16,7 @@ their openings correspond.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -28,6 +29,9 @@ from ..shape import Shape
 MAX_CAP_RINGS = 24
 #: Smoothing sweeps of a cap's vertices (each the mean of its neighbours, the loop held).
 CAP_SMOOTHING_SWEEPS = 30
+
+#: Each closed shape's loop and cap vertices (:func:`closed_rims`), for as long as the shape lives.
+_RIMS: "weakref.WeakKeyDictionary[Shape, np.ndarray]" = weakref.WeakKeyDictionary()
 
 
 @dataclass(frozen=True)
@@ -173,7 +177,14 @@ def capped(shape: Shape) -> CappedShape | None:
     if count > len(vertices):
         nearest[len(vertices):] = cKDTree(vertices).query(all_points[len(vertices):], k=1)[1]
     closed = Shape(all_points, np.vstack(triangles), weld=False)
+    _RIMS[closed] = np.unique(np.concatenate([*loops, np.arange(len(vertices), count)]))
     return CappedShape(closed, len(vertices), count - len(vertices), nearest, len(loops))
+
+
+def closed_rims(shape: Shape) -> np.ndarray:
+    """The vertices of the loops :func:`capped` closed on ``shape`` and of their caps (none for any other shape):
+    where a cut-off limb ends, so where no extremity of the whole body is."""
+    return _RIMS.get(shape, np.zeros(0, dtype=np.int64))
 
 
 @dataclass(frozen=True)

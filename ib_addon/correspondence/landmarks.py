@@ -17,6 +17,7 @@ import numpy as np
 from ..errors import InputError
 from ..shape import Shape
 from .extremities import extremities, paired_extremities
+from .hole_caps import closed_rims
 
 #: Default prefix of the vertex groups that mark landmarks.
 LANDMARK_PREFIX = "landmark"
@@ -151,7 +152,25 @@ def automatic_landmarks(source: Shape, target: Shape, p2p: np.ndarray) -> np.nda
     """
     source_tips, radius = shape_extremities(source)
     target_tips, _ = shape_extremities(target)
+    source_tips, target_tips = tips_off_rims(source, source_tips, radius), tips_off_rims(target, target_tips, radius)
     return paired_extremities(source.graph, source_tips, target_tips, p2p, radius)
+
+
+#: An extremity within this share of the extremities' radius of a closed hole's rim is the end of a cut-off limb.
+RIM_TIP_SHARE = 0.25
+
+
+def tips_off_rims(shape: Shape, tips: np.ndarray, radius: float) -> np.ndarray:
+    """The extremities farther than ``RIM_TIP_SHARE · radius`` along the edges from every vertex of the loops
+    closed on the shape and their caps (:func:`.hole_caps.closed_rims`). A forearm whose hand was cut off ends
+    at its rim, and pairing that end with the other body's hand tip would pin the forearm onto the hand."""
+    rims = closed_rims(shape)
+    if rims.size == 0 or tips.size == 0:
+        return tips
+    from scipy.sparse.csgraph import dijkstra
+
+    distance = dijkstra(shape.graph, directed=True, indices=rims, min_only=True, limit=RIM_TIP_SHARE * radius)
+    return tips[~np.isfinite(distance[tips])]
 
 
 def local_landmarks(source: Shape, target: Shape, pairs: np.ndarray, source_keep: np.ndarray, target_keep: np.ndarray) -> np.ndarray:
