@@ -51,8 +51,9 @@ def boundary_loops(faces: np.ndarray) -> list[np.ndarray]:
     """The closed loops of boundary edges (edges of one triangle), each as vertices in the order of its
     triangles' half-edges ``a → b``. A vertex where several loops meet ends the walk; open chains are dropped."""
     half = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2).astype(np.int64)
-    key = np.sort(half, axis=1)
-    _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    count = int(half.max()) + 1 if half.size else 0
+    key = np.minimum(half[:, 0], half[:, 1]) * count + np.maximum(half[:, 0], half[:, 1])
+    _, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
     boundary = half[counts[inverse.reshape(-1)] == 1]
     if boundary.size == 0:
         return []
