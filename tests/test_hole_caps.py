@@ -83,7 +83,8 @@ def test_a_holed_posed_body_keeps_its_parts_and_sides(holed_body):
     mirrored = np.mean([predicted[v] == other_side[target_labels[v]] for v in np.flatnonzero(sided)])
     assert np.mean(predicted == target_labels) > 0.93, np.mean(predicted == target_labels)
     assert mirrored < 0.02, mirrored
-    assert estimate.quality.holes_closed.target_loops == 1 and estimate.quality.holes_closed.source_loops == 0
+    assert estimate.quality.scan.target_loops == 1 and estimate.quality.scan.source_loops == 0
+    assert estimate.quality.scan.smoothed is None
 
 
 def test_the_end_of_a_cut_off_forearm_is_no_landmark_tip():

@@ -84,7 +84,7 @@ from .options import (
 from .quality import COLLAPSED_COVERAGE, SPATIAL_GAP_WARNING, TORN_WARNING, map_quality, map_warning, torn_share
 from .spatial import common_placement, spatial_map, surfaces_overlap
 from .surface import around_choice, surface_estimate
-from .hole_caps import capped_intrinsic_map
+from .scan_shapes import prepared_intrinsic_map
 from .placed_sides import swap_by_placement
 from .symmetry import side_report, swapped_estimate
 
@@ -169,7 +169,7 @@ def chosen_estimate(
     if mode == "spatial":
         return spatial_map(source, target, k_source, k_target, align, refine)
     if mode == "intrinsic":
-        return capped_intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
+        return prepared_intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
     if mode == "surface":
         return surface_estimate(source, target, k_source, k_target, surface)
     # auto
@@ -199,7 +199,7 @@ def chosen_estimate(
         ))
         estimate.choice = MapChoice("spatial", "the surfaces overlap at unit area about their centroids", placed.as_dict())
         return estimate
-    estimate = capped_intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
+    estimate = prepared_intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
     if landmarks is None or not np.size(landmarks):  # the meshes' shared axes decide the side (.placed_sides)
         estimate = swap_by_placement(source, target, estimate, k_source, k_target)
     estimate.quality = replace(estimate.quality, auto=AutoChoice("surfaces apart", figures, placed=placed))

@@ -141,8 +141,8 @@ class MapQuality:
     (:func:`.symmetry.swapped_estimate`). ``second_estimate``: how the automatic landmarks' second estimate ran
     (``"pinned tips"``, :mod:`.pinned_tips`, or ``"full"``). ``sides_by_placement``: left and right swapped by
     the automatic mode itself where the meshes' shared axes doubted them (:class:`.placed_sides.SideDecision`).
-    ``holes_closed``: the boundary loops closed on one side before the intrinsic estimate
-    (:class:`.hole_caps.ClosedHoles`). ``auto``: why the automatic mode chose.
+    ``scan``: a partial or rough side prepared before the intrinsic estimate (smoothed, its holes closed:
+    :class:`.scan_shapes.ScanPreparation`). ``auto``: why the automatic mode chose.
     """
 
     mean_gap: float | None = None
@@ -167,7 +167,7 @@ class MapQuality:
     sides_swapped: float | None = None
     second_estimate: str | None = None
     sides_by_placement: object | None = None
-    holes_closed: object | None = None
+    scan: object | None = None
     auto: AutoChoice | None = None
 
     @classmethod

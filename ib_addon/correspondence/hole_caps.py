@@ -9,7 +9,7 @@ right, 0.975 on the same body without the hole). When one shape is closed
 and the other has boundary loops, each loop is closed by a cap
 (:func:`loop_cap`: rings shrinking towards the loop's centroid, smoothed),
 the map is estimated between the closed shapes, and the caps' vertices are
-dropped again (:func:`capped_intrinsic_map`). Two shapes that both have
+dropped again (:func:`.scan_shapes.prepared_intrinsic_map`). Two shapes that both have
 boundaries (garments, open scans of the same kind) are left as they are:
 their openings correspond.
 """
@@ -17,7 +17,7 @@ their openings correspond.
 from __future__ import annotations
 
 import weakref
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -182,26 +182,6 @@ def capped(shape: Shape) -> CappedShape | None:
     return CappedShape(closed, len(vertices), count - len(vertices), nearest, len(loops))
 
 
-def closed_rims(shape: Shape) -> np.ndarray:
-    """The vertices of the loops :func:`capped` closed on ``shape`` and of their caps (none for any other shape):
-    where a cut-off limb ends, so where no extremity of the whole body is."""
-    return _RIMS.get(shape, np.zeros(0, dtype=np.int64))
-
-
-@dataclass(frozen=True)
-class ClosedHoles:
-    """What :func:`capped_intrinsic_map` closed: the loops and cap vertices added to each side."""
-
-    source_loops: int
-    source_cap_vertices: int
-    target_loops: int
-    target_cap_vertices: int
-
-    def as_dict(self) -> dict:
-        return {"source_loops": self.source_loops, "source_cap_vertices": self.source_cap_vertices,
-                "target_loops": self.target_loops, "target_cap_vertices": self.target_cap_vertices}
-
-
 def caps_needed(source: Shape, target: Shape) -> tuple[CappedShape | None, CappedShape | None]:
     """The capped shapes when exactly one side is closed (no boundary loop) and the other has loops, else Nones:
     a hole or a cut-off limb on one side only; openings on both sides (garments) correspond and stay open."""
@@ -211,45 +191,7 @@ def caps_needed(source: Shape, target: Shape) -> tuple[CappedShape | None, Cappe
     return source_capped, target_capped
 
 
-def capped_intrinsic_map(source: Shape, target: Shape, k_source: int, k_target: int, landmarks=None,
-                         options=None, progress=None):
-    """:func:`.intrinsic.intrinsic_map` between the shapes with their holes closed (module docstring).
-
-    When :func:`caps_needed` closes a side, the map ``π'`` is estimated
-    between the closed shapes (the original vertices keep their indices,
-    landmarks too), and the original shapes' map is
-    ``π(t) = nearest(π'(t))`` for every original target vertex t, a source
-    cap vertex replaced by the nearest original vertex; C is rebuilt from π,
-    ``C = Φ_Nᵀ A_N Π Φ_M``, on the original spectra. Else the intrinsic map
-    as it is.
-    """
-    from ..maps import functional_map_from_p2p
-    from .intrinsic import intrinsic_map, triangle_pull_back
-    from .landmarks import validate_landmarks
-    from .options import IntrinsicOptions
-
-    options = IntrinsicOptions() if options is None else options
-    source_capped, target_capped = caps_needed(source, target)
-    if source_capped is None and target_capped is None:
-        return intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
-    pairs = None
-    if landmarks is not None and np.size(landmarks):
-        pairs = validate_landmarks(landmarks, source.input_vertex_count, target.input_vertex_count)
-        pairs = np.stack([source.mesh.active_of_input[pairs[:, 0]], target.mesh.active_of_input[pairs[:, 1]]], axis=1)
-        pairs = pairs[(pairs >= 0).all(axis=1)]
-    closed_source = source if source_capped is None else source_capped.shape
-    closed_target = target if target_capped is None else target_capped.shape
-    estimate = intrinsic_map(closed_source, closed_target, k_source, k_target, pairs, options, progress)
-    nearest = np.arange(source.vertex_count) if source_capped is None else source_capped.nearest_original
-    p2p = nearest[estimate.point_map[: target.vertex_count]]
-    phi_m, phi_n = source.spectrum(k_source).eigenvectors, target.spectrum(k_target).eigenvectors
-    functional_map = functional_map_from_p2p(phi_n, target.mass, phi_m, p2p)
-    pull_back = None
-    if options.pull_back_in_triangles:
-        pull_back = triangle_pull_back(source, target, p2p, k_source, k_target, functional_map)
-    holes = ClosedHoles(
-        0 if source_capped is None else source_capped.loops, 0 if source_capped is None else source_capped.cap_count,
-        0 if target_capped is None else target_capped.loops, 0 if target_capped is None else target_capped.cap_count,
-    )
-    estimate.quality = replace(estimate.quality, holes_closed=holes)
-    return type(estimate)(functional_map, estimate.mode, point_map=p2p, quality=estimate.quality, pull_back=pull_back)
+def closed_rims(shape: Shape) -> np.ndarray:
+    """The vertices of the loops :func:`capped` closed on ``shape`` and of their caps (none for any other shape):
+    where a cut-off limb ends, so where no extremity of the whole body is."""
+    return _RIMS.get(shape, np.zeros(0, dtype=np.int64))
