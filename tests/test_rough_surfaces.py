@@ -6,7 +6,7 @@ import pytest
 from bench import makehuman
 from bench.body_pairs import make_pair, scan_noise
 from ib_addon.correspondence import estimate_map
-from ib_addon.correspondence.rough_surfaces import ROUGH_RATIO, roughness, smoothed_sides, taubin_smoothed
+from ib_addon.correspondence.rough_surfaces import ROUGH_DROP, roughness, smoothed_sides, taubin_smoothed
 from ib_addon.shape import Shape
 
 
@@ -17,7 +17,10 @@ def test_scan_noise_is_found_rough_and_smoothed_back():
     noisy = Shape(scan_noise(np.array(body.vertices), faces, seed=1), faces)
     clean_roughness = roughness(clean.mesh.vertices, faces)
     noisy_roughness = roughness(noisy.mesh.vertices, faces)
-    assert 4 < clean_roughness < 12 and noisy_roughness > ROUGH_RATIO * clean_roughness
+    assert 4 < clean_roughness < 12 and noisy_roughness > 2 * clean_roughness
+    # smoothing takes the noise away, and little of a clean body's angles (its curvature)
+    assert roughness(taubin_smoothed(noisy.mesh.vertices, faces), faces) < ROUGH_DROP * noisy_roughness
+    assert roughness(taubin_smoothed(clean.mesh.vertices, faces), faces) > 0.8 * clean_roughness
     assert smoothed_sides(clean, clean) == (None, None)
     source_side, target_side = smoothed_sides(clean, noisy)
     assert source_side is None and target_side.vertex_count == noisy.vertex_count
@@ -33,6 +36,14 @@ def test_scan_noise_is_found_rough_and_smoothed_back():
     assert gap(taubin_smoothed(noisy_points, faces)) < 0.75 * gap(noisy_points)  # nearer the body the scan samples
     source_side, target_side = smoothed_sides(noisy, clean)
     assert target_side is None and source_side is not None
+
+
+def test_a_coarse_clean_mesh_is_not_taken_for_noise():
+    import trimesh
+
+    for subdivisions in (1, 2, 4):  # 42 to 2562 vertices: the angles grow as the mesh coarsens, and are no noise
+        sphere = trimesh.creation.icosphere(subdivisions=subdivisions)
+        assert smoothed_sides(Shape(sphere.vertices, sphere.faces), Shape(sphere.vertices, sphere.faces)) == (None, None)
 
 
 @pytest.fixture(scope="module")

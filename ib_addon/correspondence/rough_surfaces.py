@@ -7,10 +7,14 @@ point map suffers (``bench bodies``, a woman with 2 mm of noise along the
 normal: 0.896 of the first map's parts right against 0.972 without the
 noise). Roughness is measured by the median dihedral angle between
 neighbouring triangles (:func:`roughness`: about 8° on the bundled body's
-subjects, 28° with that noise); a side more than ``ROUGH_RATIO`` times as
-rough as the other is smoothed (:func:`taubin_smoothed`) before the
-estimate. Only the estimate sees the smoothed vertices: the vertex indices
-are the same, and the map is read on the shape as given.
+subjects, 28° with that noise). Noise is what a little smoothing
+(:func:`taubin_smoothed`) takes away, where a clean mesh's angles are its
+curvature at its own resolution and stay: a side whose roughness falls
+below ``ROUGH_DROP`` of itself when smoothed is a noisy scan (0.32 with
+that noise; 0.81–0.97 on the benchmark's clean, decimated, voxel-remeshed
+and clustered bodies), and the estimate sees it smoothed. Only the
+estimate does: the vertex indices are the same, and the map is read on
+the shape as given.
 """
 
 from __future__ import annotations
@@ -20,8 +24,8 @@ import scipy.sparse as sp
 
 from ..shape import Shape
 
-#: A side whose median dihedral angle is more than this many times the other side's is smoothed.
-ROUGH_RATIO = 2.0
+#: A side whose median dihedral angle falls below this share of itself when smoothed is a noisy scan.
+ROUGH_DROP = 0.5
 #: Taubin smoothing: steps ``x ← x + λ L x`` then ``x ← x + μ L x``, this many pairs.
 TAUBIN_STEPS = 10
 TAUBIN_LAMBDA = 0.5
@@ -60,14 +64,16 @@ def taubin_smoothed(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return points
 
 
+def smoothed_if_noisy(shape: Shape) -> Shape | None:
+    """The shape smoothed (:func:`taubin_smoothed`; a new shape, the same vertex indices and triangles) when the
+    smoothing brings its :func:`roughness` below ``ROUGH_DROP`` of what it was, else None."""
+    vertices, faces = shape.mesh.vertices, shape.mesh.faces
+    smoothed = taubin_smoothed(vertices, faces)
+    if roughness(smoothed, faces) >= ROUGH_DROP * roughness(vertices, faces):
+        return None
+    return Shape(smoothed, faces, weld=False)
+
+
 def smoothed_sides(source: Shape, target: Shape) -> tuple[Shape | None, Shape | None]:
-    """The rougher side smoothed (:func:`taubin_smoothed`, a new shape with the same vertex indices) when it is
-    more than ``ROUGH_RATIO`` times as rough (:func:`roughness`) as the other, else None for it."""
-    rough_source = roughness(source.mesh.vertices, source.mesh.faces)
-    rough_target = roughness(target.mesh.vertices, target.mesh.faces)
-    smooth = lambda shape: Shape(taubin_smoothed(shape.mesh.vertices, shape.mesh.faces), shape.mesh.faces, weld=False)
-    if rough_target > ROUGH_RATIO * rough_source:
-        return None, smooth(target)
-    if rough_source > ROUGH_RATIO * rough_target:
-        return smooth(source), None
-    return None, None
+    """Each side smoothed when it is a noisy scan (:func:`smoothed_if_noisy`), else None for it."""
+    return smoothed_if_noisy(source), smoothed_if_noisy(target)

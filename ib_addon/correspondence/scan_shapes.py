@@ -4,11 +4,11 @@ A scan of a body is often partial (a hole, a missing hand) and rough (scan
 noise), where the rigged source is closed and smooth; both change the
 Laplacian's spectrum and the descriptors of the whole body, not only
 where the scan differs. :func:`prepared_intrinsic_map` estimates the map
-between prepared copies: a side much rougher than the other smoothed
-(:mod:`.rough_surfaces`), then a side with holes where the other has none
+between prepared copies: a noisy side smoothed (:mod:`.rough_surfaces`),
+then a side with holes where the other has none
 closed (:mod:`.hole_caps`). The copies keep every original vertex at its
 index; the map is read back onto the shapes as given. Pairs that need
-neither (both closed and alike in roughness, or both open: garments) run
+neither (both closed and clean, or both open and clean: garments) run
 the intrinsic map as it is.
 """
 
@@ -30,7 +30,8 @@ from .rough_surfaces import smoothed_sides
 
 @dataclass(frozen=True)
 class ScanPreparation:
-    """What :func:`prepared_intrinsic_map` did to each side: ``smoothed`` (``"source"``, ``"target"`` or None),
+    """What :func:`prepared_intrinsic_map` did to each side: ``smoothed`` (``"source"``, ``"target"``, ``"both"``
+    or None),
     and the boundary loops closed and cap vertices added on each side."""
 
     smoothed: str | None = None
@@ -90,7 +91,8 @@ def prepared_intrinsic_map(
     if options.pull_back_in_triangles:
         pull_back = triangle_pull_back(source, target, p2p, k_source, k_target, functional_map)
     preparation = ScanPreparation(
-        "source" if smooth_source is not None else "target" if smooth_target is not None else None,
+        {(True, False): "source", (False, True): "target", (True, True): "both"}.get(
+            (smooth_source is not None, smooth_target is not None)),
         0 if source_capped is None else source_capped.loops, 0 if source_capped is None else source_capped.cap_count,
         0 if target_capped is None else target_capped.loops, 0 if target_capped is None else target_capped.cap_count,
     )
