@@ -108,3 +108,24 @@ def test_the_end_of_a_cut_off_forearm_is_no_landmark_tip():
     whole = Shape(body.vertices, faces)
     whole_tips, whole_radius = shape_extremities(whole)
     assert np.array_equal(tips_off_rims(whole, whole_tips, whole_radius), whole_tips)
+
+
+def test_landmarks_on_a_holed_target_reach_the_closed_copy_and_loose_ones_are_refused():
+    from ib_addon.correspondence.scan_shapes import prepared_intrinsic_map
+    from ib_addon.errors import InputError
+
+    sphere, holed = holed_sphere()
+    # the holed sphere as the source, its vertices moved a little (another shape), the sphere's nearest vertices
+    # to three of them as the target's landmarks
+    from scipy.spatial import cKDTree
+
+    chosen = np.array([0, 40, 200])
+    nearest = cKDTree(sphere.mesh.vertices).query(holed.mesh.vertices[chosen])[1]
+    pairs = np.stack([chosen, nearest], axis=1)
+    estimate = prepared_intrinsic_map(holed, sphere, 20, 20, pairs)
+    assert estimate.quality.scan.source_loops == 1 and estimate.quality.landmarks == 3
+    assert estimate.point_map.shape == (sphere.vertex_count,) and estimate.point_map.max() < holed.vertex_count
+    assert np.array_equal(estimate.point_map[nearest], chosen)  # the landmarks hold on the map read back
+    loose = Shape(np.vstack([holed.mesh.vertices, [[5.0, 5.0, 5.0]]]), holed.mesh.faces)
+    with pytest.raises(InputError, match="not on the mesh's largest connected piece"):
+        prepared_intrinsic_map(loose, sphere, 20, 20, np.array([[loose.input_vertex_count - 1, 0]]))

@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..errors import InputError
 from ..maps import functional_map_from_p2p
 from ..shape import Shape
 from .estimate import MapEstimate, ProgressCallback
@@ -51,12 +52,18 @@ class ScanPreparation:
 
 def active_landmarks(source: Shape, target: Shape, landmarks) -> np.ndarray | None:
     """Landmark pairs of input vertices as pairs of active vertices (the prepared shapes' input vertices);
-    None without landmarks. Checked first (:func:`.landmarks.validate_landmarks`)."""
+    None without landmarks. Checked first (:func:`.landmarks.validate_landmarks`); a landmark on a loose vertex
+    is an :class:`InputError`, as in :func:`.landmarks.local_landmarks`."""
     if landmarks is None or not np.size(landmarks):
         return None
     pairs = validate_landmarks(landmarks, source.input_vertex_count, target.input_vertex_count)
     active = np.stack([source.mesh.active_of_input[pairs[:, 0]], target.mesh.active_of_input[pairs[:, 1]]], axis=1)
-    return active[(active >= 0).all(axis=1)]
+    for column, side in ((0, "source"), (1, "target")):
+        loose = np.flatnonzero(active[:, column] < 0)
+        if loose.size:
+            raise InputError(f"landmark {side} vertex {int(pairs[loose[0], column])} is not on the mesh's largest "
+                             "connected piece")
+    return active
 
 
 def prepared_intrinsic_map(
