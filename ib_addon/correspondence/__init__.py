@@ -169,7 +169,7 @@ def chosen_estimate(
     if mode == "spatial":
         return spatial_map(source, target, k_source, k_target, align, refine)
     if mode == "intrinsic":
-        return prepared_intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
+        return prepared_intrinsic_map(source, target, k_source, k_target, landmarks, options, progress, intrinsic_map)
     if mode == "surface":
         return surface_estimate(source, target, k_source, k_target, surface)
     # auto
@@ -199,7 +199,7 @@ def chosen_estimate(
         ))
         estimate.choice = MapChoice("spatial", "the surfaces overlap at unit area about their centroids", placed.as_dict())
         return estimate
-    estimate = prepared_intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
+    estimate = prepared_intrinsic_map(source, target, k_source, k_target, landmarks, options, progress, intrinsic_map)
     if landmarks is None or not np.size(landmarks):  # the meshes' shared axes decide the side (.placed_sides)
         estimate = swap_by_placement(source, target, estimate, k_source, k_target)
     estimate.quality = replace(estimate.quality, auto=AutoChoice("surfaces apart", figures, placed=placed))

@@ -15,6 +15,7 @@ the intrinsic map as it is.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Callable
 
 import numpy as np
 
@@ -69,8 +70,10 @@ def active_landmarks(source: Shape, target: Shape, landmarks) -> np.ndarray | No
 def prepared_intrinsic_map(
     source: Shape, target: Shape, k_source: int, k_target: int, landmarks: np.ndarray | None = None,
     options: IntrinsicOptions = IntrinsicOptions(), progress: ProgressCallback | None = None,
+    estimator: Callable[..., MapEstimate] = intrinsic_map,
 ) -> MapEstimate:
-    """:func:`.intrinsic.intrinsic_map` between the prepared sides (module docstring).
+    """``estimator`` (:func:`.intrinsic.intrinsic_map`, the one the package names) between the prepared sides
+    (module docstring).
 
     With a side prepared, the map ``π'`` is estimated between the prepared
     copies, and the shapes' own map is ``π(t) = near(π'(t))`` for every
@@ -83,13 +86,13 @@ def prepared_intrinsic_map(
     prepared_target = target if smooth_target is None else smooth_target
     source_capped, target_capped = caps_needed(prepared_source, prepared_target)
     if smooth_source is None and smooth_target is None and source_capped is None and target_capped is None:
-        return intrinsic_map(source, target, k_source, k_target, landmarks, options, progress)
+        return estimator(source, target, k_source, k_target, landmarks, options, progress)
     if source_capped is not None:
         prepared_source = source_capped.shape
     if target_capped is not None:
         prepared_target = target_capped.shape
     pairs = active_landmarks(source, target, landmarks)
-    estimate = intrinsic_map(prepared_source, prepared_target, k_source, k_target, pairs, options, progress)
+    estimate = estimator(prepared_source, prepared_target, k_source, k_target, pairs, options, progress)
     near = np.arange(source.vertex_count) if source_capped is None else source_capped.nearest_original
     p2p = near[estimate.point_map[: target.vertex_count]]
     phi_m, phi_n = source.spectrum(k_source).eigenvectors, target.spectrum(k_target).eigenvectors
