@@ -65,7 +65,7 @@ def test_caps_are_needed_only_when_one_side_is_closed():
 def holed_body():
     """The bundled body at rest, and a strong girl with her arms up and a hole in the back (about 360
     vertices; ``bench bodies``' partial pair, its vertex order shuffled): without the cap, the first point map
-    sends her right hand onto a foot (0.64 of the parts right) and the end result has 0.74 right."""
+    sends her right hand onto a foot, and the map here has 0.78 of the parts right."""
     pair = make_pair("partial", ("base", None), ("girl_strong", "arms_up"), "hole", seed=3)
     source = Shape(pair.source_vertices, pair.source_faces)
     return source, Shape(pair.target_vertices, pair.target_faces), pair.source_labels, pair.target_labels
