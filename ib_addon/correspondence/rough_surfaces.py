@@ -32,21 +32,28 @@ TAUBIN_LAMBDA = 0.5
 TAUBIN_MU = -0.53
 
 
-def roughness(vertices: np.ndarray, faces: np.ndarray) -> float:
-    """The median over interior edges of the angle (degrees) between the two triangles' normals,
-    ``θ_e = arccos(n_a · n_b)``."""
-    normals = np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]], vertices[faces[:, 2]] - vertices[faces[:, 0]])
-    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+def neighbouring_faces(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The two triangles ``(a, b)`` of every interior edge (an edge of exactly two triangles keeps its first
+    two), found once per mesh by sorting the half-edges' codes."""
     half = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2).astype(np.int64)
     owner = np.repeat(np.arange(len(faces)), 3)
-    key = np.minimum(half[:, 0], half[:, 1]) * len(vertices) + np.maximum(half[:, 0], half[:, 1])
+    count = int(half.max()) + 1 if half.size else 0
+    key = np.minimum(half[:, 0], half[:, 1]) * count + np.maximum(half[:, 0], half[:, 1])
     order = np.argsort(key, kind="stable")
     pairs = np.flatnonzero(key[order][1:] == key[order][:-1])
-    if pairs.size == 0:
+    return owner[order[pairs]], owner[order[pairs + 1]]
+
+
+def roughness(vertices: np.ndarray, faces: np.ndarray, neighbours: tuple[np.ndarray, np.ndarray] | None = None) -> float:
+    """The median over interior edges of the angle (degrees) between the two triangles' normals,
+    ``θ_e = arccos(n_a · n_b)`` (``neighbours``: :func:`neighbouring_faces`, found when not given)."""
+    a, b = neighbouring_faces(faces) if neighbours is None else neighbours
+    if a.size == 0:
         return 0.0
-    a, b = owner[order[pairs]], owner[order[pairs + 1]]
+    normals = np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]], vertices[faces[:, 2]] - vertices[faces[:, 0]])
+    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
     cosine = np.clip(np.einsum("ij,ij->i", normals[a], normals[b]), -1.0, 1.0)
-    return float(np.degrees(np.median(np.arccos(cosine))))
+    return float(np.degrees(np.arccos(np.median(cosine))))  # arccos decreases: the median angle's cosine
 
 
 def taubin_smoothed(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -68,8 +75,9 @@ def smoothed_if_noisy(shape: Shape) -> Shape | None:
     """The shape smoothed (:func:`taubin_smoothed`; a new shape, the same vertex indices and triangles) when the
     smoothing brings its :func:`roughness` below ``ROUGH_DROP`` of what it was, else None."""
     vertices, faces = shape.mesh.vertices, shape.mesh.faces
+    neighbours = neighbouring_faces(faces)
     smoothed = taubin_smoothed(vertices, faces)
-    if roughness(smoothed, faces) >= ROUGH_DROP * roughness(vertices, faces):
+    if roughness(smoothed, faces, neighbours) >= ROUGH_DROP * roughness(vertices, faces, neighbours):
         return None
     return Shape(smoothed, faces, weld=False)
 
