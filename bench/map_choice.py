@@ -11,7 +11,8 @@ rigger wants for it (``want``):
 - a body part (the left leg, the head) and partial scans (the front half,
   the upper body, with scan noise), as placed: ``surface``;
 - whole bodies posed (the poses of :mod:`bench.makehuman`, and subjects of
-  :mod:`bench.subjects` posed): ``intrinsic``;
+  :mod:`bench.subjects` posed; the children and the short man in every
+  pose, standing inside the source's place): ``intrinsic``;
 - other characters at rest (:mod:`bench.variants` seeds, and subjects of
   :mod:`bench.subjects`): ``intrinsic``;
 - remeshed copies (subdivided, scan noise; Blender's decimate and voxel
@@ -22,7 +23,8 @@ remeshed), so the identity never applies. Columns: the share of the
 target's area farther than the surface transfer's threshold from the
 source (``outside``), the share of the source's area farther than it from
 the target (``uncovered``), their ratio (:attr:`map_choice.AroundFigures.lies_around`),
-the mean and largest gap between the surfaces relative to √area (``mean
+the share of the target near the source and facing as it does there
+(``facing``), the mean and largest gap between the surfaces relative to √area (``mean
 gap``, ``max gap``, :func:`correspondence.spatial.surfaces_overlap`), and
 the map ``auto`` takes.
 """
@@ -73,10 +75,14 @@ def cases(body, use_blender: bool, quick: bool):
     poses = ("arms_down", "head_turned") if quick else tuple(POSES)
     for pose in poses:
         yield "posed", f"body {pose}", "intrinsic", *subdivided(makehuman.pose_body(body, POSES[pose]), body.faces)
-    subject_names = () if quick else ("woman", "man_heavy", "girl_thin", "old_man")
+    subject_names = () if quick else tuple(s.name for s in subjects.SUBJECTS)
     for i, name in enumerate(subject_names):
         pose = body_pairs.POSE_NAMES[i % len(body_pairs.POSE_NAMES)]
         yield "posed", f"{name} {pose}", "intrinsic", *subdivided(body_pairs.posed(name, pose), body.faces)
+    small = () if quick else ("girl_thin", "boy_heavy", "girl_strong", "man_thin_short")
+    for name in small:  # smaller bodies standing inside the source's place, in every pose
+        for pose in body_pairs.POSE_NAMES:
+            yield "small", f"{name} {pose}", "intrinsic", *subdivided(body_pairs.posed(name, pose), body.faces)
     for seed in ((1,) if quick else (1, 2, 3, 4)):
         yield "character", f"variant {seed}", "intrinsic", *subdivided(variants.subject_variant(body, seed=seed), body.faces)
     for name in subject_names:
@@ -103,7 +109,8 @@ def figures_of(source: Shape, target: Shape) -> dict:
     else:
         auto = "spatial" if common_placement(source, target)[0] is not None else "intrinsic"
     ratio = around.uncovered / around.outside if around.outside > 0 else float("inf") if around.uncovered > 0 else float("nan")
-    return {"outside": around.outside, "uncovered": around.uncovered, "ratio": ratio, "mean_gap": gaps.mean_gap,
+    return {"outside": around.outside, "uncovered": around.uncovered, "ratio": ratio, "facing": around.facing,
+            "mean_gap": gaps.mean_gap,
             "max_gap": gaps.max_gap, "auto": auto}
 
 
@@ -115,13 +122,13 @@ def main(argv=None) -> int:
     body = load_body()
     source = Shape(body.vertices, body.faces)
     use_blender = not args.no_blender and garments.blender_available()
-    print(f"{'family':<10} {'target':<24} {'want':<10} {'outside':>7} {'uncovered':>9} {'ratio':>7} {'mean gap':>9} "
+    print(f"{'family':<10} {'target':<24} {'want':<10} {'outside':>7} {'uncovered':>9} {'ratio':>7} {'facing':>7} {'mean gap':>9} "
           f"{'max gap':>8}  auto")
     wrong = 0
     for family, name, want, vertices, faces in cases(body, use_blender, args.quick):
         f = figures_of(source, Shape(vertices, faces))
         wrong += f["auto"] != want
-        print(f"{family:<10} {name:<24} {want:<10} {f['outside']:7.3f} {f['uncovered']:9.3f} {f['ratio']:7.1f} {f['mean_gap']:9.5f} "
+        print(f"{family:<10} {name:<24} {want:<10} {f['outside']:7.3f} {f['uncovered']:9.3f} {f['ratio']:7.1f} {f['facing']:7.3f} {f['mean_gap']:9.5f} "
               f"{f['max_gap']:8.4f}  {f['auto']}{'' if f['auto'] == want else '  <- not ' + want}", flush=True)
     print(f"{wrong} targets where auto takes another map than wanted")
     return 0

@@ -13,8 +13,15 @@ t of the source, and the source's area the target leaves *uncovered*
 and little of itself outside; a posed body has its moved limbs outside on
 both sides alike (the arm that moved is outside on the target, and where it
 was is uncovered on the source); another character at rest covers all of
-the source. The test (:attr:`AroundFigures.lies_around`):
-``uncovered ≥ UNCOVERED_SHARE`` and ``uncovered ≥ OUTSIDE_RATIO · outside``.
+the source. A smaller body standing inside the source (a child in an
+adult's place) is near the source almost everywhere and leaves its limbs
+uncovered, as a garment would, but it does not follow the source's
+surface: its head lies in the source's chest, its arms across the
+source's. So a third share tells it apart: how much of the target's area
+is near *and* faces the way the source does there (``facing``, what the
+surface transfer would accept). The test
+(:attr:`AroundFigures.lies_around`): ``uncovered ≥ UNCOVERED_SHARE``,
+``uncovered ≥ OUTSIDE_RATIO · outside`` and ``facing ≥ FACING_SHARE``.
 The thresholds lie in the middle of the gaps measured by
 ``python -m bench map_choice`` (docs/rigging.md).
 """
@@ -26,12 +33,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .alignment import SurfaceIndex, SurfacePoints
-from .surface_transfer import SurfaceOptions, bounding_diagonal, closest_matches, input_points
+from .surface_transfer import SurfaceOptions, bounding_diagonal, closest_matches, input_points, normal_agreement
 
 #: A target lies around part of the source when it leaves at least this share of the source's area uncovered …
 UNCOVERED_SHARE = 0.025
 #: … and at least this many times the share of its own area that lies outside the threshold.
 OUTSIDE_RATIO = 10.0
+#: … and when at least this share of its area lies near the source and faces as the source does there. Garments,
+#: parts and scans measure at least 0.45 (a scan with noise; loose garments 0.52 and more), children and small
+#: bodies standing inside the bundled body at most 0.26 (``python -m bench map_choice``).
+FACING_SHARE = 0.35
 #: A target that auto takes for another body, but that leaves at least ``UNCOVERED_SHARE`` of the source
 #: uncovered and this many times the share of its own area outside, is in doubt: it may be a loose garment.
 #: Bodies measure at most 4.6 (a thin girl at rest; posed bodies at most 1.9, a posed body with a hole in the
@@ -68,7 +79,10 @@ class AroundFigures:
     ``share``: share of the target's area within ``threshold`` of the source surface; ``distance``: the
     distance within which that share lies (the area-weighted quantile of the distances at ``share``);
     ``threshold``: the surface transfer's distance threshold, ``diagonal`` the source's bounding-box diagonal;
-    ``covered``: the share of the source's area within ``threshold`` of the target surface (the other way).
+    ``covered``: the share of the source's area within ``threshold`` of the target surface (the other way);
+    ``facing``: the share of the target's area within ``threshold`` whose normal also agrees with the
+    source's at the closest point (within the surface transfer's angle): what the surface transfer would
+    accept (:func:`~ib_addon.surface_transfer.normal_agreement`).
     """
 
     share: float
@@ -77,6 +91,7 @@ class AroundFigures:
     diagonal: float
     size_ratio: float
     covered: float = float("nan")
+    facing: float = float("nan")
 
     @property
     def outside(self) -> float:
@@ -94,15 +109,18 @@ class AroundFigures:
 
     @property
     def lies_around(self) -> bool:
-        """``uncovered ≥ UNCOVERED_SHARE`` and ``uncovered ≥ OUTSIDE_RATIO · outside`` (module docstring)."""
-        return self.uncovered >= UNCOVERED_SHARE and self.uncovered >= OUTSIDE_RATIO * self.outside
+        """``uncovered ≥ UNCOVERED_SHARE``, ``uncovered ≥ OUTSIDE_RATIO · outside`` and ``facing ≥ FACING_SHARE``
+        (module docstring)."""
+        return (self.uncovered >= UNCOVERED_SHARE and self.uncovered >= OUTSIDE_RATIO * self.outside
+                and self.facing >= FACING_SHARE)
 
     @property
     def looks_worn(self) -> bool:
-        """Not :attr:`lies_around`, yet ``uncovered ≥ UNCOVERED_SHARE`` and ``uncovered ≥ DOUBT_RATIO · outside``:
-        a target between a posed body and a garment, such as a garment looser than the distance threshold."""
+        """Not :attr:`lies_around`, yet ``uncovered ≥ UNCOVERED_SHARE``, ``uncovered ≥ DOUBT_RATIO · outside``
+        and ``facing ≥ FACING_SHARE``: a target between a posed body and a garment, such as a garment looser
+        than the distance threshold (a body standing inside the source does not face as it does)."""
         return (not self.lies_around and self.uncovered >= UNCOVERED_SHARE
-                and self.uncovered >= DOUBT_RATIO * self.outside)
+                and self.uncovered >= DOUBT_RATIO * self.outside and self.facing >= FACING_SHARE)
 
     def worn_doubt(self) -> str:
         """The warning for a target that :attr:`looks_worn` but was taken for another body."""
@@ -116,6 +134,7 @@ class AroundFigures:
             "around_share": round(self.share, 4), "around_distance": round(self.distance, 6),
             "distance_threshold": round(self.threshold, 6), "source_diagonal": round(self.diagonal, 6),
             "size_ratio": round(self.size_ratio, 4), "covered_share": round(self.covered, 4),
+            "facing_share": round(self.facing, 4),
         }
 
     def words(self, metres: bool = False) -> str:
@@ -154,7 +173,24 @@ def around_figures(source, target, options: SurfaceOptions = SurfaceOptions(), h
     share = float(mass @ (hit.distance <= threshold) / mass.sum())
     distance = weighted_quantile(hit.distance, mass, share) if share > 0 else float(hit.distance.min())
     ratio = bounding_diagonal(input_points(target)) / max(diagonal, 1e-300)
-    return AroundFigures(share, distance, threshold, diagonal, ratio, covered_share(source, target, threshold))
+    facing = facing_share(source, target, hit, threshold, options)
+    return AroundFigures(share, distance, threshold, diagonal, ratio, covered_share(source, target, threshold), facing)
+
+
+def facing_share(source, target, hit: SurfacePoints, threshold: float, options: SurfaceOptions) -> float:
+    """``Σ_{y: d(y) ≤ t, cos θ(y) ≥ cos α} A_y / Σ_y A_y``: the target's area within t of the source whose
+    normal makes at most the surface transfer's angle α with the source's at the closest point
+    (:func:`~ib_addon.surface_transfer.normal_agreement`, a piece wound the other way turned back).
+
+    A garment follows the body it is worn on, so nearly all of it faces the way the body does there; a
+    smaller body standing inside the source is near it too, but its head lies in the source's chest and
+    its limbs across the source's: little of it faces alike.
+    """
+    near = hit.distance <= threshold
+    cosine = normal_agreement(source, target, hit, near, options.flipped_normals)
+    alike = near & (cosine >= np.cos(np.radians(options.angle)))
+    mass = target.mass
+    return float(mass @ alike / max(float(mass.sum()), 1e-300))
 
 
 def covered_share(source, target, threshold: float, samples: int = COVER_SAMPLES) -> float:

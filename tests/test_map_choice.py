@@ -13,7 +13,7 @@ import trimesh
 from ib_addon import Shape
 from ib_addon.correspondence import chosen_estimate
 from ib_addon.correspondence.spatial import AUTO_SPATIAL_MEAN_GAP, surfaces_overlap
-from ib_addon.map_choice import OUTSIDE_RATIO, UNCOVERED_SHARE, around_figures
+from ib_addon.map_choice import FACING_SHARE, OUTSIDE_RATIO, UNCOVERED_SHARE, around_figures
 
 from test_surface_transfer import cap, sphere
 
@@ -106,3 +106,20 @@ def test_auto_warns_when_it_takes_a_loose_garment_for_another_body():
     v, f = elongated(3)
     posed = chosen_estimate(Shape(v, f), Shape(*trimesh.remesh.subdivide(bent(v), f)), 20, 20, "auto")
     assert posed.choice.mode == "intrinsic" and posed.choice.doubt == ""
+
+
+def test_a_child_standing_inside_the_body_is_another_body_not_a_garment():
+    """A thin girl with her arms up, placed where the bundled body stands: near the body on 98 % of her area
+    and leaving a quarter of it uncovered, as a garment would (the shares alone took her for one, and the
+    surface transfer put her head on the body's chest), but only about a fifth of her faces as the body does
+    where she is near it. A shirt cut from the body faces as it does almost everywhere."""
+    from bench import body_pairs, garments, makehuman
+
+    body = makehuman.load_body()
+    source = Shape(body.vertices, body.faces)
+    girl = around_figures(source, Shape(body_pairs.posed("girl_thin", "arms_up"), body.faces))
+    assert girl.uncovered >= UNCOVERED_SHARE and girl.uncovered >= OUTSIDE_RATIO * girl.outside
+    assert girl.facing < FACING_SHARE and not girl.lies_around and not girl.looks_worn
+    shirt = garments.garment_case(body, "shirt", "loose")
+    worn = around_figures(source, Shape(shirt.vertices, shirt.faces))
+    assert worn.facing > 0.9 and worn.lies_around
