@@ -34,6 +34,14 @@ source vertex its point map picks). A result is **mirrored** when more than
 a quarter of the sided parts' vertices land on the same part of the other
 side; the benchmark records whether such a run carried a warning.
 
+The **point map** (ours through ``--p2p-out``, pyFM's own) is scored apart
+(:class:`PointMapFigures`): the share of target vertices matched into
+their true part, the distance on the source between the matched and the
+true vertex (median and 90th percentile, mm), and the share of the wrong
+vertices lying within ``BOUNDARY_BAND_MM`` of a true part boundary. It
+tells a map that shifts the boundaries from one that sends regions astray,
+and the map's own errors from those of the transfer through it.
+
 With the ``speed`` section (full mode, ``--no-speed`` skips it) the same
 comparison runs on pairs of about 7K, 13K and 53K vertices (the body's
 vertex clusters, itself, its Loop subdivision).
@@ -84,6 +92,7 @@ class Run:
     map_mode: str = ""
     status: int = 0
     map_figures: dict = field(default_factory=dict)  # the report's direction, automatic landmarks, orientation, sides
+    point_map: "PointMapFigures | None" = None  # the point map itself against the truth
 
     @property
     def mirrored(self) -> bool:
@@ -93,6 +102,30 @@ class Run:
     def mirror_warned(self) -> bool:
         """Whether the run carried the left/right warning (``ib_addon.correspondence.symmetry.side_warning``)."""
         return any("mirrored" in w or "left and right look swapped" in w for w in self.warnings)
+
+
+@dataclass
+class PointMapFigures:
+    """The point map against the truth: what the transfer of the parts starts from.
+
+    ``accuracy``: share of target vertices whose matched source vertex lies
+    in the vertex's true part (the score a transfer through the map alone
+    would get); ``error_median_mm`` / ``error_p90_mm``: distance on the
+    source between each target vertex's matched source vertex and its true
+    one, ``|x_{p2p(y)} − x_{truth(y)}|``, in mm; ``wrong_near_boundary``:
+    share of the target vertices with a wrong part whose geodesic distance
+    (on the target) to the nearest true part boundary is at most
+    ``BOUNDARY_BAND_MM`` (a shift of the boundaries, not a misplaced region).
+    """
+
+    accuracy: float
+    error_median_mm: float
+    error_p90_mm: float
+    wrong_near_boundary: float
+
+
+#: Width of the band about the true part boundaries of :class:`PointMapFigures` (mm).
+BOUNDARY_BAND_MM = 10.0
 
 
 @dataclass
@@ -129,6 +162,36 @@ def scored(method: str, predicted: np.ndarray, truth: np.ndarray, seconds: float
     return Run(method, float(np.mean(predicted == truth)), seconds, share, parts, **extra)
 
 
+def boundary_distance(vertices: np.ndarray, faces: np.ndarray, labels: np.ndarray) -> np.ndarray:
+    """Per vertex, the edge-graph geodesic distance to the nearest vertex with a neighbour of another label
+    (0 on the boundary itself; inf in a piece without one), in the vertices' units."""
+    from scipy.sparse.csgraph import dijkstra
+
+    from .body_pairs import edge_graph
+
+    graph = edge_graph(vertices, faces)
+    edges = graph.tocoo()
+    border = np.unique(edges.row[labels[edges.row] != labels[edges.col]])
+    if border.size == 0:
+        return np.full(len(vertices), np.inf)
+    return dijkstra(graph, directed=False, indices=border, min_only=True)
+
+
+def point_map_figures(pair: Pair, p2p: np.ndarray, predicted: np.ndarray) -> PointMapFigures:
+    """:class:`PointMapFigures` of the point map ``p2p`` (source vertex of each target vertex) and of the
+    transferred parts ``predicted`` (for the vertices with a wrong part)."""
+    p2p = np.asarray(p2p, dtype=np.int64)
+    error = 1000.0 * np.linalg.norm(pair.source_vertices[p2p] - pair.source_vertices[pair.truth], axis=1)
+    wrong = predicted != pair.target_labels
+    near = boundary_distance(pair.target_vertices, pair.target_faces, pair.target_labels) * 1000.0 <= BOUNDARY_BAND_MM
+    return PointMapFigures(
+        accuracy=round(float(np.mean(pair.source_labels[p2p] == pair.target_labels)), 4),
+        error_median_mm=round(float(np.median(error)), 1),
+        error_p90_mm=round(float(np.percentile(error, 90)), 1),
+        wrong_near_boundary=round(float(near[wrong].mean()), 3) if wrong.any() else 1.0,
+    )
+
+
 def write_inputs(pair: Pair, folder: Path) -> None:
     """The pair's meshes (OBJ), the source's part groups (npz) and landmark file, as a user would have them."""
     makehuman.write_obj(folder / "source.obj", pair.source_vertices, pair.source_faces)
@@ -143,10 +206,10 @@ def run_ours(pair: Pair, folder: Path, with_landmarks: bool, extra: tuple[str, .
     """``python -m ib_addon transfer`` on the written pair, timed as a subprocess; scored from its output."""
     command = [sys.executable, "-m", "ib_addon", "transfer", str(folder / "source.obj"), str(folder / "target.obj"),
                "--groups", str(folder / "parts.npz"), "--out", str(folder / "out.npz"), "--report",
-               str(folder / "report.json"), *extra]
+               str(folder / "report.json"), "--p2p-out", str(folder / "p2p.npy"), *extra]
     if with_landmarks:
         command += ["--landmarks", str(folder / "landmarks.txt")]
-    for stale in ("out.npz", "report.json"):
+    for stale in ("out.npz", "report.json", "p2p.npy"):
         (folder / stale).unlink(missing_ok=True)
     start = time.perf_counter()
     done = subprocess.run(command, capture_output=True, text=True, cwd=REPOSITORY)  # this checkout's ib_addon
@@ -163,8 +226,10 @@ def run_ours(pair: Pair, folder: Path, with_landmarks: bool, extra: tuple[str, .
     quality = report.get("map", {})
     figures = {key: quality[key] for key in ("direction", "automatic_landmarks", "orientation", "coverage") if key in quality}
     figures["sides"] = report.get("sides")
+    point_map = point_map_figures(pair, np.load(folder / "p2p.npy"), predicted)
     return scored(method, predicted, pair.target_labels, seconds, warnings=report.get("warnings", []),
-                  stages=report.get("seconds", {}), map_mode=quality.get("mode", ""), map_figures=figures)
+                  stages=report.get("seconds", {}), map_mode=quality.get("mode", ""), map_figures=figures,
+                  point_map=point_map)
 
 
 def pyfm_available() -> bool:
@@ -194,7 +259,9 @@ def run_pyfm(pair: Pair, with_landmarks: bool) -> Run:
         refined = model.zoomout_refine(nit=16, step=5)
         p2p = model.get_p2p(refined)
     seconds = time.perf_counter() - start
-    return scored("pyFM + 5 lm" if with_landmarks else "pyFM", pair.source_labels[p2p], pair.target_labels, seconds)
+    predicted = pair.source_labels[p2p]
+    return scored("pyFM + 5 lm" if with_landmarks else "pyFM", predicted, pair.target_labels, seconds,
+                  point_map=point_map_figures(pair, p2p, predicted))
 
 
 def measure(pair: Pair, folder: Path, use_pyfm: bool, use_landmarks: bool, pyfm_landmarks: bool = False) -> PairResult:
@@ -217,6 +284,10 @@ def print_pair(result: PairResult) -> None:
     for run in result.runs.values():
         flag = " MIRRORED" + (" (warned)" if run.mirror_warned else " (silent)") if run.mirrored else ""
         cells.append(f"{run.method} {run.accuracy:.3f} {run.seconds:5.1f}s{flag}")
+        if run.point_map is not None:
+            f = run.point_map
+            cells[-1] += (f" (map {f.accuracy:.3f}, error {f.error_median_mm:.0f}/{f.error_p90_mm:.0f} mm,"
+                          f" {100 * f.wrong_near_boundary:.0f}% of the wrong near a boundary)")
     print(f"{result.family:9s} {result.name:60s} " + " | ".join(cells), flush=True)
 
 
@@ -236,10 +307,23 @@ def family_summary(results: list[PairResult]) -> dict:
                 "min_accuracy": round(weakest[1].accuracy, 4),
                 "weakest_pair": weakest[0].name,
                 "median_seconds": round(float(np.median([run.seconds for _, run in runs])), 2),
+                **point_map_means([run for _, run in runs]),
                 "mirrored": sum(run.mirrored for _, run in runs),
                 "mirrored_silent": sum(run.mirrored and not run.mirror_warned for _, run in runs),
             }
     return summary
+
+
+def point_map_means(runs: list[Run]) -> dict:
+    """Means of the runs' :class:`PointMapFigures` (empty when they have none: a failed run)."""
+    figures = [run.point_map for run in runs if run.point_map is not None]
+    if not figures:
+        return {}
+    return {
+        "mean_map_accuracy": round(float(np.mean([f.accuracy for f in figures])), 4),
+        "mean_map_error_median_mm": round(float(np.mean([f.error_median_mm for f in figures])), 1),
+        "mean_wrong_near_boundary": round(float(np.mean([f.wrong_near_boundary for f in figures])), 3),
+    }
 
 
 def overall(results: list[PairResult]) -> dict:
@@ -253,6 +337,7 @@ def overall(results: list[PairResult]) -> dict:
             "pairs": len(runs),
             "mean_accuracy": round(float(np.mean([run.accuracy for run in runs])), 4),
             "median_seconds": round(float(np.median([run.seconds for run in runs])), 2),
+            **point_map_means(runs),
             "mirrored": sum(run.mirrored for run in runs),
             "mirrored_silent": sum(run.mirrored and not run.mirror_warned for run in runs),
         }
@@ -267,7 +352,8 @@ def print_summary(summary: dict, totals: dict) -> None:
         for method, f in methods.items():
             print(f"  {family:9s} {method:12s} {f['mean_accuracy']:.3f} / {f['min_accuracy']:.3f}  "
                   f"{f['median_seconds']:6.1f}s  mirrored {f['mirrored']}/{f['mirrored_silent']}  "
-                  f"weakest: {f['weakest_pair']}")
+                  f"weakest: {f['weakest_pair']}"
+                  + (f"  map {f['mean_map_accuracy']:.3f}, error {f['mean_map_error_median_mm']:.0f} mm" if "mean_map_accuracy" in f else ""))
     print("\nall families:")
     for method, f in totals.items():
         if isinstance(f, dict):

@@ -74,3 +74,27 @@ def test_mirror_figures_count_swapped_sides():
     share, parts = bodies.mirror_figures(swapped, truth)
     assert share == pytest.approx(0.6) and parts == ["hand.L"]
     assert bodies.mirror_figures(truth, truth) == (0.0, [])
+
+
+def test_point_map_figures_measure_the_map_against_the_truth():
+    pair = body_pairs.make_pair("subject", ("base", None), ("boy_teen", "arms_up"), None, seed=6)
+    right = bodies.point_map_figures(pair, pair.truth, pair.target_labels)
+    assert (right.accuracy, right.error_median_mm, right.error_p90_mm) == (1.0, 0.0, 0.0)
+    # every match moved to a neighbour of the true vertex: a shift of a few mm at every part boundary
+    faces = pair.source_faces
+    neighbour = np.empty(len(pair.source_vertices), dtype=np.int64)
+    for corner in range(3):
+        neighbour[faces[:, corner]] = faces[:, (corner + 1) % 3]
+    shifted = neighbour[pair.truth]
+    labels = pair.source_labels[shifted]
+    figures = bodies.point_map_figures(pair, shifted, labels)
+    assert 0.9 < figures.accuracy < 1.0
+    assert 1.0 < figures.error_median_mm < 20.0
+    assert figures.wrong_near_boundary > 0.95  # the wrong vertices sit at the boundaries
+    # a whole region sent elsewhere: the head onto a foot; its wrong vertices are mostly far from a boundary
+    names = makehuman.part_names()
+    moved = pair.truth.copy()
+    head = pair.target_labels == names.index("head")
+    moved[head] = int(np.flatnonzero(pair.source_labels == names.index("foot.L"))[0])
+    far = bodies.point_map_figures(pair, moved, pair.source_labels[moved])
+    assert far.wrong_near_boundary < 0.2 and far.error_p90_mm > 1000.0
