@@ -132,7 +132,8 @@ def estimate_for(args, source, target, k_source: int, k_target: int):
     p2p = io.load_p2p(args.p2p) if getattr(args, "p2p", None) else None
     if p2p is not None and args.map != "p2p":
         raise InputError("--p2p needs --map p2p")
-    intrinsic = IntrinsicOptions(automatic_landmarks=args.auto_landmarks, both_directions=args.both_directions, proxy=args.proxy)
+    intrinsic = IntrinsicOptions(automatic_landmarks=args.auto_landmarks, both_directions=args.both_directions, proxy=args.proxy,
+                                 polish_size=args.polish_size)
     surface = surface_options_from(args) if hasattr(args, "surface_distance") else None
     options = MapOptions(
         args.map, landmarks=landmarks, p2p=p2p, align=args.align, refine=args.refine, intrinsic=intrinsic, surface=surface,

@@ -176,3 +176,6 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
                        help="intrinsic map: estimate it on coarse copies of the meshes (about 15K vertices, with the "
                             "automatic landmarks and both directions) and refine it on the full meshes "
                             f"(auto, the default: above {defaults.proxy_above_vertices // 1000}K vertices)")
+    group.add_argument("--polish-size", type=int, default=defaults.polish_size, metavar="K",
+                       help="intrinsic map: end with a few full-resolution rounds at K eigenfunctions when K is above "
+                            "the map's size (0, the default: none); costs both meshes' K eigenpairs")

@@ -139,3 +139,56 @@ def test_the_pinned_tips_keep_the_tips_where_the_landmarks_put_them():
     first_gap = np.linalg.norm(source.mesh.vertices[first] - source.mesh.vertices, axis=1)
     height = np.ptp(source.mesh.vertices[:, 1])
     assert np.mean(gap < 0.03 * height) > 0.9 > np.mean(first_gap < 0.03 * height)
+
+
+
+def test_polish_at_a_larger_size_sharpens_the_map():
+    """Rounds at a size K above the map's (correspondence/polish.py) resolve what size k cannot: the true map
+    of a bent, re-indexed shape with every match moved two random steps along the edges comes back."""
+    from dataclasses import replace
+
+    from ib_addon.correspondence.polish import polish_point_map
+
+    vertices, faces = lumpy_sphere(3)
+    new_vertices, new_faces, order = permuted(bend(vertices), faces)
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    neighbours = [[] for _ in range(source.vertex_count)]
+    for a, b in source.edges:
+        neighbours[a].append(b)
+        neighbours[b].append(a)
+    rng = np.random.default_rng(0)
+    noisy = order.copy()
+    for _ in range(2):
+        noisy = np.array([rng.choice(neighbours[x]) for x in noisy])
+    assert geodesic_error(source, noisy, order, 400) > 0.04
+    none = np.zeros((0, 2), dtype=np.int64)
+    errors = {}
+    for size in (13, 60):
+        polished, figures = polish_point_map(source, target, noisy, 12, none, replace(IntrinsicOptions(), polish_size=size))
+        assert figures.size == size and figures.moved_share > 0.5
+        errors[size] = geodesic_error(source, polished, order, 400)
+    assert errors[60] < 0.01 < 0.04 < errors[13]  # a size just above the map's does not; 60 does
+    # at or below the map's size there is nothing to polish
+    same, figures = polish_point_map(source, target, noisy, 12, none, replace(IntrinsicOptions(), polish_size=12))
+    assert figures is None and same is noisy
+
+
+def test_polish_ends_the_intrinsic_map_when_asked_and_is_off_by_default():
+    from dataclasses import replace
+
+    vertices, faces = lumpy_sphere(3)
+    new_vertices, new_faces, order = permuted(bend(vertices), faces)
+    plain = estimate_map(Shape(vertices, faces), Shape(new_vertices, new_faces), 12, 12, "intrinsic")
+    assert plain.quality.polish is None and "polish" not in plain.quality.as_dict()
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    polished = estimate_map(source, target, 12, 12, "intrinsic", options=replace(IntrinsicOptions(), polish_size=40))
+    assert polished.quality.as_dict()["polish"]["size"] == 40
+    assert geodesic_error(source, polished.p2p, order) <= geodesic_error(source, plain.p2p, order)
+    assert polished.functional_map.shape == (12, 12)  # the transfer's C stays at its own size
+    # the pull-back in triangles, found at the polish's size: every corner lies by the matched vertex
+    pull_back = polished.pull_back.tocsr()
+    assert np.allclose(pull_back.sum(axis=1), 1.0)
+    near = {tuple(e) for e in source.edges} | {(b, a) for a, b in source.edges}
+    for y in range(0, target.vertex_count, 29):
+        corners = pull_back.indices[pull_back.indptr[y] : pull_back.indptr[y + 1]]
+        assert all(c == polished.p2p[y] or (c, polished.p2p[y]) in near for c in corners)

@@ -32,6 +32,7 @@ from .options import SWITCH_CHOICES, IntrinsicOptions, switched_on
 from .orientation import outward_faces
 from .other_pieces import map_other_pieces
 from .pinned_tips import pinned_tips_map
+from .polish import polish_point_map
 from .proxies import proxy_map, uses_proxy
 from .quality import map_quality
 from .reflections import repair_reflections
@@ -129,8 +130,10 @@ def intrinsic_map(
     Target vertices outside the largest piece follow it
     (:func:`other_pieces.map_other_pieces`: onto a source piece where they
     land in one, else the map of the nearest vertex of the largest piece).
-    ZoomOut ends at ``min(k_source, k_target)``; the returned C
-    (k_target × k_source) is the map of the final point map.
+    ZoomOut ends at ``min(k_source, k_target)``; with
+    ``options.polish_size`` above it, a few rounds at that size follow
+    (:mod:`.polish`). The returned C (k_target × k_source) is the map of the
+    final point map.
     """
     pairs = np.zeros((0, 2), dtype=np.int64) if landmarks is None else validate_landmarks(
         landmarks, source.input_vertex_count, target.input_vertex_count
@@ -171,6 +174,8 @@ def intrinsic_map(
                 candidates=None,
             )
         quality = replace(quality, direction=direction)
+    p2p_main, polished = polish_point_map(main_source, main_target, p2p_main, size, local, options)  # off by default
+    quality = replace(quality, polish=polished)
     p2p = map_other_pieces(
         source.mesh.vertices, target.mesh.vertices, source.pieces.label, target.pieces.label,
         source_keep, target_keep, p2p_main, source.mass, target.mass,
@@ -180,12 +185,13 @@ def intrinsic_map(
     quality = replace(quality, landmarks=int(pairs.shape[0]), zoomout_size=int(size))
     pull_back = None
     if options.pull_back_in_triangles:
-        pull_back = triangle_pull_back(source, target, p2p, k_source, k_target, functional_map)
+        big = polished.size if polished else None  # after a polish, the triangles are found at its size
+        pull_back = triangle_pull_back(source, target, p2p, big or k_source, big or k_target, None if big else functional_map)
     return MapEstimate(functional_map, "intrinsic", point_map=p2p, quality=quality, pull_back=pull_back)
 
 
 def triangle_pull_back(
-    source: Shape, target: Shape, p2p: np.ndarray, k_source: int, k_target: int, functional_map: np.ndarray
+    source: Shape, target: Shape, p2p: np.ndarray, k_source: int, k_target: int, functional_map: np.ndarray | None
 ) -> sp.csr_matrix:
     """The point map ``p2p`` (active indices) refined into the source's triangles (:func:`refine_to_triangles`).
 
@@ -193,8 +199,8 @@ def triangle_pull_back(
     spectra and their own ``C = Φ_Nᵀ A_N Π Φ_M``: the whole shapes' spectra
     share their eigenfunctions with the other pieces (or leave them out).
     ``functional_map`` is C of the whole shapes, the same thing when both
-    are in one piece. Target vertices on other pieces keep their matched
-    vertex.
+    are in one piece (None: build it here from the point map). Target
+    vertices on other pieces keep their matched vertex.
     """
     (main_source, source_keep), (main_target, target_keep) = source.main_piece, target.main_piece
     phi_m = main_source.spectrum(min(k_source, main_source.vertex_count - 1)).eigenvectors
@@ -202,7 +208,7 @@ def triangle_pull_back(
     renumber = np.full(source.vertex_count, -1, dtype=np.int64)
     renumber[source_keep] = np.arange(source_keep.size)
     p2p_main = renumber[p2p[target_keep]]  # the largest piece maps into the largest piece
-    if main_source is not source or main_target is not target:
+    if functional_map is None or main_source is not source or main_target is not target:
         functional_map = functional_map_from_p2p(phi_n, main_target.mass, phi_m, p2p_main)
     refined = refine_to_triangles(phi_m @ functional_map.T, phi_n, main_source.mesh.faces, p2p_main).tocoo()
     rest = np.setdiff1d(np.arange(target.vertex_count), target_keep)

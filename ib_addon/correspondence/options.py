@@ -83,6 +83,9 @@ class IntrinsicOptions:
         both_directions_vertices: ``both_directions="auto"`` also estimates
             the reverse map up to this many vertices on both largest pieces
             (it doubles the map's time again).
+        polish_size: after the estimate, a few full-resolution rounds at this
+            size K when it is above ZoomOut's final size (:mod:`.polish`;
+            0, the default: none). It costs both shapes' K eigenpairs.
         proxy_keep_factor: a piece of at most this many times
             ``proxy_vertices`` vertices is its own proxy, and
             ``proxy="auto"`` uses proxies above that size
@@ -112,6 +115,7 @@ class IntrinsicOptions:
     automatic_landmark_vertices: int = maps.THINNING_ABOVE_VERTICES
     both_directions_vertices: int = maps.THINNING_ABOVE_VERTICES
     proxy_keep_factor: int = 2
+    polish_size: int = 0
 
     @property
     def proxy_above_vertices(self) -> int:
