@@ -1,6 +1,6 @@
 """``python -m bench bodies``: the automatic map on bodies it has never seen, beside pyFM.
 
-``python -m bench bodies [--quick] [--no-pyfm] [--no-landmarks] [--no-speed] [--families F ...] [--out FILE.json]``
+``python -m bench bodies [--quick] [--no-pyfm] [--no-landmarks] [--no-speed] [--families F ...] [--polish-size K] [--out FILE.json]``
 
 Twenty subjects are blended from MakeHuman's macro targets
 (:mod:`~bench.subjects`: child to old, thin to heavy, weak to
@@ -264,14 +264,15 @@ def run_pyfm(pair: Pair, with_landmarks: bool) -> Run:
                   point_map=point_map_figures(pair, p2p, predicted))
 
 
-def measure(pair: Pair, folder: Path, use_pyfm: bool, use_landmarks: bool, pyfm_landmarks: bool = False) -> PairResult:
+def measure(pair: Pair, folder: Path, use_pyfm: bool, use_landmarks: bool, pyfm_landmarks: bool = False,
+            ours_options: tuple[str, ...] = ()) -> PairResult:
     """Every method on one pair, ours and pyFM in turn: without landmarks, then ours (and with
-    ``pyfm_landmarks`` pyFM) with the five landmark pairs."""
+    ``pyfm_landmarks`` pyFM) with the five landmark pairs; ``ours_options`` go to our command line."""
     write_inputs(pair, folder)
     runs = {}
     plans = [False] + ([True] if use_landmarks and len(pair.landmarks) else [])
     for with_landmarks in plans:
-        methods = [run_ours(pair, folder, with_landmarks)]
+        methods = [run_ours(pair, folder, with_landmarks, ours_options)]
         if use_pyfm and (not with_landmarks or pyfm_landmarks):
             methods.append(run_pyfm(pair, with_landmarks))
         for run in methods:
@@ -375,9 +376,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--pyfm-landmarks", action="store_true", help="also run pyFM with the five landmark pairs")
     parser.add_argument("--sizes", type=int, nargs="*", default=[size for size, _, _ in SPEED_PAIRS],
                         help="vertex counts of the speed pairs (default 7000 13380 50000)")
+    parser.add_argument("--polish-size", type=int, default=0, metavar="K",
+                        help="pass --polish-size K to ours (the optional final rounds at K eigenfunctions)")
     parser.add_argument("--out", help="write the figures as JSON")
     args = parser.parse_args(argv)
     use_pyfm = not args.no_pyfm and pyfm_available()
+    ours_options = ("--polish-size", str(args.polish_size)) if args.polish_size else ()
     if not args.no_pyfm and not use_pyfm:
         print("pyFM is not installed (pip install 'indicator-basis-transfer[bench]'): ours only", flush=True)
     plan = [p for p in pair_plan(args.quick, args.per_family) if not args.families or p[0] in args.families]
@@ -395,7 +399,7 @@ def main(argv: list[str] | None = None) -> int:
         folder = Path(tmp)
         for family, source, target, change in plan:
             pair = make_pair(family, source, target, change, seed=len(results))
-            results.append(measure(pair, folder, use_pyfm, not args.no_landmarks, args.pyfm_landmarks))
+            results.append(measure(pair, folder, use_pyfm, not args.no_landmarks, args.pyfm_landmarks, ours_options))
             print_pair(results[-1])
             save(args.out, results)
         if not args.quick and not args.no_speed and not args.families:
@@ -403,7 +407,7 @@ def main(argv: list[str] | None = None) -> int:
                 if size not in args.sizes:
                     continue
                 pair = sized_pair(size, source, target, seed=len(results))
-                results.append(measure(pair, folder, use_pyfm, False))
+                results.append(measure(pair, folder, use_pyfm, False, ours_options=ours_options))
                 print_pair(results[-1])
                 save(args.out, results)
     summary, totals = family_summary(results), overall(results)
