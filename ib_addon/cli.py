@@ -124,16 +124,23 @@ def load_landmarks_for(args, source, target):
     return load_landmarks(args.landmarks, source.input_vertex_count, target.input_vertex_count)
 
 
+def intrinsic_options_from(args):
+    """The intrinsic estimate's options the command line asked for (checked when built)."""
+    from .correspondence import IntrinsicOptions
+
+    return IntrinsicOptions(automatic_landmarks=args.auto_landmarks, both_directions=args.both_directions, proxy=args.proxy,
+                            polish_size=args.polish_size)
+
+
 def estimate_for(args, source, target, k_source: int, k_target: int):
     """The map estimate the command line asked for."""
-    from .correspondence import IntrinsicOptions, MapOptions, map_for
+    from .correspondence import MapOptions, map_for
 
     landmarks = load_landmarks_for(args, source, target)
     p2p = io.load_p2p(args.p2p) if getattr(args, "p2p", None) else None
     if p2p is not None and args.map != "p2p":
         raise InputError("--p2p needs --map p2p")
-    intrinsic = IntrinsicOptions(automatic_landmarks=args.auto_landmarks, both_directions=args.both_directions, proxy=args.proxy,
-                                 polish_size=args.polish_size)
+    intrinsic = intrinsic_options_from(args)
     surface = surface_options_from(args) if hasattr(args, "surface_distance") else None
     options = MapOptions(
         args.map, landmarks=landmarks, p2p=p2p, align=args.align, refine=args.refine, intrinsic=intrinsic, surface=surface,
@@ -157,6 +164,7 @@ def run_transfer(args) -> None:
         groups = io.load_groups(args.groups)
         skin = skin_options_from(args)
         surface_options_from(args)  # checked before any work
+        intrinsic_options_from(args)
     progress = progress_callback(args)
     if takes_surface_transfer(args, source, target):  # no spectra needed
         with clock.stage("map"):
@@ -222,6 +230,7 @@ def run_match(args) -> None:
     check_output_paths(args.out, args.report)
     if args.k < 2:
         raise InputError(f"k must be an integer of at least 2, got {args.k}")
+    intrinsic_options_from(args)  # checked before any work
     source = Shape.from_file(args.source)
     target = Shape.from_file(args.target)
     check_k(source, args.k, "source")

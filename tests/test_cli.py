@@ -203,3 +203,14 @@ def test_the_benchmarks_run_from_the_repository_and_are_named_as_there(tmp_path)
                              capture_output=True, text=True, timeout=120)
     assert outside.returncode == 2
     assert "the benchmarks live in the repository's bench/ folder" in outside.stderr
+
+
+@pytest.mark.parametrize("command", ["transfer", "match"])
+def test_a_negative_polish_size_is_refused_with_one_line(files, tmp_path, command):
+    out = tmp_path / ("out.npz" if command == "transfer" else "p2p.npy")
+    extra = ["--groups", files / "groups.npz"] if command == "transfer" else []
+    result = run(command, files / "sphere.ply", files / "sphere.ply", *extra, "--out", out, "--map", "intrinsic",
+                 "--polish-size", "-4")
+    assert result.returncode == 2 and "polish size" in result.stderr, result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and not out.exists()
+    assert "Traceback" not in result.stderr

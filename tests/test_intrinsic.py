@@ -1,10 +1,12 @@
 """The intrinsic map (ib_addon.correspondence.intrinsic): bent and re-indexed shapes, symmetry, several pieces."""
 
 import numpy as np
+import pytest
 import trimesh
 
 from ib_addon import maps
 from ib_addon.alignment import SurfaceIndex
+from ib_addon.errors import InputError
 from ib_addon.correspondence import IntrinsicOptions, estimate_map, map_quality
 from ib_addon.maps import SurfacePatches
 from ib_addon.shape import Shape
@@ -171,6 +173,8 @@ def test_polish_at_a_larger_size_sharpens_the_map():
     # at or below the map's size there is nothing to polish
     same, figures = polish_point_map(source, target, noisy, 12, none, replace(IntrinsicOptions(), polish_size=12))
     assert figures is None and same is noisy
+    with pytest.raises(InputError, match="polish size"):
+        IntrinsicOptions(polish_size=-1)
 
 
 def test_polish_ends_the_intrinsic_map_when_asked_and_is_off_by_default():

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import maps
+from ..errors import InputError
 from ..shape import Shape
 
 MAP_MODES = ("auto", "identity", "spatial", "surface", "intrinsic", "p2p")
@@ -116,6 +117,10 @@ class IntrinsicOptions:
     both_directions_vertices: int = maps.THINNING_ABOVE_VERTICES
     proxy_keep_factor: int = 2
     polish_size: int = 0
+
+    def __post_init__(self):
+        if self.polish_size < 0:
+            raise InputError(f"the polish size must be 0 (none) or a number of eigenfunctions, got {self.polish_size}")
 
     @property
     def proxy_above_vertices(self) -> int:

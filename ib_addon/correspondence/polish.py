@@ -15,9 +15,10 @@ landmarks fixed. It costs the K eigenpairs of both shapes (computed once,
 the size-k spectra are their first k) and the rounds.
 
 Beyond the paper, and off by default (``IntrinsicOptions.polish_size = 0``):
-measured on the unseen bodies it moves the strongest-part score by −0.003
-to +0.006 (+0.003 on average without landmarks, +0.002 with five) for
-about 1.5 s more at 13K vertices (docs/bodies.md).
+measured at K = 150 on six pairs of unseen bodies it moves the
+strongest-part score by −0.005 to +0.008 (+0.003 on average without
+landmarks, +0.001 with five) for 1.4–4.9 s more CPU at 13K vertices, and
+by +0.006 for 0.8 s at 7K (docs/bodies.md, "Precision").
 """
 
 from __future__ import annotations
@@ -47,7 +48,7 @@ class PolishFigures:
 
 def polish_size(source: Shape, target: Shape, size: int, options: IntrinsicOptions) -> int:
     """The size K of the polish: ``options.polish_size`` below both shapes' vertex counts, or 0 (no polish)
-    when that is not above the size ``size`` the map was estimated at."""
+    when that is not above the size ``size`` the map was estimated at. (A negative size is refused by :class:`IntrinsicOptions`.)"""
     wanted = min(options.polish_size, source.vertex_count - 1, target.vertex_count - 1)
     return wanted if wanted > size else 0
 
