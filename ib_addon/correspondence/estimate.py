@@ -142,7 +142,8 @@ class MapQuality:
     (``"pinned tips"``, :mod:`.pinned_tips`, or ``"full"``). ``sides_by_placement``: left and right swapped by
     the automatic mode itself where the meshes' shared axes doubted them (:class:`.placed_sides.SideDecision`).
     ``scan``: a partial or rough side prepared before the intrinsic estimate (smoothed, its holes closed:
-    :class:`.scan_shapes.ScanPreparation`). ``auto``: why the automatic mode chose.
+    :class:`.scan_shapes.ScanPreparation`). ``auto``: why the automatic mode chose. ``polish``: the final rounds
+    at a larger size, when asked (:class:`.polish.PolishFigures`).
     """
 
     mean_gap: float | None = None
@@ -169,6 +170,7 @@ class MapQuality:
     sides_by_placement: object | None = None
     scan: object | None = None
     auto: AutoChoice | None = None
+    polish: object | None = None
 
     @classmethod
     def of(cls, figures: PointMapFigures, **others) -> "MapQuality":
