@@ -139,3 +139,21 @@ def test_the_pinned_tips_keep_the_tips_where_the_landmarks_put_them():
     first_gap = np.linalg.norm(source.mesh.vertices[first] - source.mesh.vertices, axis=1)
     height = np.ptp(source.mesh.vertices[:, 1])
     assert np.mean(gap < 0.03 * height) > 0.9 > np.mean(first_gap < 0.03 * height)
+
+
+def test_the_draft_stops_at_the_selection_size_and_its_rounds_pair_every_arm_tip():
+    """The automatic landmarks come from a draft at the selection size (here the whole size, 30): without its
+    full-resolution rounds, one of the curled star's six arm tips is not paired."""
+    from ib_addon.correspondence.intrinsic import DRAFT_ROUNDS, draft_active_map
+    from ib_addon.correspondence.landmarks import automatic_landmarks
+    from shapes import star
+
+    vertices, faces = star()
+    curled, _ = star(bend=0.1)
+    source, target = Shape(vertices, faces), Shape(curled, faces)
+    options = IntrinsicOptions()
+    none = np.zeros((0, 2), dtype=np.int64)
+    draft = draft_active_map(source, target, 30, none, options, draft_rounds=DRAFT_ROUNDS)  # selection: all 30
+    assert DRAFT_ROUNDS > 0 and draft.functional_map.shape == (30, 30)
+    assert draft.candidate == "preserving" and draft.figures.orientation > 0.9
+    assert automatic_landmarks(source, target, draft.p2p).shape[0] == 6

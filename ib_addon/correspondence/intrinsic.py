@@ -13,7 +13,7 @@ give them (:mod:`.landmarks`); the map may also be estimated the other way
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -26,7 +26,7 @@ from ..zoomout import zoomout
 from .descriptors_start import intrinsic_candidates
 from .directions import DirectionChoice, better_direction
 from .symmetry import forward_settled
-from .estimate import MapEstimate, MapQuality, ProgressCallback
+from .estimate import MapEstimate, MapQuality, PointMapFigures, ProgressCallback
 from .landmarks import MIN_AUTOMATIC_LANDMARKS, automatic_landmarks, local_landmarks, validate_landmarks
 from .options import SWITCH_CHOICES, IntrinsicOptions, switched_on
 from .orientation import outward_faces
@@ -35,13 +35,46 @@ from .pinned_tips import pinned_tips_map
 from .proxies import proxy_map, uses_proxy
 from .quality import map_quality
 from .reflections import repair_reflections
-from .refinement import landmark_features, search_cells, zoomed_point_map, zoomout_rows
+from .refinement import full_rounds, landmark_features, search_cells, zoomed_point_map, zoomout_rows
 
 
-def intrinsic_active_map(
-    source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions, progress: ProgressCallback | None = None
-) -> tuple[np.ndarray, MapQuality]:
-    """Point map over active vertices of two connected shapes, and figures of the run."""
+#: Full-resolution rounds at the selection size of the draft whose extremities give the automatic landmarks.
+DRAFT_ROUNDS = 2
+
+
+@dataclass(frozen=True)
+class DraftMap:
+    """The start of an estimate, refined up to the selection size (:func:`draft_active_map`).
+
+    ``functional_map``: the winning orientation candidate's map after ZoomOut
+    to ``options.selection_size``; ``p2p``: its point map of every active
+    target vertex (after any full-resolution rounds at that size) and
+    ``figures`` that point map's :class:`~.estimate.PointMapFigures`;
+    ``candidate``: that candidate's name; ``candidates``: the figures of
+    both at the selection; ``samples``: ZoomOut's rows (:func:`.refinement.zoomout_rows`);
+    ``features``: the distances to the landmarks appended to the embeddings
+    (None without landmarks); ``oriented``: both shapes' faces, oriented outwards.
+    """
+
+    functional_map: np.ndarray
+    p2p: np.ndarray
+    figures: PointMapFigures
+    candidate: str
+    candidates: dict
+    samples: tuple
+    features: tuple[np.ndarray, np.ndarray] | None
+    oriented: tuple[np.ndarray, np.ndarray]
+
+
+def draft_active_map(
+    source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions,
+    progress: ProgressCallback | None = None, draft_rounds: int = 0,
+) -> DraftMap:
+    """Steps 1–3 of the estimate over active vertices of two connected shapes: the descriptor maps of both
+    orientations (:func:`intrinsic_candidates`), each refined by ZoomOut to ``options.selection_size`` and
+    given a point map of every target vertex; the one that keeps orientation wins (near ties: the larger
+    coverage), and its point map takes ``draft_rounds`` full-resolution rounds at the selection size
+    (:func:`.refinement.full_rounds`), which bring small parts (a star's arm tips) to their place."""
     source_faces = outward_faces(source.mesh.vertices, source.mesh.faces)
     target_faces = outward_faces(target.mesh.vertices, target.mesh.faces)
     oriented = (source_faces, target_faces)
@@ -65,19 +98,53 @@ def intrinsic_active_map(
         )
         if landmarks.size:
             p2p[landmarks[:, 1]] = landmarks[:, 0]
-        results.append((name, refined, map_quality(source, target, p2p, oriented)))
+        results.append((name, refined, p2p, map_quality(source, target, p2p, oriented)))
     # the candidate that keeps orientation; near ties go to the larger coverage
-    name, refined, _ = max(results, key=lambda r: (round(r[2].orientation, 1), r[2].coverage))
+    name, refined, p2p, _ = max(results, key=lambda r: (round(r[3].orientation, 1), r[3].coverage))
+    candidate_figures = {r[0]: r[3] for r in results}
+    figures = candidate_figures[name]
+    if draft_rounds:
+        p2p, _ = full_rounds(p2p, source, target, selection, landmarks, options, features, draft_rounds)
+        figures = map_quality(source, target, p2p, oriented)
+    return DraftMap(refined, p2p, figures, name, candidate_figures, samples, features, oriented)
+
+
+def finished_map(
+    source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions, draft: DraftMap,
+    progress: ProgressCallback | None = None,
+) -> tuple[np.ndarray, MapQuality]:
+    """Steps 4 and 5 and the repair after a draft: ZoomOut from its map to ``size``, the point map of every
+    vertex and the full-resolution rounds (:func:`.refinement.zoomed_point_map`), then the parts mapped as
+    their mirror image mended (:func:`repair_reflections`); the point map and its figures."""
     if progress:
         progress("zoomout", 0.6)
-    p2p, rounds = zoomed_point_map(refined, source, target, size, landmarks, options, samples, features, progress)
+    p2p, rounds = zoomed_point_map(
+        draft.functional_map, source, target, size, landmarks, options, draft.samples, draft.features, progress
+    )
     full_fixed = (landmarks[:, 1], landmarks[:, 0]) if landmarks.size else None
-    p2p, repaired = repair_reflections(source, target, p2p, size, options, oriented, full_fixed, features, progress)
+    p2p, repaired = repair_reflections(
+        source, target, p2p, size, options, draft.oriented, full_fixed, draft.features, progress
+    )
     quality = MapQuality.of(
-        map_quality(source, target, p2p, oriented), orientation_candidate=name, refine_rounds=rounds,
-        reflections_repaired=repaired, candidates={n: q for n, _, q in results},
+        map_quality(source, target, p2p, draft.oriented), orientation_candidate=draft.candidate, refine_rounds=rounds,
+        reflections_repaired=repaired, candidates=draft.candidates,
     )
     return p2p, quality
+
+
+def draft_quality(draft: DraftMap) -> MapQuality:
+    """The figures of a draft's point map, with both orientation candidates'."""
+    return MapQuality.of(draft.figures, orientation_candidate=draft.candidate, refine_rounds=0, reflections_repaired=0,
+                         candidates=draft.candidates)
+
+
+def intrinsic_active_map(
+    source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions, progress: ProgressCallback | None = None
+) -> tuple[np.ndarray, MapQuality]:
+    """Point map over active vertices of two connected shapes, and figures of the run: a draft
+    (:func:`draft_active_map`) finished (:func:`finished_map`)."""
+    draft = draft_active_map(source, target, size, landmarks, options, progress)
+    return finished_map(source, target, size, landmarks, options, draft, progress)
 
 
 def one_way_map(
@@ -86,26 +153,38 @@ def one_way_map(
     """Point map (target → source) of two connected shapes, estimated twice when automatic landmarks apply.
 
     Without ``landmarks``, when ``options.automatic_landmarks`` asks for it
-    (up to ``options.automatic_landmark_vertices`` for ``auto``), the first map pairs the shapes'
-    extremities (:func:`automatic_landmarks`) and with at least
-    ``MIN_AUTOMATIC_LANDMARKS`` pairs a second estimate uses them as
-    landmarks: when the first map is settled (:func:`.symmetry.forward_settled`)
-    that map refined with the tips pinned (:func:`.pinned_tips.pinned_tips_map`),
+    (up to ``options.automatic_landmark_vertices`` for ``auto``), a draft
+    (:func:`draft_active_map`: the winning orientation candidate at the
+    selection size with ``DRAFT_ROUNDS`` full-resolution rounds there) pairs
+    the shapes' extremities (:func:`automatic_landmarks`), and with at
+    least ``MIN_AUTOMATIC_LANDMARKS`` pairs a second estimate uses them as
+    landmarks: when the draft is settled (:func:`.symmetry.forward_settled`)
+    the draft refined with the tips pinned (:func:`.pinned_tips.pinned_tips_map`),
     else a whole estimate from a new start (:func:`intrinsic_active_map`).
+    With fewer pairs the draft is finished (:func:`finished_map`), as
+    without automatic landmarks. The first map is not taken to the full
+    size, its full-resolution rounds and repair are not run: the second
+    estimate starts over from a small size and replaces it
+    (docs/measurements.md: on the 7K and 13K pairs of ``bench bodies``, 37 %
+    and 36 % less nearest-neighbour work, the scores as they were or better).
     """
     twice = not landmarks.size and switched_on(options.automatic_landmarks, source, target, options.automatic_landmark_vertices)
     first = progress if progress is None or not twice else (lambda stage, f: progress(stage, 0.5 * f))
-    p2p, quality = intrinsic_active_map(source, target, size, landmarks, options, first)
-    automatic = automatic_landmarks(source, target, p2p) if twice else np.zeros((0, 2), dtype=np.int64)
-    if automatic.shape[0] >= MIN_AUTOMATIC_LANDMARKS:
-        second = None if progress is None else (lambda stage, f: progress(f"{stage} (landmarks)", 0.5 + 0.5 * f))
-        if forward_settled(source, target, p2p, quality):  # a new start would land where the first map is
-            p2p, quality = pinned_tips_map(source, target, size, automatic, p2p, quality, options, second)
-        else:
-            p2p, quality = intrinsic_active_map(source, target, size, automatic, options, second)
-            quality = replace(quality, second_estimate="full")
+    if not twice:
+        p2p, quality = intrinsic_active_map(source, target, size, landmarks, options, first)
+        return p2p, replace(quality, automatic_landmarks=0)
+    draft = draft_active_map(source, target, size, landmarks, options, first, DRAFT_ROUNDS)
+    automatic = automatic_landmarks(source, target, draft.p2p)
+    if automatic.shape[0] < MIN_AUTOMATIC_LANDMARKS:
+        p2p, quality = finished_map(source, target, size, landmarks, options, draft, first)
+        return p2p, replace(quality, automatic_landmarks=0)
+    second = None if progress is None else (lambda stage, f: progress(f"{stage} (landmarks)", 0.5 + 0.5 * f))
+    quality = draft_quality(draft)
+    if forward_settled(source, target, draft.p2p, quality):  # a new start would land where the draft is
+        p2p, quality = pinned_tips_map(source, target, size, automatic, draft.p2p, quality, options, second)
     else:
-        automatic = automatic[:0]
+        p2p, quality = intrinsic_active_map(source, target, size, automatic, options, second)
+        quality = replace(quality, second_estimate="full")
     return p2p, replace(quality, automatic_landmarks=int(automatic.shape[0]))
 
 

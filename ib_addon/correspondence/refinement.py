@@ -68,27 +68,41 @@ def landmark_features(source: Shape, target: Shape, size: int, landmarks: np.nda
 def zoomed_point_map(
     functional_map: np.ndarray, source: Shape, target: Shape, size: int, landmarks: np.ndarray,
     options: IntrinsicOptions, samples: tuple, features: tuple[np.ndarray, np.ndarray] | None,
-    progress: ProgressCallback | None = None,
+    progress: ProgressCallback | None = None, rounds: int | None = None,
 ) -> tuple[np.ndarray, int]:
     """Steps 4 and 5 of the estimate (docs/correspondence.md) from a square map C.
 
     ZoomOut from C to ``size`` on the samples (:func:`zoomout_rows`), the
     point map of every target vertex (:func:`~ib_addon.maps.nearest_on_surface`,
-    landmarks fixed), then rounds of full-resolution refinement
-    (:func:`~ib_addon.zoomout.refine_at_size`). Returns the point map and
+    landmarks fixed), then at most ``rounds`` (default
+    ``options.refine_rounds``) rounds of full-resolution refinement
+    (:func:`full_rounds`; none with ``rounds=0``). Returns the point map and
     the number of refinement rounds.
     """
     rows, weights, fixed, source_rows = samples
     phi_m, phi_n = source.spectrum(size).eigenvectors, target.spectrum(size).eigenvectors
     refined, _ = zoomout(functional_map, phi_m, phi_n, size, options.zoomout_step, rows, weights, fixed, source_rows, features)
     p2p = nearest_on_surface(phi_m @ refined.T, phi_n, surface_patches(source), seeds=source_rows, query_cells=search_cells(target))
-    full_fixed = (landmarks[:, 1], landmarks[:, 0]) if landmarks.size else None
-    if full_fixed is not None:
-        p2p[full_fixed[0]] = full_fixed[1]
+    if landmarks.size:
+        p2p[landmarks[:, 1]] = landmarks[:, 0]
+    if rounds == 0:
+        return p2p, 0
     if progress:
         progress("refinement", 0.8)
-    p2p, _, rounds = refine_at_size(
-        p2p, phi_m, phi_n, target.mass, options.refine_rounds, fixed=full_fixed, features=features,
-        patches=surface_patches(source), target_cells=search_cells(target),
+    return full_rounds(p2p, source, target, size, landmarks, options, features, rounds)
+
+
+def full_rounds(
+    p2p: np.ndarray, source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions,
+    features: tuple[np.ndarray, np.ndarray] | None, rounds: int | None = None,
+) -> tuple[np.ndarray, int]:
+    """Step 5 of the estimate: at most ``rounds`` (default ``options.refine_rounds``) rounds of
+    ``C = Φ_Nᵀ A_N Π Φ_M``, ``Π = NN(Φ_N, Φ_M Cᵀ)`` on every vertex at ``size``
+    (:func:`~ib_addon.zoomout.refine_at_size`), landmarks fixed. Returns the point map and the rounds run."""
+    phi_m, phi_n = source.spectrum(size).eigenvectors, target.spectrum(size).eigenvectors
+    full_fixed = (landmarks[:, 1], landmarks[:, 0]) if landmarks.size else None
+    p2p, _, done = refine_at_size(
+        p2p, phi_m, phi_n, target.mass, options.refine_rounds if rounds is None else rounds, fixed=full_fixed,
+        features=features, patches=surface_patches(source), target_cells=search_cells(target),
     )
-    return p2p, rounds
+    return p2p, done
