@@ -119,7 +119,8 @@ def finished_map(
     if progress:
         progress("zoomout", 0.6)
     p2p, rounds = zoomed_point_map(
-        draft.functional_map, source, target, size, landmarks, options, draft.samples, draft.features, progress
+        draft.functional_map, source, target, size, landmarks, options, draft.samples, draft.features, progress,
+        start=draft.p2p,
     )
     full_fixed = (landmarks[:, 1], landmarks[:, 0]) if landmarks.size else None
     p2p, repaired = repair_reflections(

@@ -66,7 +66,7 @@ def pinned_tips_map(
     features = landmark_features(source, target, size, landmarks, options.landmark_feature_weight)
     if progress:
         progress("zoomout", 0.3)
-    p2p, rounds = zoomed_point_map(initial, source, target, size, landmarks, options, samples, features, progress)
+    p2p, rounds = zoomed_point_map(initial, source, target, size, landmarks, options, samples, features, progress, start=first)
     fixed = (landmarks[:, 1], landmarks[:, 0])
     p2p, repaired = repair_reflections(source, target, p2p, size, options, oriented, fixed, features, progress)
     figures = map_quality(source, target, p2p, oriented)

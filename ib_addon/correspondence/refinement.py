@@ -68,7 +68,7 @@ def landmark_features(source: Shape, target: Shape, size: int, landmarks: np.nda
 def zoomed_point_map(
     functional_map: np.ndarray, source: Shape, target: Shape, size: int, landmarks: np.ndarray,
     options: IntrinsicOptions, samples: tuple, features: tuple[np.ndarray, np.ndarray] | None,
-    progress: ProgressCallback | None = None, rounds: int | None = None,
+    progress: ProgressCallback | None = None, rounds: int | None = None, start: np.ndarray | None = None,
 ) -> tuple[np.ndarray, int]:
     """Steps 4 and 5 of the estimate (docs/correspondence.md) from a square map C.
 
@@ -78,11 +78,22 @@ def zoomed_point_map(
     ``options.refine_rounds``) rounds of full-resolution refinement
     (:func:`full_rounds`; none with ``rounds=0``). Returns the point map and
     the number of refinement rounds.
+
+    ``start``: a point map of every target vertex already at hand (a draft
+    of the same map): the point map is then searched around it, one search
+    of the source's patches about each start and its jump vertices, as in
+    the full-resolution rounds, instead of the two searches from the
+    nearest sample (on the 7K and 13K pairs of ``bench bodies``, 4.1 and 8.2
+    G multiply-adds less, docs/measurements.md).
     """
     rows, weights, fixed, source_rows = samples
     phi_m, phi_n = source.spectrum(size).eigenvectors, target.spectrum(size).eigenvectors
     refined, _ = zoomout(functional_map, phi_m, phi_n, size, options.zoomout_step, rows, weights, fixed, source_rows, features)
-    p2p = nearest_on_surface(phi_m @ refined.T, phi_n, surface_patches(source), seeds=source_rows, query_cells=search_cells(target))
+    if start is None:
+        p2p = nearest_on_surface(phi_m @ refined.T, phi_n, surface_patches(source), seeds=source_rows,
+                                 query_cells=search_cells(target))
+    else:
+        p2p = nearest_on_surface(phi_m @ refined.T, phi_n, surface_patches(source), start=start)
     if landmarks.size:
         p2p[landmarks[:, 1]] = landmarks[:, 0]
     if rounds == 0:
