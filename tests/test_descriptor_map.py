@@ -51,3 +51,17 @@ def test_face_gradients_of_a_linear_function_are_its_tangential_part():
         a = slopes[:, j]
         tangential = a[None, :] - (normals @ a)[:, None] * normals
         assert np.allclose(gradients[:, :, j], tangential, rtol=0, atol=1e-9)
+
+
+def test_minimise_solves_positive_and_indefinite_forms():
+    """Cholesky for the positive definite energies, LU where the form is not positive: both solve Q v = r."""
+    from ib_addon.descriptor_map import minimise
+
+    rng = np.random.default_rng(3)
+    a = rng.standard_normal((12, 20))
+    positive = a @ a.T
+    indefinite = positive - 3.0 * np.trace(positive) / 12 * np.eye(12)
+    rhs = rng.standard_normal(12)
+    for q in (positive, indefinite):
+        v = minimise(q, rhs, (3, 4)).reshape(-1)
+        assert np.allclose(q @ v, rhs, atol=1e-6 * np.abs(rhs).max())
