@@ -157,3 +157,23 @@ def test_the_draft_stops_at_the_selection_size_and_its_rounds_pair_every_arm_tip
     assert DRAFT_ROUNDS > 0 and draft.functional_map.shape == (30, 30)
     assert draft.candidate == "preserving" and draft.figures.orientation > 0.9
     assert automatic_landmarks(source, target, draft.p2p).shape[0] == 6
+
+
+def test_the_point_map_after_sampled_zoomout_matches_the_exhaustive_search():
+    """Every vertex searched about the match of its nearest ZoomOut row (and the jump vertices) finds the
+    exhaustive nearest neighbour, on a sphere large enough for the local search (10K vertices)."""
+    from ib_addon.correspondence.refinement import sample_point_map, zoomout_rows
+    from ib_addon.maps import nearest_neighbours
+
+    vertices, faces = lumpy_sphere(5)
+    shape = Shape(vertices, faces)
+    assert shape.vertex_count ** 2 > maps.EXHAUSTIVE_PAIRS
+    none = np.zeros((0, 2), dtype=np.int64)
+    samples = zoomout_rows(shape, shape, none, IntrinsicOptions())
+    rows, source_rows = samples[0], samples[3]
+    assert rows.size < shape.vertex_count
+    phi = shape.spectrum(30).eigenvectors
+    queries = phi + np.random.default_rng(1).normal(scale=0.05 * np.abs(phi).mean(), size=phi.shape)
+    sample_p2p = source_rows[nearest_neighbours(phi[source_rows], queries[rows])]
+    found = sample_point_map(phi, queries, shape, shape, samples, sample_p2p)
+    assert np.mean(found == nearest_neighbours(phi, queries)) > 0.99

@@ -19,7 +19,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import InputError
-from ..maps import functional_map_from_p2p, nearest_on_surface, surface_patches
+from ..maps import functional_map_from_p2p
 from ..shape import Shape
 from ..spectral_projection import refine_to_triangles
 from ..zoomout import zoomout
@@ -35,7 +35,7 @@ from .pinned_tips import pinned_tips_map
 from .proxies import proxy_map, uses_proxy
 from .quality import map_quality
 from .reflections import repair_reflections
-from .refinement import full_rounds, landmark_features, search_cells, zoomed_point_map, zoomout_rows
+from .refinement import full_rounds, landmark_features, sample_point_map, zoomed_point_map, zoomout_rows
 
 
 #: Full-resolution rounds at the selection size of the draft whose extremities give the automatic landmarks.
@@ -87,15 +87,12 @@ def draft_active_map(
     phi_n = target.spectrum(size).eigenvectors
     features = landmark_features(source, target, size, landmarks, options.landmark_feature_weight)
     selection = min(max(options.selection_size, options.initial_size), size)
-    cells = search_cells(target)
     results = []
     for number, (name, initial) in enumerate(candidates):
         if progress:
             progress(f"zoomout ({name})", 0.2 + 0.2 * number)
-        refined, _ = zoomout(initial, phi_m, phi_n, selection, options.zoomout_step, rows, weights, fixed, source_rows, features)
-        p2p = nearest_on_surface(
-            phi_m[:, :selection] @ refined.T, phi_n[:, :selection], surface_patches(source), seeds=source_rows, query_cells=cells
-        )
+        refined, sample_p2p = zoomout(initial, phi_m, phi_n, selection, options.zoomout_step, rows, weights, fixed, source_rows, features)
+        p2p = sample_point_map(phi_m[:, :selection] @ refined.T, phi_n[:, :selection], source, target, samples, sample_p2p)
         if landmarks.size:
             p2p[landmarks[:, 1]] = landmarks[:, 0]
         results.append((name, refined, p2p, map_quality(source, target, p2p, oriented)))

@@ -7,6 +7,7 @@ import numpy as np
 from .. import maps
 from ..descriptors import biharmonic_distances, normalise_columns
 from ..maps import nearest_on_surface, surface_patches
+from ..sampling import geodesic_cells
 from ..shape import Shape
 from ..zoomout import refine_at_size, zoomout
 from .estimate import ProgressCallback
@@ -19,6 +20,26 @@ def search_cells(shape: Shape) -> tuple[np.ndarray, np.ndarray] | None:
     point-map searches and refinement rounds start from them
     (:func:`~ib_addon.maps.nearest_on_surface`, :func:`~ib_addon.zoomout.refine_at_size`). None below."""
     return shape.cells(maps.THINNED_VERTICES) if shape.vertex_count > maps.THINNING_ABOVE_VERTICES else None
+
+
+def sample_point_map(
+    points: np.ndarray, queries: np.ndarray, source: Shape, target: Shape, samples: tuple, sample_p2p: np.ndarray
+) -> np.ndarray:
+    """The point map of every target vertex after ZoomOut on the samples (:func:`zoomout_rows`), whose last
+    point map ``sample_p2p`` gives the rows' matches: ``NN(queries, points)`` searched in the source's patches
+    about the match of each vertex's nearest row along the target's edges (:func:`~ib_addon.sampling.geodesic_cells`),
+    and its jump vertices (:func:`~ib_addon.maps.nearest_on_surface` from a start). On a shape of more than
+    ``maps.THINNING_ABOVE_VERTICES`` vertices, the two searches from the nearest source sample instead."""
+    rows, _, _, source_rows = samples
+    cells = search_cells(target)
+    if cells is not None:
+        return nearest_on_surface(points, queries, surface_patches(source), seeds=source_rows, query_cells=cells)
+    if rows.size == target.vertex_count:
+        start = sample_p2p
+    else:
+        _, nearest = geodesic_cells(target.graph, rows)
+        start = sample_p2p[np.minimum(np.searchsorted(rows, nearest), rows.size - 1)]
+    return nearest_on_surface(points, queries, surface_patches(source), start=start)
 
 
 def zoomout_samples(shape: Shape, count: int, seed: int, keep: np.ndarray) -> np.ndarray:
