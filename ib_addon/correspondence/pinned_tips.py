@@ -9,7 +9,9 @@ and the meshes' shared axes find no side in doubt:
 to find: its descriptor map, its two orientation candidates and their
 ZoomOut would land where the first map is. The tips are pinned by the
 steps after the start instead (:func:`pinned_tips_map`), from the first
-map's own functional map at a small size.
+map's own functional map at a small size. The first map is the draft of
+:func:`.intrinsic.draft_active_map` (the selection size), and the point
+map after ZoomOut is searched about its matches.
 
 Measured on the 7K pair of ``bench bodies`` (docs/bodies.md): without a
 second estimate 0.899 of the vertices in the right part, with the whole
