@@ -74,7 +74,10 @@ def draft_active_map(
     orientations (:func:`intrinsic_candidates`), each refined by ZoomOut to ``options.selection_size`` and
     given a point map of every target vertex; the one that keeps orientation wins (near ties: the larger
     coverage), and its point map takes ``draft_rounds`` full-resolution rounds at the selection size
-    (:func:`.refinement.full_rounds`), which bring small parts (a star's arm tips) to their place."""
+    (:func:`.refinement.full_rounds`), which bring small parts (a star's arm tips) to their place, then
+    the repair of parts mapped as their mirror image (:func:`repair_reflections`, its check alone when
+    nothing is mirrored): the automatic landmarks must not pair a left hand with a right one (on the 53K
+    pair of ``bench bodies`` the draft without it gave 0.619, mirrored)."""
     source_faces = outward_faces(source.mesh.vertices, source.mesh.faces)
     target_faces = outward_faces(target.mesh.vertices, target.mesh.faces)
     oriented = (source_faces, target_faces)
@@ -102,6 +105,8 @@ def draft_active_map(
     figures = candidate_figures[name]
     if draft_rounds:
         p2p, _ = full_rounds(p2p, source, target, selection, landmarks, options, features, draft_rounds)
+        full_fixed = (landmarks[:, 1], landmarks[:, 0]) if landmarks.size else None
+        p2p, _ = repair_reflections(source, target, p2p, size, options, oriented, full_fixed, features)
         figures = map_quality(source, target, p2p, oriented)
     return DraftMap(refined, p2p, figures, name, candidate_figures, samples, features, oriented)
 
@@ -153,7 +158,8 @@ def one_way_map(
     Without ``landmarks``, when ``options.automatic_landmarks`` asks for it
     (up to ``options.automatic_landmark_vertices`` for ``auto``), a draft
     (:func:`draft_active_map`: the winning orientation candidate at the
-    selection size with ``DRAFT_ROUNDS`` full-resolution rounds there) pairs
+    selection size with ``DRAFT_ROUNDS`` full-resolution rounds there and
+    the reflection repair) pairs
     the shapes' extremities (:func:`automatic_landmarks`), and with at
     least ``MIN_AUTOMATIC_LANDMARKS`` pairs a second estimate uses them as
     landmarks: when the draft is settled (:func:`.symmetry.forward_settled`)
@@ -161,10 +167,11 @@ def one_way_map(
     else a whole estimate from a new start (:func:`intrinsic_active_map`).
     With fewer pairs the draft is finished (:func:`finished_map`), as
     without automatic landmarks. The first map is not taken to the full
-    size, its full-resolution rounds and repair are not run: the second
+    size, nor given its rounds at that size: the second
     estimate starts over from a small size and replaces it
-    (docs/measurements.md: on the 7K and 13K pairs of ``bench bodies``, 37 %
-    and 36 % less nearest-neighbour work, the scores as they were or better).
+    (docs/measurements.md: on the 7K and 13K pairs of ``bench bodies``, with
+    the searches below, 43 % and 51 % less nearest-neighbour work, the
+    scores as they were).
     """
     twice = not landmarks.size and switched_on(options.automatic_landmarks, source, target, options.automatic_landmark_vertices)
     first = progress if progress is None or not twice else (lambda stage, f: progress(stage, 0.5 * f))
