@@ -121,8 +121,7 @@ def finished_map(
     if progress:
         progress("zoomout", 0.6)
     p2p, rounds = zoomed_point_map(
-        draft.functional_map, source, target, size, landmarks, options, draft.samples, draft.features, progress,
-        start=draft.p2p,
+        draft.functional_map, source, target, size, landmarks, options, draft.samples, draft.features, progress
     )
     full_fixed = (landmarks[:, 1], landmarks[:, 0]) if landmarks.size else None
     p2p, repaired = repair_reflections(
