@@ -7,6 +7,7 @@ import numpy as np
 from .. import maps
 from ..descriptors import biharmonic_distances, normalise_columns
 from ..maps import nearest_on_surface, surface_patches
+from ..sampling import geodesic_cells
 from ..shape import Shape
 from ..zoomout import refine_at_size, zoomout
 from .estimate import ProgressCallback
@@ -19,6 +20,26 @@ def search_cells(shape: Shape) -> tuple[np.ndarray, np.ndarray] | None:
     point-map searches and refinement rounds start from them
     (:func:`~ib_addon.maps.nearest_on_surface`, :func:`~ib_addon.zoomout.refine_at_size`). None below."""
     return shape.cells(maps.THINNED_VERTICES) if shape.vertex_count > maps.THINNING_ABOVE_VERTICES else None
+
+
+def sample_point_map(
+    points: np.ndarray, queries: np.ndarray, source: Shape, target: Shape, samples: tuple, sample_p2p: np.ndarray
+) -> np.ndarray:
+    """The point map of every target vertex after ZoomOut on the samples (:func:`zoomout_rows`), whose last
+    point map ``sample_p2p`` gives the rows' matches: ``NN(queries, points)`` searched in the source's patches
+    about the match of each vertex's nearest row along the target's edges (:func:`~ib_addon.sampling.geodesic_cells`),
+    and its jump vertices (:func:`~ib_addon.maps.nearest_on_surface` from a start). On a shape of more than
+    ``maps.THINNING_ABOVE_VERTICES`` vertices, the two searches from the nearest source sample instead."""
+    rows, _, _, source_rows = samples
+    cells = search_cells(target)
+    if cells is not None:
+        return nearest_on_surface(points, queries, surface_patches(source), seeds=source_rows, query_cells=cells)
+    if rows.size == target.vertex_count:
+        start = sample_p2p
+    else:
+        _, nearest = geodesic_cells(target.graph, rows)
+        start = sample_p2p[np.minimum(np.searchsorted(rows, nearest), rows.size - 1)]
+    return nearest_on_surface(points, queries, surface_patches(source), start=start)
 
 
 def zoomout_samples(shape: Shape, count: int, seed: int, keep: np.ndarray) -> np.ndarray:
@@ -68,27 +89,52 @@ def landmark_features(source: Shape, target: Shape, size: int, landmarks: np.nda
 def zoomed_point_map(
     functional_map: np.ndarray, source: Shape, target: Shape, size: int, landmarks: np.ndarray,
     options: IntrinsicOptions, samples: tuple, features: tuple[np.ndarray, np.ndarray] | None,
-    progress: ProgressCallback | None = None,
+    progress: ProgressCallback | None = None, rounds: int | None = None, start: np.ndarray | None = None,
 ) -> tuple[np.ndarray, int]:
     """Steps 4 and 5 of the estimate (docs/correspondence.md) from a square map C.
 
     ZoomOut from C to ``size`` on the samples (:func:`zoomout_rows`), the
     point map of every target vertex (:func:`~ib_addon.maps.nearest_on_surface`,
-    landmarks fixed), then rounds of full-resolution refinement
-    (:func:`~ib_addon.zoomout.refine_at_size`). Returns the point map and
+    landmarks fixed), then at most ``rounds`` (default
+    ``options.refine_rounds``) rounds of full-resolution refinement
+    (:func:`full_rounds`; none with ``rounds=0``). Returns the point map and
     the number of refinement rounds.
+
+    ``start``: a point map of every target vertex already at hand (a draft
+    of the same map): the point map is then searched around it, one search
+    of the source's patches about each start and its jump vertices, as in
+    the full-resolution rounds, instead of the two searches from the
+    nearest sample (on the 7K and 13K pairs of ``bench bodies``, 4.1 and 8.2
+    G multiply-adds less, docs/measurements.md).
     """
     rows, weights, fixed, source_rows = samples
     phi_m, phi_n = source.spectrum(size).eigenvectors, target.spectrum(size).eigenvectors
     refined, _ = zoomout(functional_map, phi_m, phi_n, size, options.zoomout_step, rows, weights, fixed, source_rows, features)
-    p2p = nearest_on_surface(phi_m @ refined.T, phi_n, surface_patches(source), seeds=source_rows, query_cells=search_cells(target))
-    full_fixed = (landmarks[:, 1], landmarks[:, 0]) if landmarks.size else None
-    if full_fixed is not None:
-        p2p[full_fixed[0]] = full_fixed[1]
+    if start is None:
+        p2p = nearest_on_surface(phi_m @ refined.T, phi_n, surface_patches(source), seeds=source_rows,
+                                 query_cells=search_cells(target))
+    else:
+        p2p = nearest_on_surface(phi_m @ refined.T, phi_n, surface_patches(source), start=start)
+    if landmarks.size:
+        p2p[landmarks[:, 1]] = landmarks[:, 0]
+    if rounds == 0:
+        return p2p, 0
     if progress:
         progress("refinement", 0.8)
-    p2p, _, rounds = refine_at_size(
-        p2p, phi_m, phi_n, target.mass, options.refine_rounds, fixed=full_fixed, features=features,
-        patches=surface_patches(source), target_cells=search_cells(target),
+    return full_rounds(p2p, source, target, size, landmarks, options, features, rounds)
+
+
+def full_rounds(
+    p2p: np.ndarray, source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions,
+    features: tuple[np.ndarray, np.ndarray] | None, rounds: int | None = None,
+) -> tuple[np.ndarray, int]:
+    """Step 5 of the estimate: at most ``rounds`` (default ``options.refine_rounds``) rounds of
+    ``C = Φ_Nᵀ A_N Π Φ_M``, ``Π = NN(Φ_N, Φ_M Cᵀ)`` on every vertex at ``size``
+    (:func:`~ib_addon.zoomout.refine_at_size`), landmarks fixed. Returns the point map and the rounds run."""
+    phi_m, phi_n = source.spectrum(size).eigenvectors, target.spectrum(size).eigenvectors
+    full_fixed = (landmarks[:, 1], landmarks[:, 0]) if landmarks.size else None
+    p2p, _, done = refine_at_size(
+        p2p, phi_m, phi_n, target.mass, options.refine_rounds if rounds is None else rounds, fixed=full_fixed,
+        features=features, patches=surface_patches(source), target_cells=search_cells(target),
     )
-    return p2p, rounds
+    return p2p, done
