@@ -40,9 +40,10 @@ UNCOVERED_SHARE = 0.025
 #: … and at least this many times the share of its own area that lies outside the threshold.
 OUTSIDE_RATIO = 10.0
 #: … and when at least this share of its area lies near the source and faces as the source does there. Garments,
-#: parts and scans measure at least 0.45 (a scan with noise; loose garments 0.52 and more), children and small
-#: bodies standing inside the bundled body at most 0.26 (``python -m bench map_choice``).
-FACING_SHARE = 0.35
+#: parts and scans measure at least 0.45 (a scan with noise; loose garments 0.52 and more), children and a short
+#: man standing inside the bundled body, in seven poses, at most 0.30 (``python -m bench map_choice``): 0.37 is
+#: the geometric middle.
+FACING_SHARE = 0.37
 #: A target that auto takes for another body, but that leaves at least ``UNCOVERED_SHARE`` of the source
 #: uncovered and this many times the share of its own area outside, is in doubt: it may be a loose garment.
 #: Bodies measure at most 4.6 (a thin girl at rest; posed bodies at most 1.9, a posed body with a hole in the
