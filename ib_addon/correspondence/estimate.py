@@ -141,7 +141,8 @@ class MapQuality:
     (:func:`.symmetry.swapped_estimate`). ``second_estimate``: how the automatic landmarks' second estimate ran
     (``"pinned tips"``, :mod:`.pinned_tips`, or ``"full"``). ``sides_by_placement``: left and right swapped by
     the automatic mode itself where the meshes' shared axes doubted them (:class:`.placed_sides.SideDecision`).
-    ``auto``: why the automatic mode chose.
+    ``auto``: why the automatic mode chose. ``recovery``: a failed estimate restarted from the placement
+    (:class:`.recovery.RecoveryFigures`).
     """
 
     mean_gap: float | None = None
@@ -167,6 +168,7 @@ class MapQuality:
     second_estimate: str | None = None
     sides_by_placement: object | None = None
     auto: AutoChoice | None = None
+    recovery: object | None = None
 
     @classmethod
     def of(cls, figures: PointMapFigures, **others) -> "MapQuality":

@@ -34,20 +34,23 @@ from .other_pieces import map_other_pieces
 from .pinned_tips import pinned_tips_map
 from .proxies import proxy_map, uses_proxy
 from .quality import map_quality
+from .recovery import recovered_map
 from .reflections import repair_reflections
 from .refinement import landmark_features, search_cells, zoomed_point_map, zoomout_rows
 
 
 def intrinsic_active_map(
-    source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions, progress: ProgressCallback | None = None
+    source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions, progress: ProgressCallback | None = None,
+    starts: list | None = None,
 ) -> tuple[np.ndarray, MapQuality]:
-    """Point map over active vertices of two connected shapes, and figures of the run."""
+    """Point map over active vertices of two connected shapes, and figures of the run (from ``starts``, named
+    small maps, instead of the descriptor start when given)."""
     source_faces = outward_faces(source.mesh.vertices, source.mesh.faces)
     target_faces = outward_faces(target.mesh.vertices, target.mesh.faces)
     oriented = (source_faces, target_faces)
     if progress:
         progress("descriptors", 0.1)
-    candidates = intrinsic_candidates(source, target, size, landmarks, options, source_faces, target_faces)
+    candidates = starts or intrinsic_candidates(source, target, size, landmarks, options, source_faces, target_faces)
     samples = zoomout_rows(source, target, landmarks, options)
     rows, weights, fixed, source_rows = samples
     phi_m = source.spectrum(size).eigenvectors
@@ -96,6 +99,9 @@ def one_way_map(
     twice = not landmarks.size and switched_on(options.automatic_landmarks, source, target, options.automatic_landmark_vertices)
     first = progress if progress is None or not twice else (lambda stage, f: progress(stage, 0.5 * f))
     p2p, quality = intrinsic_active_map(source, target, size, landmarks, options, first)
+    p2p, quality = recovered_map(source, target, size, options.initial_size, p2p, quality, lambda starts: (
+        intrinsic_active_map(source, target, size, landmarks, options, first, starts)))
+    recovery = quality.recovery
     automatic = automatic_landmarks(source, target, p2p) if twice else np.zeros((0, 2), dtype=np.int64)
     if automatic.shape[0] >= MIN_AUTOMATIC_LANDMARKS:
         second = None if progress is None else (lambda stage, f: progress(f"{stage} (landmarks)", 0.5 + 0.5 * f))
@@ -106,7 +112,7 @@ def one_way_map(
             quality = replace(quality, second_estimate="full")
     else:
         automatic = automatic[:0]
-    return p2p, replace(quality, automatic_landmarks=int(automatic.shape[0]))
+    return p2p, replace(quality, automatic_landmarks=int(automatic.shape[0]), recovery=recovery)
 
 
 def intrinsic_map(
@@ -168,7 +174,7 @@ def intrinsic_map(
             figures = map_quality(main_source, main_target, p2p_main)
             quality = replace(
                 reverse_quality, coverage=figures.coverage, orientation=figures.orientation, stretch=figures.stretch,
-                candidates=None,
+                candidates=None, recovery=reverse_quality.recovery or quality.recovery,
             )
         quality = replace(quality, direction=direction)
     p2p = map_other_pieces(
