@@ -38,6 +38,9 @@ from .symmetry import coordinate_frame, weighted_centre
 FAILED_ORIENTATION = 0.8
 #: … and so has one whose median edge stretch ``|log(mapped / length)|`` exceeds this.
 FAILED_STRETCH = 1.5
+#: The source's extent along its up axis must exceed its forward extent by this factor for an up axis to exist
+#: (a standing or sitting body; a round shape has none, and no height to scale by).
+UP_ELONGATION = 1.1
 #: Size of the placement's start (the first eigenfunctions only: the limbs may be posed differently).
 PLACEMENT_START_SIZE = 20
 
@@ -81,11 +84,14 @@ def placed_points(points: np.ndarray, mass: np.ndarray, up: np.ndarray) -> np.nd
 
 def placement_point_map(source: Shape, target: Shape) -> np.ndarray | None:
     """Each target vertex's nearest source vertex with both placed (:func:`placed_points`) along the source's up
-    axis; None when the source's plane of symmetry is not near a coordinate plane (no shared axes to trust)."""
+    axis; None when the source's plane of symmetry is not near a coordinate plane (no shared axes to trust) or the
+    source is not longer along up than forward by ``UP_ELONGATION`` (a round shape: no up axis, no height)."""
     frame = coordinate_frame(source.mesh.vertices, source.mass)
     if frame is None:
         return None
     up = frame[1]
+    if np.ptp(source.mesh.vertices @ up) < UP_ELONGATION * np.ptp(source.mesh.vertices @ frame[2]):
+        return None
     source_points = placed_points(source.mesh.vertices, source.mass, up)
     target_points = placed_points(target.mesh.vertices, target.mass, up)
     return cKDTree(source_points).query(target_points, k=1)[1]

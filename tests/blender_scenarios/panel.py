@@ -724,8 +724,7 @@ def the_panel_shows_what_automatic_chose_and_why_and_the_maps_figures(out):
     assert intrinsic["map_mode"] == "intrinsic" and intrinsic["why"] == ""
     for key in ("coverage", "stretch", "trusted", "received"):
         assert intrinsic[key] is not None, key
-    # the sphere's descriptor map fails; restarted from the placement (the spheres overlap) it may be sound
-    assert 0 < intrinsic["trusted"] <= 1 and isinstance(intrinsic["warnings"], list)
+    assert 0 < intrinsic["trusted"] < 1 and intrinsic["warnings"]
     panel = out["preview"]["result_panel"]
     assert panel["poll"] and panel["unknown"] == []
 
