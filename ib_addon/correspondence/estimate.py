@@ -143,7 +143,8 @@ class MapQuality:
     the automatic mode itself where the meshes' shared axes doubted them (:class:`.placed_sides.SideDecision`).
     ``scan``: a partial or rough side prepared before the intrinsic estimate (smoothed, its holes closed:
     :class:`.scan_shapes.ScanPreparation`). ``auto``: why the automatic mode chose. ``polish``: the final rounds
-    at a larger size, when asked (:class:`.polish.PolishFigures`).
+    at a larger size, when asked (:class:`.polish.PolishFigures`). ``recovery``: a failed estimate restarted
+    from the placement (:class:`.recovery.RecoveryFigures`).
     """
 
     mean_gap: float | None = None
@@ -171,6 +172,7 @@ class MapQuality:
     scan: object | None = None
     auto: AutoChoice | None = None
     polish: object | None = None
+    recovery: object | None = None
 
     @classmethod
     def of(cls, figures: PointMapFigures, **others) -> "MapQuality":

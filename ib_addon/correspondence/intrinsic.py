@@ -35,6 +35,7 @@ from .pinned_tips import pinned_tips_map
 from .polish import polish_point_map
 from .proxies import proxy_map, uses_proxy
 from .quality import map_quality
+from .recovery import recovered_map
 from .reflections import repair_reflections
 from .refinement import full_rounds, landmark_features, sample_point_map, zoomed_point_map, zoomout_rows
 
@@ -69,7 +70,7 @@ class DraftMap:
 
 def draft_active_map(
     source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions,
-    progress: ProgressCallback | None = None, draft_rounds: int = 0,
+    progress: ProgressCallback | None = None, draft_rounds: int = 0, starts: list | None = None,
 ) -> DraftMap:
     """Steps 1–3 of the estimate over active vertices of two connected shapes: the descriptor maps of both
     orientations (:func:`intrinsic_candidates`), each refined by ZoomOut to ``options.selection_size`` and
@@ -78,13 +79,14 @@ def draft_active_map(
     (:func:`.refinement.full_rounds`), which bring small parts (a star's arm tips) to their place, then
     the repair of parts mapped as their mirror image (:func:`repair_reflections`, its check alone when
     nothing is mirrored): the automatic landmarks must not pair a left hand with a right one (on the 53K
-    pair of ``bench bodies`` the draft without it gave 0.619, mirrored)."""
+    pair of ``bench bodies`` the draft without it gave 0.619, mirrored). ``starts``: named small maps to
+    refine instead of the descriptor maps (:func:`.recovery.placement_start`)."""
     source_faces = outward_faces(source.mesh.vertices, source.mesh.faces)
     target_faces = outward_faces(target.mesh.vertices, target.mesh.faces)
     oriented = (source_faces, target_faces)
     if progress:
         progress("descriptors", 0.1)
-    candidates = intrinsic_candidates(source, target, size, landmarks, options, source_faces, target_faces)
+    candidates = starts or intrinsic_candidates(source, target, size, landmarks, options, source_faces, target_faces)
     samples = zoomout_rows(source, target, landmarks, options)
     rows, weights, fixed, source_rows = samples
     phi_m = source.spectrum(size).eigenvectors
@@ -142,11 +144,12 @@ def draft_quality(draft: DraftMap) -> MapQuality:
 
 
 def intrinsic_active_map(
-    source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions, progress: ProgressCallback | None = None
+    source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions,
+    progress: ProgressCallback | None = None, starts: list | None = None,
 ) -> tuple[np.ndarray, MapQuality]:
     """Point map over active vertices of two connected shapes, and figures of the run: a draft
-    (:func:`draft_active_map`) finished (:func:`finished_map`)."""
-    draft = draft_active_map(source, target, size, landmarks, options, progress)
+    (:func:`draft_active_map`, from ``starts`` when given) finished (:func:`finished_map`)."""
+    draft = draft_active_map(source, target, size, landmarks, options, progress, starts=starts)
     return finished_map(source, target, size, landmarks, options, draft, progress)
 
 
@@ -172,13 +175,29 @@ def one_way_map(
     (docs/measurements.md: on the 7K and 13K pairs of ``bench bodies``, with
     the searches below, 43 % and 51 % less nearest-neighbour work, the
     scores as they were).
+
+    A map whose own figures say it failed as a whole is estimated again
+    from the meshes' placement, and the better of the two is kept
+    (:func:`.recovery.recovered_map`); a sound map never gets there.
     """
+    p2p, quality = landmarked_map(source, target, size, landmarks, options, progress)
+    return recovered_map(source, target, size, options.initial_size, p2p, quality, lambda starts: (
+        landmarked_map(source, target, size, landmarks, options, progress, starts)))
+
+
+def landmarked_map(
+    source: Shape, target: Shape, size: int, landmarks: np.ndarray, options: IntrinsicOptions,
+    progress: ProgressCallback | None = None, starts: list | None = None,
+) -> tuple[np.ndarray, MapQuality]:
+    """The estimate of :func:`one_way_map` before any recovery, from ``starts`` (named small maps) instead
+    of the descriptor maps when given: a whole estimate, or a draft, its automatic landmarks and the
+    second estimate."""
     twice = not landmarks.size and switched_on(options.automatic_landmarks, source, target, options.automatic_landmark_vertices)
     first = progress if progress is None or not twice else (lambda stage, f: progress(stage, 0.5 * f))
     if not twice:
-        p2p, quality = intrinsic_active_map(source, target, size, landmarks, options, first)
+        p2p, quality = intrinsic_active_map(source, target, size, landmarks, options, first, starts)
         return p2p, replace(quality, automatic_landmarks=0)
-    draft = draft_active_map(source, target, size, landmarks, options, first, DRAFT_ROUNDS)
+    draft = draft_active_map(source, target, size, landmarks, options, first, DRAFT_ROUNDS, starts)
     automatic = automatic_landmarks(source, target, draft.p2p)
     if automatic.shape[0] < MIN_AUTOMATIC_LANDMARKS:
         p2p, quality = finished_map(source, target, size, landmarks, options, draft, first)
@@ -254,7 +273,7 @@ def intrinsic_map(
             figures = map_quality(main_source, main_target, p2p_main)
             quality = replace(
                 reverse_quality, coverage=figures.coverage, orientation=figures.orientation, stretch=figures.stretch,
-                candidates=None,
+                candidates=None, recovery=reverse_quality.recovery or quality.recovery,
             )
         quality = replace(quality, direction=direction)
     p2p_main, polished = polish_point_map(main_source, main_target, p2p_main, size, local, options)  # off by default
