@@ -168,10 +168,12 @@ def one_way_map(
     landmarks: when the draft is settled (:func:`.symmetry.forward_settled`)
     the draft refined with the tips pinned (:func:`.pinned_tips.pinned_tips_map`),
     else a whole estimate from a new start (:func:`intrinsic_active_map`).
-    With fewer pairs the draft is finished (:func:`finished_map`) and the
-    finished map pairs them (on ``bench bodies``' base → boy_teen arms up
-    the draft paired none, the finished map four: 0.829 with a quarter of
-    the sides swapped, 0.964 with them). The first map is not taken to the full
+    Only a settled draft pairs them: one that is not, or that pairs fewer,
+    is finished first (:func:`finished_map`) and the finished map pairs
+    them (on ``bench bodies``' base → boy_teen arms up the draft paired
+    none, the finished map four: 0.829 with a quarter of the sides
+    swapped, 0.964 with them; on its noisy scan the unsettled draft paired
+    left tips with right ones: 0.645, mirrored, against 0.956). The first map is not taken to the full
     size, nor given its rounds at that size: the second
     estimate starts over from a small size and replaces it
     (docs/measurements.md: on the 7K and 13K pairs of ``bench bodies``, with
@@ -201,15 +203,17 @@ def landmarked_map(
         return p2p, replace(quality, automatic_landmarks=0)
     draft = draft_active_map(source, target, size, landmarks, options, first, DRAFT_ROUNDS, starts)
     p2p, quality = draft.p2p, draft_quality(draft)
-    automatic = automatic_landmarks(source, target, p2p)
+    settled = forward_settled(source, target, p2p, quality)
+    automatic = automatic_landmarks(source, target, p2p) if settled else np.zeros((0, 2), dtype=np.int64)
     if automatic.shape[0] < MIN_AUTOMATIC_LANDMARKS:
-        # the draft pairs too few tips: the finished first map pairs them as before the draft existed
+        # a draft not settled, or pairing too few tips: the finished first map pairs them, as before the draft
         p2p, quality = finished_map(source, target, size, landmarks, options, draft, first)
         automatic = automatic_landmarks(source, target, p2p)
         if automatic.shape[0] < MIN_AUTOMATIC_LANDMARKS:
             return p2p, replace(quality, automatic_landmarks=0)
+        settled = forward_settled(source, target, p2p, quality)
     second = None if progress is None else (lambda stage, f: progress(f"{stage} (landmarks)", 0.5 + 0.5 * f))
-    if forward_settled(source, target, p2p, quality):  # a new start would land where the first map is
+    if settled:  # a new start would land where the first map is
         p2p, quality = pinned_tips_map(source, target, size, automatic, p2p, quality, options, second)
     else:
         p2p, quality = intrinsic_active_map(source, target, size, automatic, options, second)
