@@ -30,6 +30,7 @@ import numpy as np
 from ..maps import surface_patches
 from ..shape import Shape
 from ..zoomout import refine_at_size
+from .estimate import _present
 from .options import IntrinsicOptions
 from .refinement import landmark_features, search_cells
 
@@ -43,7 +44,7 @@ class PolishFigures:
     moved_share: float
 
     def as_dict(self) -> dict:
-        return {"size": self.size, "rounds": self.rounds, "moved_share": self.moved_share}
+        return _present(self)
 
 
 def polish_size(source: Shape, target: Shape, size: int, options: IntrinsicOptions) -> int:

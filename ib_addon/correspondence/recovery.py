@@ -31,7 +31,7 @@ from scipy.spatial import cKDTree
 
 from ..maps import functional_map_from_p2p
 from ..shape import Shape
-from .estimate import PointMapFigures
+from .estimate import PointMapFigures, _present
 from .symmetry import coordinate_frame, weighted_centre
 
 #: A finished map keeping orientation on less of the target's area than this has failed …
@@ -56,8 +56,7 @@ class RecoveryFigures:
     kept: bool
 
     def as_dict(self) -> dict:
-        return {"start": self.start, "failed": self.failed.as_dict(), "restarted": self.restarted.as_dict(),
-                "kept": self.kept}
+        return _present(self)
 
 
 def estimate_failed(figures: PointMapFigures) -> bool:
