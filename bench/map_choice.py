@@ -38,6 +38,7 @@ import trimesh
 
 from ib_addon import Shape
 from ib_addon.correspondence.spatial import common_placement, surfaces_overlap
+from ib_addon.correspondence.surface import around_choice
 from ib_addon.map_choice import around_figures
 
 from . import body_pairs, garments, makehuman, subjects, variants
@@ -104,7 +105,7 @@ def figures_of(source: Shape, target: Shape) -> dict:
     overlap, gaps = surfaces_overlap(source, target)
     if overlap:
         auto = "spatial"
-    elif around.lies_around:
+    elif around_choice(source, target)[0] is not None:  # auto's own test (a sample may tell first)
         auto = "surface"
     else:
         auto = "spatial" if common_placement(source, target)[0] is not None else "intrinsic"

@@ -195,8 +195,14 @@ class SurfacePatches:
             result[better] = far[better]
         return result
 
-    def descend(self, points: np.ndarray, queries: np.ndarray, start: np.ndarray, converted=None) -> np.ndarray:
+    def descend(
+        self, points: np.ndarray, queries: np.ndarray, start: np.ndarray, converted=None, jumps: bool = False
+    ) -> np.ndarray:
         """For each query, a local minimum of its distance to ``points`` along the mesh edges, reached from ``start[q]``.
+
+        With ``jumps``, a query whose nearest of the ``JUMP_VERTICES`` fixed vertices ``self.jumps`` is closer
+        than its start descends from there instead, so that a start far off can reach another part of the
+        surface (at the cost of queries × ``JUMP_VERTICES`` × dimension).
 
         Steepest descent over the edge graph: a query moves to its nearest
         neighbour of the current vertex while that is strictly closer, all
@@ -213,6 +219,11 @@ class SurfacePatches:
         degree = np.diff(indptr)
         current = np.array(start, dtype=np.int64)
         best = partial_distances(points32, squared, queries32, current)
+        if jumps and self.jumps.size:
+            far = self.jumps[nearest_by_products(points32[self.jumps], squared[self.jumps], queries32)]
+            far_distance = partial_distances(points32, squared, queries32, far)
+            closer = far_distance < best
+            current[closer], best[closer] = far[closer], far_distance[closer]
         moving = np.arange(current.size)
         while moving.size:
             moved = []

@@ -26,8 +26,9 @@ def sizes(start: int, stop: int, step: int) -> list[int]:
     return values + [stop]
 
 
-#: Least-squares fits on more rows than this use the normal equations (:func:`fit_map`).
-NORMAL_EQUATIONS_ROWS = 20_000
+#: Least-squares fits on more rows than this use the normal equations (:func:`fit_map`): ZoomOut's 3000 sample
+#: rows included, where a Cholesky solve takes a fraction of the SVD's time for the same maps.
+NORMAL_EQUATIONS_ROWS = 2_000
 
 
 def fit_map(
@@ -123,9 +124,16 @@ def refine_at_size(
     parts (fingers, toes, a face); these rounds restore them.
 
     ``features`` as in :func:`zoomout`. ``patches`` (the source's
-    :class:`~ib_addon.maps.SurfacePatches`) lets large meshes search each
-    round's point map near the previous one
-    (:func:`~ib_addon.maps.nearest_on_surface`). With ``target_cells =
+    :class:`~ib_addon.maps.SurfacePatches`) lets large meshes search the
+    first round's point map near the previous one
+    (:func:`~ib_addon.maps.nearest_on_surface`), and every later round
+    moves each match by descent along the source's edges from the round
+    before, or from the nearest jump vertex where that is closer
+    (:meth:`~ib_addon.maps.SurfacePatches.descend`): after the first
+    round most matches move between neighbours (15–25 % of the vertices a
+    round), which a descent follows for a fraction of a search's cost (``bench bodies``' 20 pairs: the same mean accuracy to 0.001, the
+    nearest-neighbour work of the 7K pair from 33 to 25 G multiply-adds,
+    docs/measurements.md). With ``target_cells =
     (R, nearest)`` (:meth:`~ib_addon.shape.Shape.cells`: target vertices
     drawn uniformly, and each vertex's nearest of them), all rounds but the
     last run on R only (:func:`_refine_on_rows`), and the last moves every
@@ -149,7 +157,8 @@ def refine_at_size(
     rounds = 0
     for rounds in range(1, iterations + 1):
         functional_map = functional_map_from_p2p(target_eigenvectors, target_mass, source_eigenvectors, p2p)
-        updated = _search(functional_map, source_eigenvectors, target_eigenvectors, features, patches, p2p, fixed)
+        updated = _search(functional_map, source_eigenvectors, target_eigenvectors, features, patches, p2p, fixed,
+                          descend=patches is not None and rounds > 1, jumps=True)
         changed = np.mean(updated != p2p)
         p2p = updated
         if changed <= tolerance:
@@ -181,11 +190,12 @@ def _refine_on_rows(p2p, source_eigenvectors, target_eigenvectors, target_mass, 
     return p2p, rounds
 
 
-def _search(functional_map, source_eigenvectors, target_eigenvectors, features, patches, start, fixed, rows=None, descend=False):
+def _search(functional_map, source_eigenvectors, target_eigenvectors, features, patches, start, fixed, rows=None,
+            descend=False, jumps=False):
     """One nearest-neighbour step from ``start``: ``NN(Φ_N, Φ_M Cᵀ)`` on the target ``rows`` (all by default).
 
-    ``descend``: a descent along the source's edges (:meth:`~ib_addon.maps.SurfacePatches.descend`)
-    instead of a search of the patches around the start.
+    ``descend``: a descent along the source's edges (:meth:`~ib_addon.maps.SurfacePatches.descend`, from the
+    nearest jump vertex where that is closer when ``jumps``) instead of a search of the patches around the start.
     """
     points = source_eigenvectors @ functional_map.T
     queries = target_eigenvectors if rows is None else target_eigenvectors[rows]
@@ -193,7 +203,7 @@ def _search(functional_map, source_eigenvectors, target_eigenvectors, features, 
         points = np.hstack([points, features[0]])
         queries = np.hstack([queries, features[1] if rows is None else features[1][rows]])
     if descend:
-        updated = patches.descend(points, queries, start)
+        updated = patches.descend(points, queries, start, jumps=jumps)
     else:
         updated = nearest_on_surface(points, queries, patches, start=start)
     if fixed is not None:

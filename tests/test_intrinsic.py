@@ -234,3 +234,40 @@ def test_the_point_map_after_sampled_zoomout_matches_the_exhaustive_search():
     sample_p2p = source_rows[nearest_neighbours(phi[source_rows], queries[rows])]
     found = sample_point_map(phi, queries, shape, shape, samples, sample_p2p)
     assert np.mean(found == nearest_neighbours(phi, queries)) > 0.99
+
+
+def test_the_proxies_of_the_draft_carry_the_shapes_own_eigenfunctions():
+    """A draft proxy's eigenfunctions are the shape's, averaged over each proxy vertex's cell: orthonormal on the
+    proxy to within its discretisation (averaging over cells of four vertices damps the 30th by 6 %), the first
+    ten close to the shape's own at the cells' vertices."""
+    from ib_addon.correspondence.draft_proxy import draft_proxy
+
+    vertices, faces = lumpy_sphere(4)
+    shape = Shape(vertices, faces)
+    proxy, cluster, _ = draft_proxy(shape, 30, IntrinsicOptions(draft_proxy_vertices=600))
+    assert 500 < proxy.vertex_count < 700 and cluster.max() == proxy.vertex_count - 1
+    phi = proxy.spectrum(30).eigenvectors
+    gram = phi.T @ (proxy.mass[:, None] * phi)
+    assert np.abs(gram - np.eye(30)).max() < 0.1
+    full = shape.spectrum(30).eigenvectors
+    assert np.sqrt(shape.mass @ (phi[cluster, :10] - full[:, :10]) ** 2).max() < 0.2
+
+
+def test_the_draft_on_proxies_pairs_every_arm_tip_as_the_draft_on_the_shapes_does():
+    """On shapes of more than twice ``draft_proxy_vertices`` the automatic landmarks' draft runs between proxies
+    and is lifted: it keeps orientation and pairs the curled star's six arm tips, as the draft on the shapes."""
+    from ib_addon.correspondence.intrinsic import landmark_draft
+    from shapes import ARMS, star
+
+    vertices, faces = star()
+    curled, _ = star(bend=0.1)
+    source, target = Shape(vertices, faces), Shape(curled, faces)
+    arm = np.argmax(vertices @ ARMS.T, axis=1)
+    for proxy_vertices, proxies in ((600, True), (0, False)):
+        options = IntrinsicOptions(draft_proxy_vertices=proxy_vertices)
+        draft, quality, settled, automatic = landmark_draft(source, target, 30, options)
+        assert (draft.proxy_vertices is not None) == proxies and (quality.draft_proxy is not None) == proxies
+        assert draft.p2p.shape == (target.vertex_count,) and draft.functional_map.shape == (30, 30)
+        assert settled and draft.candidate == "preserving" and draft.figures.orientation > 0.9
+        assert automatic.shape[0] == 6  # every arm tip, each with the same arm's tip (one connectivity)
+        assert np.array_equal(arm[automatic[:, 0]], arm[automatic[:, 1]]) and set(arm[automatic[:, 0]]) == set(range(6))

@@ -123,3 +123,27 @@ def test_a_child_standing_inside_the_body_is_another_body_not_a_garment():
     shirt = garments.garment_case(body, "shirt", "loose")
     worn = around_figures(source, Shape(shirt.vertices, shirt.faces))
     assert worn.facing > 0.9 and worn.lies_around
+
+
+def test_a_sample_of_each_side_tells_a_moved_part_apart_but_never_a_garment():
+    """Auto's first look (``correspondence.surface.sampled_apart``), on 1000 vertices a side: a whole copy with a
+    part moved has as much of its area outside as it leaves of the source uncovered, which rules out both the
+    surface transfer and the doubt, so the closest points of every vertex are skipped; a garment, even one
+    partly beyond the threshold (in doubt), goes on to the whole figures."""
+    from ib_addon.correspondence.surface import sampled_apart
+    from ib_addon.surface_transfer import SurfaceOptions
+
+    v, f = elongated()
+    source, moved = Shape(v, f), Shape(bent(v), f)
+    quick, whole = sampled_apart(source, moved, SurfaceOptions()), around_figures(source, moved)
+    assert quick is not None and abs(quick.outside - whole.outside) < 0.03 and abs(quick.uncovered - whole.uncovered) < 0.03
+    assert not quick.lies_around and not quick.looks_worn and not whole.looks_worn
+    ball = Shape(*sphere(4))
+    shell = cap(*sphere(5, radius=1.06), above=0.2)
+    bead = trimesh.creation.icosphere(3, radius=0.18)
+    pendant = (np.vstack([shell[0], np.asarray(bead.vertices) + [0.0, 0.0, 1.8]]),
+               np.vstack([shell[1], np.asarray(bead.faces) + len(shell[0])]))
+    for garment, worn in ((shell, False), (pendant, True)):
+        target = Shape(*garment)
+        assert target.vertex_count > 2000 and around_figures(ball, target).looks_worn == worn
+        assert sampled_apart(ball, target, SurfaceOptions()) is None

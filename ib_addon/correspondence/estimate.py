@@ -144,7 +144,8 @@ class MapQuality:
     ``scan``: a partial or rough side prepared before the intrinsic estimate (smoothed, its holes closed:
     :class:`.scan_shapes.ScanPreparation`). ``auto``: why the automatic mode chose. ``polish``: the final rounds
     at a larger size, when asked (:class:`.polish.PolishFigures`). ``recovery``: a failed estimate restarted
-    from the placement (:class:`.recovery.RecoveryFigures`).
+    from the placement (:class:`.recovery.RecoveryFigures`). ``draft_proxy``: the vertex counts of the proxies
+    the automatic landmarks' draft ran on (:mod:`.draft_proxy`), when it did.
     """
 
     mean_gap: float | None = None
@@ -173,6 +174,7 @@ class MapQuality:
     auto: AutoChoice | None = None
     polish: object | None = None
     recovery: object | None = None
+    draft_proxy: tuple[int, int] | None = None
 
     @classmethod
     def of(cls, figures: PointMapFigures, **others) -> "MapQuality":

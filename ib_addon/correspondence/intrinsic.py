@@ -25,11 +25,12 @@ from ..spectral_projection import refine_to_triangles
 from ..zoomout import zoomout
 from .descriptors_start import intrinsic_candidates
 from .directions import DirectionChoice, better_direction
+from .draft_proxy import draft_proxy, lifted_draft, uses_draft_proxy
 from .symmetry import forward_settled
 from .estimate import MapEstimate, MapQuality, PointMapFigures, ProgressCallback
 from .landmarks import MIN_AUTOMATIC_LANDMARKS, automatic_landmarks, local_landmarks, validate_landmarks
 from .options import SWITCH_CHOICES, IntrinsicOptions, switched_on
-from .orientation import outward_faces
+from .orientation import shape_outward_faces
 from .other_pieces import map_other_pieces
 from .pinned_tips import pinned_tips_map
 from .polish import polish_point_map
@@ -55,7 +56,8 @@ class DraftMap:
     ``candidate``: that candidate's name; ``candidates``: the figures of
     both at the selection; ``samples``: ZoomOut's rows (:func:`.refinement.zoomout_rows`);
     ``features``: the distances to the landmarks appended to the embeddings
-    (None without landmarks); ``oriented``: both shapes' faces, oriented outwards.
+    (None without landmarks); ``oriented``: both shapes' faces, oriented outwards;
+    ``proxy_vertices``: the vertex counts of the proxies it ran on (:mod:`.draft_proxy`), None on the shapes.
     """
 
     functional_map: np.ndarray
@@ -66,6 +68,7 @@ class DraftMap:
     samples: tuple
     features: tuple[np.ndarray, np.ndarray] | None
     oriented: tuple[np.ndarray, np.ndarray]
+    proxy_vertices: tuple[int, int] | None = None
 
 
 def draft_active_map(
@@ -81,8 +84,7 @@ def draft_active_map(
     nothing is mirrored): the automatic landmarks must not pair a left hand with a right one (on the 53K
     pair of ``bench bodies`` the draft without it gave 0.619, mirrored). ``starts``: named small maps to
     refine instead of the descriptor maps (:func:`.recovery.placement_start`)."""
-    source_faces = outward_faces(source.mesh.vertices, source.mesh.faces)
-    target_faces = outward_faces(target.mesh.vertices, target.mesh.faces)
+    source_faces, target_faces = shape_outward_faces(source), shape_outward_faces(target)
     oriented = (source_faces, target_faces)
     if progress:
         progress("descriptors", 0.1)
@@ -137,10 +139,45 @@ def finished_map(
     return p2p, quality
 
 
+def settled_draft(source: Shape, target: Shape, draft: DraftMap) -> tuple[MapQuality, bool, np.ndarray]:
+    """A draft's figures, whether it is settled (:func:`.symmetry.forward_settled`) and the automatic landmarks it
+    pairs (none unless settled)."""
+    quality = draft_quality(draft)
+    settled = forward_settled(source, target, draft.p2p, quality)
+    automatic = automatic_landmarks(source, target, draft.p2p) if settled else np.zeros((0, 2), dtype=np.int64)
+    return quality, settled, automatic
+
+
+def landmark_draft(
+    source: Shape, target: Shape, size: int, options: IntrinsicOptions, progress: ProgressCallback | None = None,
+    starts: list | None = None,
+) -> tuple[DraftMap, MapQuality, bool, np.ndarray]:
+    """The draft whose extremities give the automatic landmarks (:func:`draft_active_map` with ``DRAFT_ROUNDS``
+    rounds) and :func:`settled_draft`'s figures of it.
+
+    When :func:`.draft_proxy.uses_draft_proxy`, the draft runs between the shapes' proxies and is lifted onto
+    the shapes (:func:`.draft_proxy.lifted_draft`); it is kept when it is settled and pairs at least
+    ``MIN_AUTOMATIC_LANDMARKS`` tips, else the draft runs again on the shapes themselves, so that a map in
+    doubt goes on from the same draft as without proxies (on the noisy scan of ``bench bodies``, the unsettled
+    proxy draft finished as a map mirrored as a whole: 0.732 against 0.956).
+    """
+    none = np.zeros((0, 2), dtype=np.int64)
+    if uses_draft_proxy(options, source, target):
+        proxies = (draft_proxy(source, size, options), draft_proxy(target, size, options))
+        if None not in proxies:
+            draft = draft_active_map(proxies[0][0], proxies[1][0], size, none, options, progress, DRAFT_ROUNDS, starts)
+            draft = lifted_draft(source, target, size, options, proxies, draft)
+            quality, settled, automatic = settled_draft(source, target, draft)
+            if settled and automatic.shape[0] >= MIN_AUTOMATIC_LANDMARKS:
+                return draft, quality, settled, automatic
+    draft = draft_active_map(source, target, size, none, options, progress, DRAFT_ROUNDS, starts)
+    return (draft, *settled_draft(source, target, draft))
+
+
 def draft_quality(draft: DraftMap) -> MapQuality:
     """The figures of a draft's point map, with both orientation candidates'."""
     return MapQuality.of(draft.figures, orientation_candidate=draft.candidate, refine_rounds=0, reflections_repaired=0,
-                         candidates=draft.candidates)
+                         candidates=draft.candidates, draft_proxy=draft.proxy_vertices)
 
 
 def intrinsic_active_map(
@@ -201,10 +238,8 @@ def landmarked_map(
     if not twice:
         p2p, quality = intrinsic_active_map(source, target, size, landmarks, options, first, starts)
         return p2p, replace(quality, automatic_landmarks=0)
-    draft = draft_active_map(source, target, size, landmarks, options, first, DRAFT_ROUNDS, starts)
-    p2p, quality = draft.p2p, draft_quality(draft)
-    settled = forward_settled(source, target, p2p, quality)
-    automatic = automatic_landmarks(source, target, p2p) if settled else np.zeros((0, 2), dtype=np.int64)
+    draft, quality, settled, automatic = landmark_draft(source, target, size, options, first, starts)
+    p2p = draft.p2p
     if automatic.shape[0] < MIN_AUTOMATIC_LANDMARKS:
         # a draft not settled, or pairing too few tips: the finished first map pairs them, as before the draft
         p2p, quality = finished_map(source, target, size, landmarks, options, draft, first)

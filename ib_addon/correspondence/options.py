@@ -87,6 +87,10 @@ class IntrinsicOptions:
         polish_size: after the estimate, a few full-resolution rounds at this
             size K when it is above ZoomOut's final size (:mod:`.polish`;
             0, the default: none). It costs both shapes' K eigenpairs.
+        draft_proxy_vertices: the automatic landmarks' draft runs on proxies
+            of about this many vertices when both largest pieces have more
+            than ``proxy_keep_factor`` times as many (:mod:`.draft_proxy`;
+            0: on the shapes themselves).
         proxy_keep_factor: a piece of at most this many times
             ``proxy_vertices`` vertices is its own proxy, and
             ``proxy="auto"`` uses proxies above that size
@@ -117,6 +121,7 @@ class IntrinsicOptions:
     both_directions_vertices: int = maps.THINNING_ABOVE_VERTICES
     proxy_keep_factor: int = 2
     polish_size: int = 0
+    draft_proxy_vertices: int = 2500
 
     def __post_init__(self):
         if self.polish_size < 0:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order, connected_components
@@ -90,6 +92,18 @@ def outward_faces(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     faces = faces.copy()
     faces[flip] = faces[flip][:, ::-1]
     return faces
+
+
+#: :func:`shape_outward_faces` kept per shape, for as long as the shape lives.
+_OUTWARD: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def shape_outward_faces(shape) -> np.ndarray:
+    """:func:`outward_faces` of a :class:`~ib_addon.shape.Shape`'s mesh, worked out once per shape (the draft,
+    the second estimate and every figure of a map need them)."""
+    if shape not in _OUTWARD:
+        _OUTWARD[shape] = outward_faces(shape.mesh.vertices, shape.mesh.faces)
+    return _OUTWARD[shape]
 
 
 def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -28,7 +28,7 @@ from ..shape import Shape
 from ..zoomout import fit_map
 from .estimate import MapQuality, ProgressCallback
 from .options import IntrinsicOptions
-from .orientation import outward_faces
+from .orientation import shape_outward_faces
 from .quality import map_quality
 from .reflections import repair_reflections
 from .refinement import landmark_features, zoomed_point_map, zoomout_rows
@@ -60,8 +60,7 @@ def pinned_tips_map(
     as their mirror image (:func:`.reflections.repair_reflections`): the
     steps after the start of :func:`.intrinsic.intrinsic_active_map`.
     """
-    oriented = (outward_faces(source.mesh.vertices, source.mesh.faces),
-                outward_faces(target.mesh.vertices, target.mesh.faces))
+    oriented = (shape_outward_faces(source), shape_outward_faces(target))
     samples = zoomout_rows(source, target, landmarks, options)
     phi_m, phi_n = source.spectrum(size).eigenvectors, target.spectrum(size).eigenvectors
     initial = first_map_start(first, phi_m, phi_n, samples[0], samples[1], min(PINNED_START_SIZE, size))

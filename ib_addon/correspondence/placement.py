@@ -126,7 +126,9 @@ def best_axis_rotation(
     weights = target_mass[rows] / target_mass[rows].sum()
     tree = cKDTree(source_points)
     rotations = axis_rotations()
-    scores = [float(weights @ tree.query(target_points[rows] @ r.T, k=1, workers=QUERY_WORKERS)[0]) for r in rotations]
+    turned = np.concatenate([target_points[rows] @ r.T for r in rotations])  # one query: one start of its threads
+    distance = tree.query(turned, k=1, workers=QUERY_WORKERS)[0].reshape(len(rotations), rows.size)
+    scores = [float(weights @ row) for row in distance]
     best = rotations[int(np.argmin(scores))]
     index = SurfaceIndex(source_points, source_faces) if source_index is None else source_index
     gap = index.closest(target_points[rows] @ best.T).distance

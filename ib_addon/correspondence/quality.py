@@ -7,7 +7,7 @@ import numpy as np
 from ..mesh import median_edge_length
 from ..shape import Shape
 from .estimate import MapEstimate, PointMapFigures
-from .orientation import orientation_score, outward_faces, vertex_normals
+from .orientation import orientation_score, shape_outward_faces, vertex_normals
 
 
 def coverage(p2p: np.ndarray, source_mass: np.ndarray) -> float:
@@ -110,9 +110,7 @@ def map_quality(
     area (0 for an isometry, large for a scattered map).
     """
     source_faces, target_faces = oriented if oriented is not None else (
-        outward_faces(source.mesh.vertices, source.mesh.faces),
-        outward_faces(target.mesh.vertices, target.mesh.faces),
-    )
+        shape_outward_faces(source), shape_outward_faces(target))
     xs, xt = source.mesh.vertices, target.mesh.vertices
     areas = 0.5 * np.linalg.norm(np.cross(xt[target_faces[:, 1]] - xt[target_faces[:, 0]], xt[target_faces[:, 2]] - xt[target_faces[:, 0]]), axis=1)
     edges = target.edges

@@ -9,9 +9,12 @@ import numpy as np
 
 from ..alignment import SurfacePoints
 from ..errors import InputError
-from ..map_choice import AroundFigures, MapChoice, around_figures
+from ..map_choice import DOUBT_RATIO, AroundFigures, MapChoice, around_figures, covered_share
 from ..maps import functional_map_from_matrix
-from ..surface_transfer import MIN_ACCEPTED_SHARE, SurfaceMatch, SurfaceOptions, closest_matches, input_points, match_surfaces
+from ..surface_transfer import (
+    MIN_ACCEPTED_SHARE, SurfaceMatch, SurfaceOptions, bounding_diagonal, closest_matches, input_points, match_surfaces,
+    source_index,
+)
 from .estimate import AutoChoice, MapEstimate, MapQuality
 
 #: :func:`closest_on` kept per target shape and source geometry, for as long as the target lives.
@@ -38,14 +41,48 @@ def closest_on(source, target) -> SurfacePoints:
     return kept[key]
 
 
+#: Vertices of each side (evenly spread over the vertex order) that :func:`sampled_apart` measures.
+APART_SAMPLES = 1000
+#: About three standard errors of an area share measured on ``APART_SAMPLES`` vertices (at most 0.016 each).
+APART_MARGIN = 0.05
+
+
+def sampled_apart(source, target, options: SurfaceOptions) -> AroundFigures | None:
+    """:class:`~ib_addon.map_choice.AroundFigures` measured on ``APART_SAMPLES`` vertices a side when they show the
+    target can neither lie around the source nor look worn, else None (the whole figures decide).
+
+    Both tests need ``uncovered ≥ DOUBT_RATIO · outside`` at least (lying around needs ``OUTSIDE_RATIO`` times,
+    more); the sample rules that out when ``outside − m > (uncovered + m) / DOUBT_RATIO`` with the margin
+    ``m = APART_MARGIN``: another pose, whose moved limbs are outside on one side and uncovered on the other
+    alike. The closest points of every target vertex are then not needed (at 7K vertices a side, 0.3 s).
+    """
+    count = target.vertex_count
+    if count <= 2 * APART_SAMPLES:
+        return None
+    rows = np.unique(np.linspace(0, count - 1, APART_SAMPLES).astype(np.int64))
+    diagonal = bounding_diagonal(input_points(source))
+    threshold = options.distance * diagonal
+    distance = source_index(source).closest(input_points(target)[rows]).distance
+    mass = target.mass[rows]
+    share = float(mass @ (distance <= threshold) / mass.sum())
+    if 1.0 - share - APART_MARGIN <= APART_MARGIN / DOUBT_RATIO:
+        return None
+    covered = covered_share(source, target, threshold, APART_SAMPLES)
+    if 1.0 - share - APART_MARGIN <= (1.0 - covered + APART_MARGIN) / DOUBT_RATIO:
+        return None
+    ratio = bounding_diagonal(input_points(target)) / max(diagonal, 1e-300)
+    return AroundFigures(share, float("nan"), threshold, diagonal, ratio, covered)
+
+
 def around_choice(source, target, options: SurfaceOptions | None = None) -> tuple[MapChoice | None, AroundFigures]:
     """``MapChoice("surface", …)`` when the target lies around part of the source
-    (:attr:`map_choice.AroundFigures.lies_around`), else None; and the figures that decided it."""
+    (:attr:`map_choice.AroundFigures.lies_around`), else None; and the figures that decided it
+    (:func:`sampled_apart`'s when a sample tells the target lies apart)."""
     options = options or SurfaceOptions()
     kept = _AROUND.setdefault(target, {})
     key = (geometry_key(source), options)
     if key not in kept:
-        kept[key] = around_figures(source, target, options, closest_on(source, target))
+        kept[key] = sampled_apart(source, target, options) or around_figures(source, target, options, closest_on(source, target))
     figures = kept[key]
     if not figures.lies_around:
         return None, figures
