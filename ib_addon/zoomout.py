@@ -65,6 +65,8 @@ def zoomout(
     fixed: tuple[np.ndarray, np.ndarray] | None = None,
     source_rows: np.ndarray | None = None,
     features: tuple[np.ndarray, np.ndarray] | None = None,
+    patches: SurfacePatches | None = None,
+    start: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Refine a square map C (k × k) to ``final_size`` by ZoomOut (module docstring).
 
@@ -78,6 +80,14 @@ def zoomout(
     forces known pairs (landmarks) into every point map; the pairs must be
     among ``target_rows``' positions, given as row positions.
 
+    With ``patches`` (the source's :class:`~ib_addon.maps.SurfacePatches`)
+    and ``start`` (a source vertex for each row: a map at hand), the point
+    maps are found among every source vertex by descent along the edges from
+    the step before (from ``start`` at the first step), or from the nearest
+    jump vertex where that is closer (:meth:`~ib_addon.maps.SurfacePatches.descend`),
+    instead of exhaustively among ``source_rows``: from one size to the next
+    the matches move little, and a descent costs a fraction of the search.
+
     Returns the final C (final_size × final_size) and the last point map over
     the rows used.
     """
@@ -87,14 +97,20 @@ def zoomout(
     candidates = np.arange(source_eigenvectors.shape[0]) if source_rows is None else np.asarray(source_rows)
     k = min(k, final_size)
     current = functional_map[:k, :k]
-    p2p = None
+    descending = patches is not None and start is not None
+    if descending:
+        candidates = np.arange(source_eigenvectors.shape[0])
+    p2p = None if not descending else np.asarray(start)
     for size in sizes(k, final_size, step)[1:] + [None]:
         points = source_eigenvectors[candidates, :k] @ current.T
         queries = target_eigenvectors[rows, :k]
         if features is not None:
             points = np.hstack([points, features[0][candidates]])
             queries = np.hstack([queries, features[1][rows]])
-        p2p = candidates[nearest_neighbours(points, queries)]
+        if descending:
+            p2p = patches.descend(points, queries, p2p, jumps=True)
+        else:
+            p2p = candidates[nearest_neighbours(points, queries)]
         if fixed is not None:
             p2p[fixed[0]] = fixed[1]
         if size is None:

@@ -101,15 +101,21 @@ def zoomed_point_map(
     the number of refinement rounds.
 
     ``start``: a point map of every target vertex already at hand (a draft
-    of the same map): the point map is then searched around it, one search
-    of the source's patches about each start and its jump vertices, as in
-    the full-resolution rounds, instead of the two searches from the
-    nearest sample (on the 7K and 13K pairs of ``bench bodies``, 4.1 and 8.2
-    G multiply-adds less, docs/measurements.md).
+    of the same map): ZoomOut's point maps then descend along the source's
+    edges from it, step after step (:func:`~ib_addon.zoomout.zoomout` with
+    patches and a start: on the 7K pair of ``bench bodies`` 16.6 G
+    multiply-adds less, the scores of its 20 pairs within 0.002, one
+    +0.003, docs/measurements.md), and the point map of every vertex is
+    searched around it, one search of the source's patches about each start
+    and its jump vertices, as in the full-resolution rounds, instead of the
+    two searches from the nearest sample (4.1 and 8.2 G multiply-adds less
+    at 7K and 13K).
     """
     rows, weights, fixed, source_rows = samples
     phi_m, phi_n = source.spectrum(size).eigenvectors, target.spectrum(size).eigenvectors
-    refined, _ = zoomout(functional_map, phi_m, phi_n, size, options.zoomout_step, rows, weights, fixed, source_rows, features)
+    descent = (surface_patches(source), start[rows]) if start is not None else (None, None)
+    refined, _ = zoomout(functional_map, phi_m, phi_n, size, options.zoomout_step, rows, weights, fixed, source_rows,
+                         features, *descent)
     if start is None:
         p2p = nearest_on_surface(phi_m @ refined.T, phi_n, surface_patches(source), seeds=source_rows,
                                  query_cells=search_cells(target))

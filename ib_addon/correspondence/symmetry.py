@@ -31,9 +31,8 @@ orientation term and reflection repair).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
-from dataclasses import replace
+import weakref
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -115,10 +114,27 @@ def proper_rotation(source_images: np.ndarray, target_points: np.ndarray, mass: 
     return u @ np.diag([1.0, 1.0, d]) @ vt
 
 
+#: :func:`symmetry_normal` kept per (points, mass) arrays while both live: a map's checks ask for the source's
+#: normal again and again (nine times on the 7K pair of ``bench bodies``).
+_NORMALS: dict = {}
+
+
 def symmetry_normal(points: np.ndarray, mass: np.ndarray, seed: int = 0) -> np.ndarray:
     """The normal of the shape's plane of (bilateral) symmetry: of its three principal axes through the
     centroid, the one whose reflection ``x ↦ x − 2 (x·e) e`` brings the sampled points closest to the shape
-    (mean distance to the nearest vertex)."""
+    (mean distance to the nearest vertex). Kept for the same two arrays (not copies of them)."""
+    key = (id(points), id(mass), seed)
+    kept = _NORMALS.get(key)
+    if kept is not None and kept[0]() is points and kept[1]() is mass:
+        return kept[2].copy()
+    normal = _symmetry_normal(points, mass, seed)
+    for stale in [k for k, (p, m, _) in _NORMALS.items() if p() is None or m() is None]:
+        del _NORMALS[stale]
+    _NORMALS[key] = (weakref.ref(points), weakref.ref(mass), normal)
+    return normal.copy()
+
+
+def _symmetry_normal(points: np.ndarray, mass: np.ndarray, seed: int) -> np.ndarray:
     centred = points - weighted_centre(points, mass)
     _, _, axes = np.linalg.svd(centred * np.sqrt(mass / mass.sum())[:, None], full_matrices=False)
     rng = np.random.default_rng(seed)
