@@ -1,0 +1,204 @@
+"""An extrinsic refinement of the final point map: the source deformed onto the target, then matched in a product space.
+
+Between bodies of other proportions the intrinsic map shifts part
+boundaries by about a centimetre (docs/bodies.md, "Precision"): a heavy
+body is not an isometry of a thin one, and the spectral embedding is a
+fixed point of its own criterion there. Characters in one scene share a
+frame, so the meshes' coordinates are a cue the spectral embedding lacks.
+In the spirit of Smooth Shells (Eisenberger, Lähner, Cremers 2020) and of
+non-rigid ICP, from the point map π (target vertex → source vertex):
+
+1. a similarity ``x ↦ s R x + t`` of the source onto the target from the
+   matched pairs (:func:`similarity_fit`);
+2. a smooth deformation ``X' = s R X + t + Φ_M[:, :k_d] τ`` fitted to the
+   matched pairs with the low frequencies free and the high ones held
+   (:func:`fitted_deformation`);
+3. each target vertex matched again to the nearest source vertex in the
+   product space ``[α Φ_N, w X_N, w_n n_N]`` against
+   ``[α Φ_M Cᵀ, w X', w_n n']`` (:func:`product_embeddings`): the spectral
+   part keeps the map on its limb (an arm does not jump onto the torso it
+   touches), the coordinates pull the boundaries to where the surfaces
+   overlap, the normals keep facing sides apart;
+
+steps 2–3 repeat with ``k_d`` growing (coarse to fine), landmarks fixed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..maps import functional_map_from_p2p, nearest_on_surface, surface_patches
+from ..shape import Shape
+from .estimate import _present
+from .orientation import outward_faces, vertex_normals
+
+
+@dataclass(frozen=True)
+class ExtrinsicSettings:
+    """The refinement's parameters (module docstring).
+
+    ``deformation_sizes``: k_d of each round (coarse to fine);
+    ``regularisation``: μ of :func:`fitted_deformation`; ``spectral_size``:
+    eigenfunctions of the product space's spectral part; ``spectral_weight``:
+    α; ``coordinate_weight``: w (coordinates of the unit-area shapes);
+    ``normal_weight``: w_n.
+    """
+
+    deformation_sizes: tuple[int, ...] = (20, 50, 100, 200)
+    regularisation: float = 1e-3
+    spectral_size: int = 30
+    spectral_weight: float = 1.0
+    coordinate_weight: float = 100.0
+    normal_weight: float = 3.0
+    plane_weight: float = 10.0
+    smoothings: tuple[float, ...] = ()
+
+
+@dataclass(frozen=True)
+class ExtrinsicFigures:
+    """What the refinement did: its rounds, the share of target area whose match moved, and the mass-weighted
+    RMS distance (unit-area coordinates) between the matched pairs after the first similarity and after the
+    last deformation."""
+
+    rounds: int
+    moved_share: float
+    residual_aligned: float
+    residual_deformed: float
+
+    def as_dict(self) -> dict:
+        return _present(self)
+
+
+def similarity_fit(source_points: np.ndarray, target_points: np.ndarray, weights: np.ndarray):
+    """The proper similarity ``(s, R, t)`` minimising ``Σ_y a_y |s R x_y + t − y|²`` over pairs ``(x_y, y)``
+    (Umeyama 1991): with centred pairs ``x̃, ỹ`` and ``M = Σ a ỹ x̃ᵀ = U Σ Vᵀ``, ``R = U diag(1, 1, det UVᵀ) Vᵀ``
+    (never a mirror image), ``s = tr(Σ D) / Σ a |x̃|²``, ``t = ȳ − s R x̄``."""
+    w = weights / weights.sum()
+    source_centre, target_centre = w @ source_points, w @ target_points
+    xs, ys = source_points - source_centre, target_points - target_centre
+    cross = (ys * w[:, None]).T @ xs
+    u, sigma, vt = np.linalg.svd(cross)
+    d = np.array([1.0, 1.0, np.sign(np.linalg.det(u @ vt)) or 1.0])
+    rotation = (u * d) @ vt
+    scale = float((sigma * d).sum() / (w @ (xs * xs).sum(axis=1)))
+    return scale, rotation, target_centre - scale * rotation @ source_centre
+
+
+def fitted_deformation(
+    points: np.ndarray, basis: np.ndarray, eigenvalues: np.ndarray, p2p: np.ndarray, target_points: np.ndarray,
+    target_mass: np.ndarray, regularisation: float, target_normals: np.ndarray | None = None, plane_weight: float = 0.0,
+) -> np.ndarray:
+    """Coefficients τ (k_d × 3) of the displacement ``Φ τ`` of the source ``points`` towards the target:
+
+        min_τ Σ_y a_y |X(π y) + Φ(π y) τ − Y(y)|² + β Σ_y a_y (n_y · (X(π y) + Φ(π y) τ − Y(y)))²
+              + μ Σ_i λ_i |τ_i|²
+
+    (``basis`` Φ = Φ_M[:, :k_d], ``eigenvalues`` λ_i, β ``plane_weight``; the
+    point-to-plane term lets the map slide along the target). Normal
+    equations ``(Φ_πᵀ A Φ_π + μ Λ) τ = Φ_πᵀ A (Y − X_π)`` without the plane
+    term, the 3 k_d × 3 k_d system of ``vec τ`` with it. μ is relative to
+    the data term's scale (``tr Φ_πᵀ A Φ_π / k_d``, eigenvalues over their
+    largest), so one μ means the same at every k_d.
+    """
+    phi = basis[p2p]
+    residual = target_points - points[p2p]
+    a = target_mass / target_mass.sum()
+    gram = phi.T @ (a[:, None] * phi)
+    k = phi.shape[1]
+    penalty = regularisation * np.trace(gram) / k * eigenvalues / max(float(eigenvalues.max()), 1e-12)
+    if plane_weight <= 0 or target_normals is None:
+        return np.linalg.solve(gram + np.diag(penalty), phi.T @ (a[:, None] * residual))
+    # vec τ ordered (coordinate, eigenfunction): rows of the plane term are n_y ⊗ Φ(π y)
+    rows = (target_normals[:, :, None] * phi[:, None, :]).reshape(phi.shape[0], 3 * k)
+    lhs = plane_weight * rows.T @ (a[:, None] * rows)
+    rhs = plane_weight * rows.T @ (a * np.einsum("ij,ij->i", target_normals, residual))
+    for c in range(3):
+        block = slice(c * k, (c + 1) * k)
+        lhs[block, block] += gram + np.diag(penalty)
+        rhs[block] += phi.T @ (a * residual[:, c])
+    return np.linalg.solve(lhs, rhs).reshape(3, k).T
+
+
+def smoothed_displacement(
+    points: np.ndarray, stiffness, p2p: np.ndarray, target_points: np.ndarray, target_mass: np.ndarray, smoothing: float,
+) -> np.ndarray:
+    """The displacement D (n_M × 3) of the source ``points`` towards the target, at full resolution:
+
+        min_D Σ_y a_y |X(π y) + D(π y) − Y(y)|² + μ tr(Dᵀ W D)
+
+    (W the cotangent stiffness, μ ``smoothing``: the regularised fit of
+    :func:`fitted_deformation` with every eigenfunction, the penalty μ λ_i),
+    solved as ``(diag m + μ W) D = Σ_y a_y e_{π y} (Y(y) − X(π y))`` with
+    ``m_x = Σ_{π y = x} a_y``: a screened smoothing whose filter is about
+    ``1 / (1 + μ λ)``, local where the truncated basis rings (joints).
+    """
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import splu
+
+    a = target_mass / target_mass.sum()
+    n = points.shape[0]
+    weight = np.bincount(p2p, weights=a, minlength=n)
+    rhs = np.zeros((n, 3))
+    np.add.at(rhs, p2p, a[:, None] * (target_points - points[p2p]))
+    system = (sp.diags(weight + 1e-12) + smoothing * stiffness).tocsc()
+    return splu(system).solve(rhs)
+
+
+def product_embeddings(
+    source_spectral: np.ndarray, target_spectral: np.ndarray, source_points: np.ndarray, target_points: np.ndarray,
+    source_normals: np.ndarray, target_normals: np.ndarray, settings: ExtrinsicSettings,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``[α Φ_M Cᵀ, w X', w_n n']`` and ``[α Φ_N, w X_N, w_n n_N]``: the rows a nearest-neighbour step compares."""
+    alpha, w, wn = settings.spectral_weight, settings.coordinate_weight, settings.normal_weight
+    source = np.hstack([alpha * source_spectral, w * source_points, wn * source_normals])
+    target = np.hstack([alpha * target_spectral, w * target_points, wn * target_normals])
+    return source, target
+
+
+def extrinsic_point_map(
+    source: Shape, target: Shape, p2p: np.ndarray, landmarks: np.ndarray, settings: ExtrinsicSettings = ExtrinsicSettings(),
+) -> tuple[np.ndarray, ExtrinsicFigures]:
+    """The point map ``p2p`` (target → source, connected shapes) after the extrinsic refinement (module docstring).
+
+    ``landmarks`` are (source, target) pairs of the shapes' vertices; they stay fixed.
+    """
+    sizes = [min(k, source.vertex_count - 1) for k in settings.deformation_sizes]
+    spectrum = source.spectrum(max(max(sizes) if not settings.smoothings else 0, settings.spectral_size))
+    phi_m = spectrum.eigenvectors
+    phi_n = target.spectrum(settings.spectral_size).eigenvectors
+    k_e = settings.spectral_size
+    source_faces = outward_faces(source.mesh.vertices, source.mesh.faces)
+    target_faces = outward_faces(target.mesh.vertices, target.mesh.faces)
+    target_points = target.mesh.vertices
+    target_normals = vertex_normals(target_points, target_faces)
+    patches = surface_patches(source)
+    start = p2p.copy()
+    scale, rotation, shift = similarity_fit(source.mesh.vertices[p2p], target_points, target.mass)
+    placed = scale * source.mesh.vertices @ rotation.T + shift
+    aligned = rms(placed[p2p] - target_points, target.mass)
+    deformed = placed
+    steps = list(settings.smoothings) if settings.smoothings else sizes
+    for k_d in steps:
+        if settings.smoothings:
+            deformed = placed + smoothed_displacement(placed, source.stiffness, p2p, target_points, target.mass, k_d)
+        else:
+            tau = fitted_deformation(placed, phi_m[:, :k_d], spectrum.eigenvalues[:k_d], p2p, target_points, target.mass,
+                                     settings.regularisation, target_normals, settings.plane_weight)
+            deformed = placed + phi_m[:, :k_d] @ tau
+        normals = vertex_normals(deformed, source_faces)
+        functional_map = functional_map_from_p2p(phi_n[:, :k_e], target.mass, phi_m[:, :k_e], p2p)
+        points, queries = product_embeddings(phi_m[:, :k_e] @ functional_map.T, phi_n[:, :k_e], deformed, target_points,
+                                             normals, target_normals, settings)
+        p2p = nearest_on_surface(points, queries, patches, start=p2p)
+        if landmarks.size:
+            p2p[landmarks[:, 1]] = landmarks[:, 0]
+    moved = float(target.mass[p2p != start].sum() / target.mass.sum())
+    figures = ExtrinsicFigures(len(steps), round(moved, 4), round(aligned, 5), round(rms(deformed[p2p] - target_points, target.mass), 5))
+    return p2p, figures
+
+
+def rms(differences: np.ndarray, mass: np.ndarray) -> float:
+    """``sqrt(Σ a_y |d_y|² / Σ a_y)``."""
+    return float(np.sqrt(mass @ (differences * differences).sum(axis=1) / mass.sum()))
