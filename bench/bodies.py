@@ -1,6 +1,6 @@
 """``python -m bench bodies``: the automatic map on bodies it has never seen, beside pyFM.
 
-``python -m bench bodies [--quick] [--no-pyfm] [--no-landmarks] [--no-speed] [--families F ...] [--polish-size K] [--out FILE.json]``
+``python -m bench bodies [--quick] [--no-pyfm] [--no-landmarks] [--no-speed] [--families F ...] [--polish-size K] [--extrinsic-refinement MODE] [--out FILE.json]``
 
 Twenty subjects are blended from MakeHuman's macro targets
 (:mod:`~bench.subjects`: child to old, thin to heavy, weak to
@@ -378,10 +378,14 @@ def main(argv: list[str] | None = None) -> int:
                         help="vertex counts of the speed pairs (default 7000 13380 50000)")
     parser.add_argument("--polish-size", type=int, default=0, metavar="K",
                         help="pass --polish-size K to ours (the optional final rounds at K eigenfunctions)")
+    parser.add_argument("--extrinsic-refinement", choices=["off", "on", "auto"], default="off",
+                        help="pass --extrinsic-refinement to ours (the optional extrinsic refinement of the final map)")
     parser.add_argument("--out", help="write the figures as JSON")
     args = parser.parse_args(argv)
     use_pyfm = not args.no_pyfm and pyfm_available()
     ours_options = ("--polish-size", str(args.polish_size)) if args.polish_size else ()
+    if args.extrinsic_refinement != "off":
+        ours_options += ("--extrinsic-refinement", args.extrinsic_refinement)
     if not args.no_pyfm and not use_pyfm:
         print("pyFM is not installed (pip install 'indicator-basis-transfer[bench]'): ours only", flush=True)
     plan = [p for p in pair_plan(args.quick, args.per_family) if not args.families or p[0] in args.families]

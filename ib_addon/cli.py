@@ -129,7 +129,7 @@ def intrinsic_options_from(args):
     from .correspondence import IntrinsicOptions
 
     return IntrinsicOptions(automatic_landmarks=args.auto_landmarks, both_directions=args.both_directions, proxy=args.proxy,
-                            polish_size=args.polish_size)
+                            polish_size=args.polish_size, extrinsic_refinement=args.extrinsic_refinement)
 
 
 def estimate_for(args, source, target, k_source: int, k_target: int):

@@ -179,3 +179,7 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
     group.add_argument("--polish-size", type=int, default=defaults.polish_size, metavar="K",
                        help="intrinsic map: end with a few full-resolution rounds at K eigenfunctions when K is above "
                             "the map's size (0, the default: none); costs both meshes' K eigenpairs")
+    group.add_argument("--extrinsic-refinement", default=defaults.extrinsic_refinement, choices=["off", "on", "auto"],
+                       help="intrinsic map: end by deforming the source onto the target and matching again in spectral "
+                            "and 3-D coordinates together, which moves part boundaries between bodies of other "
+                            "proportions (off, the default; auto: not for one body in two poses)")

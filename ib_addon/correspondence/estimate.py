@@ -144,7 +144,8 @@ class MapQuality:
     ``scan``: a partial or rough side prepared before the intrinsic estimate (smoothed, its holes closed:
     :class:`.scan_shapes.ScanPreparation`). ``auto``: why the automatic mode chose. ``polish``: the final rounds
     at a larger size, when asked (:class:`.polish.PolishFigures`). ``recovery``: a failed estimate restarted
-    from the placement (:class:`.recovery.RecoveryFigures`).
+    from the placement (:class:`.recovery.RecoveryFigures`). ``extrinsic``: the extrinsic refinement of the
+    final map, when asked (:class:`.extrinsic_refinement.ExtrinsicFigures`).
     """
 
     mean_gap: float | None = None
@@ -173,6 +174,7 @@ class MapQuality:
     auto: AutoChoice | None = None
     polish: object | None = None
     recovery: object | None = None
+    extrinsic: object | None = None
 
     @classmethod
     def of(cls, figures: PointMapFigures, **others) -> "MapQuality":

@@ -21,18 +21,32 @@ non-rigid ICP, from the point map π (target vertex → source vertex):
    overlap, the normals keep facing sides apart;
 
 steps 2–3 repeat with ``k_d`` growing (coarse to fine), landmarks fixed.
+
+Beyond the paper, and off by default (``IntrinsicOptions.extrinsic_refinement
+= "off"``). ``"on"`` refines every map; ``"auto"`` leaves out maps near an
+isometry (one body in two poses), whose Laplacian commutativity defect
+(:func:`commutativity_defect`) is below ``ISOMETRIC_DEFECT``: there the
+intrinsic map is already right to a few vertices, and a smooth deformation
+of 200 eigenfunctions cannot bend a limb at its joints as sharply as a pose
+does (docs/bodies.md, "An extrinsic refinement").
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..maps import functional_map_from_p2p, nearest_on_surface, surface_patches
 from ..shape import Shape
 from .estimate import _present
+from .options import IntrinsicOptions
 from .orientation import outward_faces, vertex_normals
+
+#: ``"auto"`` refines a map whose commutativity defect is at least this: measured on the twenty pairs of
+#: ``bench bodies --per-family 4``, 0.054–0.103 for a body in two poses, 0.13–0.22 between bodies of other
+#: proportions (remeshed, partial and in other poses included).
+ISOMETRIC_DEFECT = 0.12
 
 
 @dataclass(frozen=True)
@@ -53,19 +67,21 @@ class ExtrinsicSettings:
     coordinate_weight: float = 100.0
     normal_weight: float = 3.0
     plane_weight: float = 10.0
-    smoothings: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
 class ExtrinsicFigures:
-    """What the refinement did: its rounds, the share of target area whose match moved, and the mass-weighted
-    RMS distance (unit-area coordinates) between the matched pairs after the first similarity and after the
-    last deformation."""
+    """What the refinement did: the map's commutativity ``defect`` (:func:`commutativity_defect`), whether it was
+    ``refined`` (``"auto"`` leaves near-isometric maps), its rounds, the share of target area whose match moved,
+    and the mass-weighted RMS distance (unit-area coordinates) between the matched pairs after the similarity
+    and after the last deformation."""
 
-    rounds: int
-    moved_share: float
-    residual_aligned: float
-    residual_deformed: float
+    defect: float | None
+    refined: bool
+    rounds: int = 0
+    moved_share: float = 0.0
+    residual_aligned: float | None = None
+    residual_deformed: float | None = None
 
     def as_dict(self) -> dict:
         return _present(self)
@@ -121,31 +137,6 @@ def fitted_deformation(
     return np.linalg.solve(lhs, rhs).reshape(3, k).T
 
 
-def smoothed_displacement(
-    points: np.ndarray, stiffness, p2p: np.ndarray, target_points: np.ndarray, target_mass: np.ndarray, smoothing: float,
-) -> np.ndarray:
-    """The displacement D (n_M × 3) of the source ``points`` towards the target, at full resolution:
-
-        min_D Σ_y a_y |X(π y) + D(π y) − Y(y)|² + μ tr(Dᵀ W D)
-
-    (W the cotangent stiffness, μ ``smoothing``: the regularised fit of
-    :func:`fitted_deformation` with every eigenfunction, the penalty μ λ_i),
-    solved as ``(diag m + μ W) D = Σ_y a_y e_{π y} (Y(y) − X(π y))`` with
-    ``m_x = Σ_{π y = x} a_y``: a screened smoothing whose filter is about
-    ``1 / (1 + μ λ)``, local where the truncated basis rings (joints).
-    """
-    import scipy.sparse as sp
-    from scipy.sparse.linalg import splu
-
-    a = target_mass / target_mass.sum()
-    n = points.shape[0]
-    weight = np.bincount(p2p, weights=a, minlength=n)
-    rhs = np.zeros((n, 3))
-    np.add.at(rhs, p2p, a[:, None] * (target_points - points[p2p]))
-    system = (sp.diags(weight + 1e-12) + smoothing * stiffness).tocsc()
-    return splu(system).solve(rhs)
-
-
 def product_embeddings(
     source_spectral: np.ndarray, target_spectral: np.ndarray, source_points: np.ndarray, target_points: np.ndarray,
     source_normals: np.ndarray, target_normals: np.ndarray, settings: ExtrinsicSettings,
@@ -157,15 +148,27 @@ def product_embeddings(
     return source, target
 
 
+@dataclass(frozen=True)
+class ExtrinsicMap:
+    """The refined point map (target → source), its figures, and the product-space rows of its last match
+    (``source_rows`` n_M × d, ``target_rows`` n_N × d: :func:`product_embeddings`), in which the pull-back
+    into the source's triangles is found (:func:`~ib_addon.spectral_projection.refine_to_triangles`)."""
+
+    p2p: np.ndarray
+    figures: ExtrinsicFigures
+    source_rows: np.ndarray
+    target_rows: np.ndarray
+
+
 def extrinsic_point_map(
     source: Shape, target: Shape, p2p: np.ndarray, landmarks: np.ndarray, settings: ExtrinsicSettings = ExtrinsicSettings(),
-) -> tuple[np.ndarray, ExtrinsicFigures]:
+) -> ExtrinsicMap:
     """The point map ``p2p`` (target → source, connected shapes) after the extrinsic refinement (module docstring).
 
     ``landmarks`` are (source, target) pairs of the shapes' vertices; they stay fixed.
     """
     sizes = [min(k, source.vertex_count - 1) for k in settings.deformation_sizes]
-    spectrum = source.spectrum(max(max(sizes) if not settings.smoothings else 0, settings.spectral_size))
+    spectrum = source.spectrum(max(max(sizes), settings.spectral_size))
     phi_m = spectrum.eigenvectors
     phi_n = target.spectrum(settings.spectral_size).eigenvectors
     k_e = settings.spectral_size
@@ -179,14 +182,10 @@ def extrinsic_point_map(
     placed = scale * source.mesh.vertices @ rotation.T + shift
     aligned = rms(placed[p2p] - target_points, target.mass)
     deformed = placed
-    steps = list(settings.smoothings) if settings.smoothings else sizes
-    for k_d in steps:
-        if settings.smoothings:
-            deformed = placed + smoothed_displacement(placed, source.stiffness, p2p, target_points, target.mass, k_d)
-        else:
-            tau = fitted_deformation(placed, phi_m[:, :k_d], spectrum.eigenvalues[:k_d], p2p, target_points, target.mass,
-                                     settings.regularisation, target_normals, settings.plane_weight)
-            deformed = placed + phi_m[:, :k_d] @ tau
+    for k_d in sizes:
+        tau = fitted_deformation(placed, phi_m[:, :k_d], spectrum.eigenvalues[:k_d], p2p, target_points, target.mass,
+                                 settings.regularisation, target_normals, settings.plane_weight)
+        deformed = placed + phi_m[:, :k_d] @ tau
         normals = vertex_normals(deformed, source_faces)
         functional_map = functional_map_from_p2p(phi_n[:, :k_e], target.mass, phi_m[:, :k_e], p2p)
         points, queries = product_embeddings(phi_m[:, :k_e] @ functional_map.T, phi_n[:, :k_e], deformed, target_points,
@@ -195,8 +194,34 @@ def extrinsic_point_map(
         if landmarks.size:
             p2p[landmarks[:, 1]] = landmarks[:, 0]
     moved = float(target.mass[p2p != start].sum() / target.mass.sum())
-    figures = ExtrinsicFigures(len(steps), round(moved, 4), round(aligned, 5), round(rms(deformed[p2p] - target_points, target.mass), 5))
-    return p2p, figures
+    figures = ExtrinsicFigures(None, True, len(sizes), round(moved, 4), round(aligned, 5),
+                               round(rms(deformed[p2p] - target_points, target.mass), 5))
+    return ExtrinsicMap(p2p, figures, points, queries)
+
+
+def commutativity_defect(source: Shape, target: Shape, p2p: np.ndarray, size: int) -> float:
+    """``‖C Λ_M − Λ_N C‖_F / ‖Λ_N C‖_F`` with ``C = Φ_Nᵀ A_N Π Φ_M`` (eq. 10) at ``size``: 0 when C commutes with
+    the Laplacians, as the map of an isometry does; large between bodies of other proportions."""
+    spectrum_m, spectrum_n = source.spectrum(size), target.spectrum(size)
+    functional_map = functional_map_from_p2p(spectrum_n.eigenvectors, target.mass, spectrum_m.eigenvectors, p2p)
+    scaled = spectrum_n.eigenvalues[:, None] * functional_map
+    return float(np.linalg.norm(functional_map * spectrum_m.eigenvalues[None, :] - scaled) / max(np.linalg.norm(scaled), 1e-300))
+
+
+def extrinsic_refined_map(
+    source: Shape, target: Shape, p2p: np.ndarray, size: int, landmarks: np.ndarray, options: IntrinsicOptions,
+) -> tuple[np.ndarray, ExtrinsicFigures | None, ExtrinsicMap | None]:
+    """The point map ``p2p`` (target → source, connected shapes, estimated at ``size``) as
+    ``options.extrinsic_refinement`` asks (module docstring), its figures and the refinement itself:
+    unchanged with no figures when ``"off"``; unchanged with its defect when ``"auto"`` finds it near an
+    isometry; else :func:`extrinsic_point_map`."""
+    if options.extrinsic_refinement == "off":
+        return p2p, None, None
+    defect = round(commutativity_defect(source, target, p2p, size), 4)
+    if options.extrinsic_refinement == "auto" and defect < ISOMETRIC_DEFECT:
+        return p2p, ExtrinsicFigures(defect, False), None
+    refined = extrinsic_point_map(source, target, p2p, landmarks)
+    return refined.p2p, replace(refined.figures, defect=defect), refined
 
 
 def rms(differences: np.ndarray, mass: np.ndarray) -> float:

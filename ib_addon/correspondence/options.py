@@ -87,6 +87,11 @@ class IntrinsicOptions:
         polish_size: after the estimate, a few full-resolution rounds at this
             size K when it is above ZoomOut's final size (:mod:`.polish`;
             0, the default: none). It costs both shapes' K eigenpairs.
+        extrinsic_refinement: after the estimate (and any polish), deform the
+            source onto the target and match again in spectral and 3-D
+            coordinates together (:mod:`.extrinsic_refinement`): ``"off"``
+            (the default), ``"on"``, or ``"auto"`` (on unless the map is near
+            an isometry: one body in two poses).
         proxy_keep_factor: a piece of at most this many times
             ``proxy_vertices`` vertices is its own proxy, and
             ``proxy="auto"`` uses proxies above that size
@@ -117,6 +122,7 @@ class IntrinsicOptions:
     both_directions_vertices: int = maps.THINNING_ABOVE_VERTICES
     proxy_keep_factor: int = 2
     polish_size: int = 0
+    extrinsic_refinement: str = "off"
 
     def __post_init__(self):
         if self.polish_size < 0:

@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
+import scipy.sparse as sp
 
 from ..errors import InputError
 from ..maps import functional_map_from_p2p
@@ -98,7 +99,11 @@ def prepared_intrinsic_map(
     phi_m, phi_n = source.spectrum(k_source).eigenvectors, target.spectrum(k_target).eigenvectors
     functional_map = functional_map_from_p2p(phi_n, target.mass, phi_m, p2p)
     pull_back = None
-    if options.pull_back_in_triangles:
+    if options.pull_back_in_triangles and estimate.pull_back is not None and getattr(estimate.quality.extrinsic, "refined", False):
+        # found in the extrinsic refinement's product space: the original target rows, cap columns sent to originals
+        to_original = sp.csr_matrix((np.ones(near.size), (np.arange(near.size), near)), shape=(near.size, source.vertex_count))
+        pull_back = (estimate.pull_back[: target.vertex_count] @ to_original).tocsr()
+    elif options.pull_back_in_triangles:
         pull_back = triangle_pull_back(source, target, p2p, k_source, k_target, functional_map)
     preparation = ScanPreparation(
         {(True, False): "source", (False, True): "target", (True, True): "both"}.get(
