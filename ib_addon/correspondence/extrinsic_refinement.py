@@ -62,7 +62,7 @@ class ExtrinsicSettings:
 
     deformation_sizes: tuple[int, ...] = (20, 50, 100, 200)
     regularisation: float = 1e-3
-    spectral_size: int = 30
+    spectral_size: int = 50
     spectral_weight: float = 1.0
     coordinate_weight: float = 100.0
     normal_weight: float = 3.0
