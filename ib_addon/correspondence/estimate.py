@@ -145,7 +145,8 @@ class MapQuality:
     :class:`.scan_shapes.ScanPreparation`). ``auto``: why the automatic mode chose. ``polish``: the final rounds
     at a larger size, when asked (:class:`.polish.PolishFigures`). ``recovery``: a failed estimate restarted
     from the placement (:class:`.recovery.RecoveryFigures`). ``draft_proxy``: the vertex counts of the proxies
-    the automatic landmarks' draft ran on (:mod:`.draft_proxy`), when it did.
+    the automatic landmarks' draft ran on (:mod:`.draft_proxy`), when it did. ``extrinsic``: the extrinsic
+    refinement of the final map, when asked (:class:`.extrinsic_refinement.ExtrinsicFigures`).
     """
 
     mean_gap: float | None = None
@@ -175,6 +176,7 @@ class MapQuality:
     polish: object | None = None
     recovery: object | None = None
     draft_proxy: tuple[int, int] | None = None
+    extrinsic: object | None = None
 
     @classmethod
     def of(cls, figures: PointMapFigures, **others) -> "MapQuality":

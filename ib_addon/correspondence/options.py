@@ -91,6 +91,11 @@ class IntrinsicOptions:
             of about this many vertices when both largest pieces have more
             than ``proxy_keep_factor`` times as many (:mod:`.draft_proxy`;
             0: on the shapes themselves).
+        extrinsic_refinement: after the estimate (and any polish), deform the
+            source onto the target and match again in spectral and 3-D
+            coordinates together (:mod:`.extrinsic_refinement`): ``"off"``
+            (the default), ``"on"``, or ``"auto"`` (on unless the map is near
+            an isometry: one body in two poses).
         proxy_keep_factor: a piece of at most this many times
             ``proxy_vertices`` vertices is its own proxy, and
             ``proxy="auto"`` uses proxies above that size
@@ -122,6 +127,7 @@ class IntrinsicOptions:
     proxy_keep_factor: int = 2
     polish_size: int = 0
     draft_proxy_vertices: int = 2500
+    extrinsic_refinement: str = "off"
 
     def __post_init__(self):
         if self.polish_size < 0:
