@@ -57,7 +57,8 @@ class ExtrinsicSettings:
     ``regularisation``: μ of :func:`fitted_deformation`; ``spectral_size``:
     eigenfunctions of the product space's spectral part; ``spectral_weight``:
     α; ``coordinate_weight``: w (coordinates of the unit-area shapes);
-    ``normal_weight``: w_n.
+    ``normal_weight``: w_n; ``plane_weight``: β of :func:`fitted_deformation`.
+    Each size stays below both shapes' vertex counts.
     """
 
     deformation_sizes: tuple[int, ...] = (20, 50, 100, 200)
@@ -168,10 +169,10 @@ def extrinsic_point_map(
     ``landmarks`` are (source, target) pairs of the shapes' vertices; they stay fixed.
     """
     sizes = [min(k, source.vertex_count - 1) for k in settings.deformation_sizes]
-    spectrum = source.spectrum(max(max(sizes), settings.spectral_size))
+    k_e = min(settings.spectral_size, source.vertex_count - 1, target.vertex_count - 1)
+    spectrum = source.spectrum(max(max(sizes), k_e))
     phi_m = spectrum.eigenvectors
-    phi_n = target.spectrum(settings.spectral_size).eigenvectors
-    k_e = settings.spectral_size
+    phi_n = target.spectrum(k_e).eigenvectors
     source_faces = outward_faces(source.mesh.vertices, source.mesh.faces)
     target_faces = outward_faces(target.mesh.vertices, target.mesh.faces)
     target_points = target.mesh.vertices
