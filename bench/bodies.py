@@ -378,13 +378,14 @@ def main(argv: list[str] | None = None) -> int:
                         help="vertex counts of the speed pairs (default 7000 13380 50000)")
     parser.add_argument("--polish-size", type=int, default=0, metavar="K",
                         help="pass --polish-size K to ours (the optional final rounds at K eigenfunctions)")
-    parser.add_argument("--extrinsic-refinement", choices=["off", "on", "auto"], default="off",
-                        help="pass --extrinsic-refinement to ours (the optional extrinsic refinement of the final map)")
+    parser.add_argument("--extrinsic-refinement", choices=["off", "on", "auto"],
+                        help="pass --extrinsic-refinement to ours (the extrinsic refinement of the final map; "
+                             "default: the command line's, auto)")
     parser.add_argument("--out", help="write the figures as JSON")
     args = parser.parse_args(argv)
     use_pyfm = not args.no_pyfm and pyfm_available()
     ours_options = ("--polish-size", str(args.polish_size)) if args.polish_size else ()
-    if args.extrinsic_refinement != "off":
+    if args.extrinsic_refinement:
         ours_options += ("--extrinsic-refinement", args.extrinsic_refinement)
     if not args.no_pyfm and not use_pyfm:
         print("pyFM is not installed (pip install 'indicator-basis-transfer[bench]'): ours only", flush=True)

@@ -182,4 +182,5 @@ def add_map_arguments(parser: argparse.ArgumentParser, with_p2p: bool) -> None:
     group.add_argument("--extrinsic-refinement", default=defaults.extrinsic_refinement, choices=["off", "on", "auto"],
                        help="intrinsic map: end by deforming the source onto the target and matching again in spectral "
                             "and 3-D coordinates together, which moves part boundaries between bodies of other "
-                            "proportions (off, the default; auto: not for one body in two poses)")
+                            "proportions (auto, the default: up to 30K vertices a mesh, not for one body in two "
+                            "poses; on; off)")

@@ -217,8 +217,8 @@ def test_a_negative_polish_size_is_refused_with_one_line(files, tmp_path, comman
 
 
 def test_the_extrinsic_refinement_is_asked_for_on_the_command_line_and_reported(files, tmp_path):
-    """``--extrinsic-refinement on`` reaches the intrinsic map (the report's ``map.extrinsic``); off by default it
-    is not there; an unknown choice is refused in one line."""
+    """``--extrinsic-refinement on`` reaches the intrinsic map (the report's ``map.extrinsic``); by default
+    (``auto``) its figures are there too, with ``off`` they are not; an unknown choice is refused in one line."""
     out, report = tmp_path / "out.npz", tmp_path / "r.json"
     common = ("transfer", files / "sphere.ply", files / "shuffled.obj", "--groups", files / "groups.npz", "--out", out,
               "--map", "intrinsic", "--report", report)
@@ -227,6 +227,9 @@ def test_the_extrinsic_refinement_is_asked_for_on_the_command_line_and_reported(
     figures = json.loads(report.read_text())["map"]["extrinsic"]
     assert figures["refined"] is True and figures["rounds"] == 4 and figures["defect"] >= 0
     result = run(*common)
+    assert result.returncode == 0, result.stderr
+    assert "defect" in json.loads(report.read_text())["map"]["extrinsic"]
+    result = run(*common, "--extrinsic-refinement", "off")
     assert result.returncode == 0, result.stderr
     assert "extrinsic" not in json.loads(report.read_text())["map"]
     refused = run(*common, "--extrinsic-refinement", "sometimes")

@@ -59,9 +59,10 @@ def test_the_refinement_moves_boundaries_to_the_truth_between_bodies_of_other_pr
 
     pair = make_pair("subject", ("base", None), ("boy_heavy", "walking"), seed=1)
     source, target = Shape(pair.source_vertices, pair.source_faces), Shape(pair.target_vertices, pair.target_faces)
-    estimate = estimate_map(source, target, 100, 100, "intrinsic")
-    assert estimate.quality.extrinsic is None  # off by default
+    estimate = estimate_map(source, target, 100, 100, "intrinsic", options=IntrinsicOptions(extrinsic_refinement="off"))
+    assert estimate.quality.extrinsic is None
     p2p = estimate.point_map
+    assert estimate_map(source, target, 100, 100, "intrinsic").quality.extrinsic.refined  # auto, the default
 
     def figures(p2p):
         error = np.linalg.norm(source.mesh.vertices[p2p] - source.mesh.vertices[pair.truth], axis=1)
@@ -77,7 +78,8 @@ def test_the_refinement_moves_boundaries_to_the_truth_between_bodies_of_other_pr
 
 def test_auto_leaves_a_body_in_two_poses_and_off_leaves_everything():
     """One subject at rest and walking is near an isometry (its map's commutativity defect is small): ``auto``
-    keeps the map, ``on`` refines it, ``off`` does nothing and reports nothing."""
+    keeps the map, ``on`` refines it, ``off`` does nothing and reports nothing, nor does ``auto`` on meshes
+    above ``extrinsic_refinement_vertices``."""
     from bench.body_pairs import make_pair
 
     pair = make_pair("pose", ("girl_thin", None), ("girl_thin", "walking"), seed=0)
@@ -88,7 +90,10 @@ def test_auto_leaves_a_body_in_two_poses_and_off_leaves_everything():
     assert kept is truth and not record.refined and result is None and record.defect < ISOMETRIC_DEFECT
     refined, record, _ = extrinsic_refined_map(source, target, truth, 100, NONE, IntrinsicOptions(extrinsic_refinement="on"))
     assert record.refined and record.moved_share > 0
-    same, record, result = extrinsic_refined_map(source, target, truth, 100, NONE, IntrinsicOptions())
+    same, record, result = extrinsic_refined_map(source, target, truth, 100, NONE, IntrinsicOptions(extrinsic_refinement="off"))
+    assert same is truth and record is None and result is None
+    large = IntrinsicOptions(extrinsic_refinement="auto", extrinsic_refinement_vertices=target.vertex_count - 1)
+    same, record, result = extrinsic_refined_map(source, target, truth, 100, NONE, large)  # auto: not above the size
     assert same is truth and record is None and result is None
 
 

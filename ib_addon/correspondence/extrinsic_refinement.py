@@ -40,8 +40,8 @@ import numpy as np
 from ..maps import functional_map_from_p2p, nearest_on_surface, surface_patches
 from ..shape import Shape
 from .estimate import _present
-from .options import IntrinsicOptions
-from .orientation import outward_faces, vertex_normals
+from .options import IntrinsicOptions, switched_on
+from .orientation import shape_outward_faces, vertex_normals
 
 #: ``"auto"`` refines a map whose commutativity defect is at least this: measured on the twenty pairs of
 #: ``bench bodies --per-family 4``, 0.054–0.103 for a body in two poses, 0.13–0.22 between bodies of other
@@ -173,8 +173,7 @@ def extrinsic_point_map(
     spectrum = source.spectrum(max(max(sizes), k_e))
     phi_m = spectrum.eigenvectors
     phi_n = target.spectrum(k_e).eigenvectors
-    source_faces = outward_faces(source.mesh.vertices, source.mesh.faces)
-    target_faces = outward_faces(target.mesh.vertices, target.mesh.faces)
+    source_faces, target_faces = shape_outward_faces(source), shape_outward_faces(target)
     target_points = target.mesh.vertices
     target_normals = vertex_normals(target_points, target_faces)
     patches = surface_patches(source)
@@ -214,9 +213,10 @@ def extrinsic_refined_map(
 ) -> tuple[np.ndarray, ExtrinsicFigures | None, ExtrinsicMap | None]:
     """The point map ``p2p`` (target → source, connected shapes, estimated at ``size``) as
     ``options.extrinsic_refinement`` asks (module docstring), its figures and the refinement itself:
-    unchanged with no figures when ``"off"``; unchanged with its defect when ``"auto"`` finds it near an
+    unchanged with no figures when ``"off"``, or ``"auto"`` on shapes of more than
+    ``options.extrinsic_refinement_vertices``; unchanged with its defect when ``"auto"`` finds it near an
     isometry; else :func:`extrinsic_point_map`."""
-    if options.extrinsic_refinement == "off":
+    if not switched_on(options.extrinsic_refinement, source, target, options.extrinsic_refinement_vertices):
         return p2p, None, None
     defect = round(commutativity_defect(source, target, p2p, size), 4)
     if options.extrinsic_refinement == "auto" and defect < ISOMETRIC_DEFECT:

@@ -93,9 +93,16 @@ class IntrinsicOptions:
             0: on the shapes themselves).
         extrinsic_refinement: after the estimate (and any polish), deform the
             source onto the target and match again in spectral and 3-D
-            coordinates together (:mod:`.extrinsic_refinement`): ``"off"``
-            (the default), ``"on"``, or ``"auto"`` (on unless the map is near
-            an isometry: one body in two poses).
+            coordinates together (:mod:`.extrinsic_refinement`): ``"off"``,
+            ``"on"``, or ``"auto"`` (the default: on while both largest pieces
+            have at most ``extrinsic_refinement_vertices`` vertices, unless the
+            map is near an isometry: one body in two poses). Measured on the 20
+            pairs of ``bench bodies``: 0.961 → 0.970 of the vertices in the
+            right part, with and without five landmarks (docs/bodies.md).
+        extrinsic_refinement_vertices: ``extrinsic_refinement="auto"`` refines
+            up to this many vertices on both largest pieces (above, the
+            source's 200 eigenpairs and the fits cost more than the map: the
+            53K pair of ``bench bodies`` took 44.5 s instead of 28.2 s).
         proxy_keep_factor: a piece of at most this many times
             ``proxy_vertices`` vertices is its own proxy, and
             ``proxy="auto"`` uses proxies above that size
@@ -127,7 +134,8 @@ class IntrinsicOptions:
     proxy_keep_factor: int = 2
     polish_size: int = 0
     draft_proxy_vertices: int = 2500
-    extrinsic_refinement: str = "off"
+    extrinsic_refinement: str = "auto"
+    extrinsic_refinement_vertices: int = 30_000
 
     def __post_init__(self):
         if self.polish_size < 0:
