@@ -62,7 +62,8 @@ def test_extremities_pair_through_a_right_map_and_not_through_a_wrong_one():
 
 def test_the_intrinsic_map_pins_the_extremities_it_finds():
     """A re-indexed, curled star: the second estimate uses the six tips paired by the first one, and its map
-    is at least as good at the tips."""
+    is better at the tips (the extrinsic refinement left out, which would bring the tips of both to the same
+    place)."""
     vertices, faces = star()
     curled, _ = star(bend=0.1)
     order = np.random.default_rng(1).permutation(len(curled))
@@ -70,7 +71,8 @@ def test_the_intrinsic_map_pins_the_extremities_it_finds():
     tips = np.argsort(order)[arm_tips(vertices)]  # the arm tips among the target's vertices
     errors = {}
     for choice in ("on", "off"):
-        estimate = estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(automatic_landmarks=choice))
+        options = IntrinsicOptions(automatic_landmarks=choice, extrinsic_refinement="off")
+        estimate = estimate_map(source, target, 30, 30, "intrinsic", options=options)
         assert estimate.quality.automatic_landmarks == (6 if choice == "on" else 0)
         errors[choice] = np.linalg.norm(vertices[estimate.p2p] - vertices[order], axis=1)  # target i is source order[i]
         assert np.mean(errors[choice] < 0.3) > 0.95
