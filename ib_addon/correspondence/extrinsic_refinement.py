@@ -22,8 +22,10 @@ non-rigid ICP, from the point map π (target vertex → source vertex):
 
 steps 2–3 repeat with ``k_d`` growing (coarse to fine), landmarks fixed.
 
-Beyond the paper, and off by default (``IntrinsicOptions.extrinsic_refinement
-= "off"``). ``"on"`` refines every map; ``"auto"`` leaves out maps near an
+Beyond the paper; ``IntrinsicOptions.extrinsic_refinement = "auto"`` by
+default, on meshes of up to ``extrinsic_refinement_vertices`` (measured on
+the 20 pairs of ``bench bodies``: 0.961 → 0.970 with and without five
+landmarks). ``"off"`` leaves every map; ``"on"`` refines every map; ``"auto"`` leaves out maps near an
 isometry (one body in two poses), whose Laplacian commutativity defect
 (:func:`commutativity_defect`) is below ``ISOMETRIC_DEFECT``: there the
 intrinsic map is already right to a few vertices, and a smooth deformation

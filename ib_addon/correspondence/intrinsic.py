@@ -322,7 +322,7 @@ def intrinsic_map(
             )
         quality = replace(quality, direction=direction)
     p2p_main, polished = polish_point_map(main_source, main_target, p2p_main, size, local, options)  # off by default
-    p2p_main, extrinsic, refined = extrinsic_refined_map(main_source, main_target, p2p_main, size, local, options)  # off by default
+    p2p_main, extrinsic, refined = extrinsic_refined_map(main_source, main_target, p2p_main, size, local, options)
     quality = replace(quality, polish=polished, extrinsic=extrinsic)
     p2p = map_other_pieces(
         source.mesh.vertices, target.mesh.vertices, source.pieces.label, target.pieces.label,
