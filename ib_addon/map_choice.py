@@ -32,8 +32,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .alignment import SurfaceIndex, SurfacePoints
-from .surface_transfer import SurfaceOptions, bounding_diagonal, closest_matches, input_points, normal_agreement
+from .alignment import SurfacePoints
+from .surface_transfer import (
+    SurfaceOptions, bounding_diagonal, closest_matches, input_points, normal_agreement, source_index,
+)
 
 #: A target lies around part of the source when it leaves at least this share of the source's area uncovered …
 UNCOVERED_SHARE = 0.025
@@ -198,6 +200,6 @@ def covered_share(source, target, threshold: float, samples: int = COVER_SAMPLES
     """``Σ_{x: d(x, N) ≤ t} A_x / Σ_x A_x`` over up to ``samples`` source vertices x (evenly spread over the
     vertex order), d the distance to the target surface: how much of the source the target covers."""
     rows = np.unique(np.linspace(0, source.vertex_count - 1, min(samples, source.vertex_count)).astype(np.int64))
-    distance = SurfaceIndex(input_points(target), target.mesh.faces).closest(input_points(source)[rows]).distance
+    distance = source_index(target).closest(input_points(source)[rows]).distance  # the target's index, kept
     mass = source.mass[rows]
     return float(mass @ (distance <= threshold) / max(float(mass.sum()), 1e-300))

@@ -62,7 +62,7 @@ def draft_proxy(shape: Shape, k: int, options: IntrinsicOptions) -> tuple[Shape,
     the nearest cell that is in one. None when the proxy is not in one piece (the draft then runs on the
     shape itself)."""
     proxy, cluster, vertices = shape_proxy(shape, options.draft_proxy_vertices, options.proxy_keep_factor)
-    if proxy.pieces.count != 1 or cluster.min() < 0:
+    if proxy.pieces.count != 1:
         return None
     active = proxy.mesh.active_of_input.copy()
     used, loose = np.flatnonzero(active >= 0), np.flatnonzero(active < 0)
