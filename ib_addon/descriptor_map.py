@@ -104,23 +104,42 @@ def orientation_operators(
     return total.reshape(k, p, k).transpose(1, 0, 2).copy()
 
 
-def commutator_gram(xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The two parts of ``Σ_f ||C X_f - Y_f C||²`` as quadratic forms in row-major vec(C).
+def add_commutator_form(
+    quadratic: np.ndarray, xs: np.ndarray, ys: np.ndarray, weight: float, squares: bool = True, cross: float = -1.0,
+) -> None:
+    """Add ``weight`` times the quadratic form of ``Σ_f ||C X_f - Y_f C||²`` in row-major vec(C) to ``quadratic``, in place.
 
     With ``M_f = I ⊗ X_fᵀ - Y_f ⊗ I``,
-    ``Σ_f M_fᵀ M_f = I ⊗ Σ X_f X_fᵀ + Σ Y_fᵀ Y_f ⊗ I - Σ (Y_f ⊗ X_f + Y_fᵀ ⊗ X_fᵀ)``.
-    Returns ``(squares, cross)`` with squares the first two terms and cross
-    ``Σ (Y_f ⊗ X_f + Y_fᵀ ⊗ X_fᵀ)``: commuting with Y is ``squares - cross``,
-    commuting with -Y (anti-commuting) is ``squares + cross``. The sums over f
-    are formed before any Kronecker product, and ``Σ_f Y_f ⊗ X_f`` as one
-    matrix product, so the cost hardly grows with the number of operators.
+    ``Σ_f M_fᵀ M_f = I ⊗ Σ X_f X_fᵀ + Σ Y_fᵀ Y_f ⊗ I - Σ (Y_f ⊗ X_f + Y_fᵀ ⊗ X_fᵀ)``:
+    the first two terms (the *squares*, added when ``squares``) and the last
+    (the *cross* term) times ``-cross``. Commuting with Y is ``cross = -1``,
+    commuting with -Y (anti-commuting) ``cross = +1``, and ``cross = 0``
+    leaves it out. The sums over f are formed before any Kronecker product,
+    ``Σ_f Y_f ⊗ X_f`` as one matrix product, and every Kronecker product is
+    added where its entries lie (``quadratic`` seen as k_N × k_M × k_N × k_M),
+    so the cost hardly grows with the number of operators and no dense
+    temporary of the form's size is made but the cross term's.
     """
     k_m, k_n = xs.shape[1], ys.shape[1]
-    squares = np.kron(np.eye(k_n), np.einsum("fij,fkj->ik", xs, xs)) + np.kron(np.einsum("fji,fjk->ik", ys, ys), np.eye(k_m))
-    # Σ_f Y_f[i, j] X_f[k, l] placed at row (i, k), column (j, l)
-    outer = (ys.reshape(ys.shape[0], -1).T @ xs.reshape(xs.shape[0], -1)).reshape(k_n, k_n, k_m, k_m)
-    kron_sum = outer.transpose(0, 2, 1, 3).reshape(k_n * k_m, k_n * k_m)
-    return squares, kron_sum + kron_sum.T
+    blocks = quadratic.reshape(k_n, k_m, k_n, k_m)  # entry ((i, k), (j, l)) at [i, k, j, l]
+    if squares:
+        rows_n, rows_m = np.arange(k_n), np.arange(k_m)
+        blocks[rows_n, :, rows_n, :] += weight * np.einsum("fij,fkj->ik", xs, xs)  # I ⊗ Σ X Xᵀ
+        blocks[:, rows_m, :, rows_m] += weight * np.einsum("fji,fjk->ik", ys, ys)  # Σ YᵀY ⊗ I
+    if cross:
+        # Σ_f Y_f[i, j] X_f[k, l] at ((i, k), (j, l)), and its transpose
+        outer = (ys.reshape(ys.shape[0], -1).T @ xs.reshape(xs.shape[0], -1)).reshape(k_n, k_n, k_m, k_m)
+        outer *= cross * weight
+        blocks += outer.transpose(0, 2, 1, 3)
+        blocks += outer.transpose(1, 3, 0, 2)
+
+
+def commutator_at(xs: np.ndarray, ys: np.ndarray, functional_map: np.ndarray) -> tuple[float, float]:
+    """``Σ_f ||C X_f - Y_f C||²`` and its squares' part ``Σ_f ||C X_f||² + ||Y_f C||²`` at one map C
+    (:func:`add_commutator_form`'s form there), from k × k products."""
+    left = np.einsum("ij,fjk->fik", functional_map, xs)
+    right = np.einsum("fij,jk->fik", ys, functional_map)
+    return float(np.sum((left - right) ** 2)), float(np.sum(left**2) + np.sum(right**2))
 
 
 #: The orientation operators count as commuting at ``C = I`` when
@@ -154,26 +173,30 @@ def descriptor_map_energy(
     k_m, k_n = source_descriptors.shape[0], target_descriptors.shape[0]
     size = k_n * k_m
     # descriptor term: vec(C A) = (I ⊗ Aᵀ) vec(C); Gram I ⊗ A Aᵀ, right side vec(B Aᵀ)
-    normal = w_d * np.kron(np.eye(k_n), source_descriptors @ source_descriptors.T)
+    normal = np.zeros((size, size))
+    rows_n = np.arange(k_n)
+    normal.reshape(k_n, k_m, k_n, k_m)[rows_n, :, rows_n, :] += w_d * (source_descriptors @ source_descriptors.T)
     rhs = w_d * (target_descriptors @ source_descriptors.T).reshape(-1)
     gaps = (target_eigenvalues[:, None] - source_eigenvalues[None, :]) ** 2
     normal[np.diag_indices(size)] += w_l * (gaps / max(gaps.sum(), 1e-300)).reshape(-1)
     if w_c > 0 and len(source_multiplications):
-        squares, cross = commutator_gram(source_multiplications, target_multiplications)
-        normal += w_c * (squares - cross)
-    preserving, reversing = normal, normal.copy()
-    if w_o > 0 and len(source_orientations):
-        squares, cross = commutator_gram(source_orientations, target_orientations)
-        identity = np.eye(k_n, k_m).reshape(-1)
-        others = identity @ normal @ identity - 2 * rhs @ identity + w_d * np.sum(target_descriptors**2)
-        at_identity = identity @ (squares - cross) @ identity
-        if at_identity > COMMUTING_AT_IDENTITY * (identity @ squares @ identity):
-            scale = w_o * others / at_identity
-        else:
-            scale = w_o * np.trace(normal) / max(np.trace(squares), 1e-300)
-        preserving = normal + scale * (squares - cross)
-        reversing = normal + scale * (squares + cross)
-    return preserving, reversing, rhs
+        add_commutator_form(normal, source_multiplications, target_multiplications, w_c)
+    if not (w_o > 0 and len(source_orientations)):
+        return normal, normal.copy(), rhs
+    identity = np.eye(k_n, k_m)
+    on_identity = np.flatnonzero(identity.reshape(-1))
+    others = normal[np.ix_(on_identity, on_identity)].sum() - 2 * rhs[on_identity].sum() + w_d * np.sum(target_descriptors**2)
+    at_identity, squares_at_identity = commutator_at(source_orientations, target_orientations, identity)
+    if at_identity > COMMUTING_AT_IDENTITY * squares_at_identity:
+        scale = w_o * others / at_identity
+    else:
+        squares_trace = k_n * np.sum(source_orientations**2) + k_m * np.sum(target_orientations**2)
+        scale = w_o * np.trace(normal) / max(squares_trace, 1e-300)
+    add_commutator_form(normal, source_orientations, target_orientations, scale, cross=0.0)
+    reversing = normal.copy()
+    add_commutator_form(normal, source_orientations, target_orientations, scale, squares=False, cross=-1.0)
+    add_commutator_form(reversing, source_orientations, target_orientations, scale, squares=False, cross=1.0)
+    return normal, reversing, rhs
 
 
 def minimise(quadratic: np.ndarray, rhs: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
@@ -182,12 +205,16 @@ def minimise(quadratic: np.ndarray, rhs: np.ndarray, shape: tuple[int, int]) -> 
     Q is a sum of Gram matrices, symmetric positive definite with the ridge:
     a Cholesky factorisation (half the work of LU: 44 ms against 78 ms for
     k₀ = 40, 1600 unknowns, one thread), LU where it finds Q not positive.
+    The factorisation works on one copy of Q, handed to LAPACK as its
+    (Fortran-ordered) transpose, the same matrix.
     """
     q = quadratic.copy()
     q[np.diag_indices(q.shape[0])] += 1e-10 * max(np.trace(q) / q.shape[0], 1e-300)
     try:
-        factor = scipy.linalg.cho_factor(q, check_finite=False)
+        factor = scipy.linalg.cho_factor(q.T, overwrite_a=True, check_finite=False)
     except np.linalg.LinAlgError:
+        q = quadratic.copy()
+        q[np.diag_indices(q.shape[0])] += 1e-10 * max(np.trace(q) / q.shape[0], 1e-300)
         return np.linalg.solve(q, rhs).reshape(shape)
     return scipy.linalg.cho_solve(factor, rhs, check_finite=False).reshape(shape)
 

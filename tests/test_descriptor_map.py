@@ -65,3 +65,42 @@ def test_minimise_solves_positive_and_indefinite_forms():
     for q in (positive, indefinite):
         v = minimise(q, rhs, (3, 4)).reshape(-1)
         assert np.allclose(q @ v, rhs, atol=1e-6 * np.abs(rhs).max())
+
+
+def documented_energy(c, a, b, eig_m, eig_n, d_m, d_n, o_m, o_n, weights, sign):
+    """E(C) of the module docstring, term by term, with the orientation term's scale chosen as
+    :func:`descriptor_map_energy` documents (at C = I it weighs as much as the other terms together)."""
+    w_d, w_l, w_c, w_o = weights
+    gaps = (eig_n[:, None] - eig_m[None, :]) ** 2
+
+    def others(m):
+        return (w_d * np.sum((m @ a - b) ** 2) + w_l * np.sum(gaps * m**2) / gaps.sum()
+                + w_c * sum(np.sum((m @ x - y @ m) ** 2) for x, y in zip(d_m, d_n)))
+
+    def orientation(m, s):
+        return sum(np.sum((m @ x - s * y @ m) ** 2) for x, y in zip(o_m, o_n))
+
+    identity = np.eye(*c.shape)
+    scale = w_o * others(identity) / orientation(identity, 1.0)
+    return others(c) + scale * orientation(c, sign)
+
+
+def test_the_energy_form_is_the_documented_sum_of_terms():
+    """vᵀ Q v − 2 rᵀ v + w_d ‖B‖² equals E(C) evaluated from its definition at random maps, for both orientations,
+    on a non-square map (k_N = 4, k_M = 5)."""
+    from ib_addon.descriptor_map import descriptor_map_energy
+
+    rng = np.random.default_rng(4)
+    k_m, k_n, p, q = 5, 4, 7, 3
+    a, b = rng.standard_normal((k_m, p)), rng.standard_normal((k_n, p))
+    eig_m, eig_n = np.sort(rng.random(k_m)), np.sort(rng.random(k_n))
+    d_m, d_n = rng.standard_normal((q, k_m, k_m)), rng.standard_normal((q, k_n, k_n))
+    o_m, o_n = rng.standard_normal((q, k_m, k_m)), rng.standard_normal((q, k_n, k_n))
+    weights = (1e-1, 1e-3, 1.0, 1.0)
+    preserving, reversing, rhs = descriptor_map_energy(a, b, eig_m, eig_n, d_m, d_n, o_m, o_n, weights)
+    for form, sign in ((preserving, 1.0), (reversing, -1.0)):
+        for _ in range(3):
+            c = rng.standard_normal((k_n, k_m))
+            v = c.reshape(-1)
+            energy = v @ form @ v - 2 * rhs @ v + weights[0] * np.sum(b**2)
+            assert np.isclose(energy, documented_energy(c, a, b, eig_m, eig_n, d_m, d_n, o_m, o_n, weights, sign))
