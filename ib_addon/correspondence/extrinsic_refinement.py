@@ -124,19 +124,28 @@ def fitted_deformation(
     phi = basis[p2p]
     residual = target_points - points[p2p]
     a = target_mass / target_mass.sum()
-    gram = phi.T @ (a[:, None] * phi)
     k = phi.shape[1]
-    penalty = regularisation * np.trace(gram) / k * eigenvalues / max(float(eigenvalues.max()), 1e-12)
+    trace = float(a @ np.einsum("ij,ij->i", phi, phi))  # tr Φ_πᵀ A Φ_π
+    penalty = regularisation * trace / k * eigenvalues / max(float(eigenvalues.max()), 1e-12)
     if plane_weight <= 0 or target_normals is None:
-        return np.linalg.solve(gram + np.diag(penalty), phi.T @ (a[:, None] * residual))
-    # vec τ ordered (coordinate, eigenfunction): rows of the plane term are n_y ⊗ Φ(π y)
-    rows = (target_normals[:, :, None] * phi[:, None, :]).reshape(phi.shape[0], 3 * k)
-    lhs = plane_weight * rows.T @ (a[:, None] * rows)
-    rhs = plane_weight * rows.T @ (a * np.einsum("ij,ij->i", target_normals, residual))
+        return np.linalg.solve(phi.T @ (a[:, None] * phi) + np.diag(penalty), phi.T @ (a[:, None] * residual))
+    # vec τ ordered (coordinate, eigenfunction): block (c, c') of the plane term is Φ_πᵀ diag(β a n_c n_c') Φ_π,
+    # formed once per pair c ≤ c' (six products of n × k by k × k instead of one of n × 3k by 3k × 3k)
+    lhs = np.empty((3 * k, 3 * k))
+    projected = np.einsum("ij,ij->i", target_normals, residual)
+    rhs = np.empty(3 * k)
     for c in range(3):
-        block = slice(c * k, (c + 1) * k)
-        lhs[block, block] += gram + np.diag(penalty)
-        rhs[block] += phi.T @ (a * residual[:, c])
+        rows = slice(c * k, (c + 1) * k)
+        rhs[rows] = phi.T @ (a * (residual[:, c] + plane_weight * target_normals[:, c] * projected))
+        for d in range(c, 3):
+            weight = plane_weight * a * target_normals[:, c] * target_normals[:, d]
+            if c == d:
+                weight = weight + a
+            block = phi.T @ (weight[:, None] * phi)
+            if c == d:
+                block[np.diag_indices(k)] += penalty
+            lhs[rows, d * k:(d + 1) * k] = block
+            lhs[d * k:(d + 1) * k, rows] = block.T
     return np.linalg.solve(lhs, rhs).reshape(3, k).T
 
 
