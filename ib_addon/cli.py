@@ -173,7 +173,7 @@ def run_transfer(args) -> None:
         check_k(source, settings.k, "source")
         check_k(target, settings.target_k, "target")
         with clock.stage("spectrum"):
-            spectra = [(source, settings.k)]
+            spectra = [(source, source_spectrum_size(args, source, target, settings.k))]
             if not pulls_back_through_known_map(source, target, settings, args.map):
                 spectra.append((target, settings.target_k))
             prepare_spectra(spectra, args, progress)
@@ -194,6 +194,22 @@ def run_transfer(args) -> None:
     if args.report:
         result.report["seconds"] = clock.merged(result.report["seconds"])
         io.save_json(args.report, result.report)
+
+
+def source_spectrum_size(args, source, target, k: int) -> int:
+    """Eigenpairs to compute on the source: ``k``, or more when an intrinsic map will read more (the extrinsic
+    refinement's deformation basis, :func:`~ib_addon.correspondence.extrinsic_refinement.refinement_spectrum_size`),
+    so that one eigensolve serves both. Asked after :func:`takes_surface_transfer`: ``auto`` goes intrinsic
+    unless the meshes share their topology or overlap (or lie apart so that their placement overlaps, rare
+    between bodies, where the larger spectrum goes unused)."""
+    if args.map not in ("auto", "intrinsic") or source.pieces.count != 1:
+        return k
+    from .correspondence import same_topology, surfaces_overlap
+    from .correspondence.extrinsic_refinement import refinement_spectrum_size
+
+    if args.map == "auto" and (same_topology(source, target) or surfaces_overlap(source, target)[0]):
+        return k
+    return max(k, refinement_spectrum_size(source, target, intrinsic_options_from(args)))
 
 
 def takes_surface_transfer(args, source, target) -> bool:

@@ -109,3 +109,35 @@ def test_the_intrinsic_map_reports_the_refinement_and_refuses_an_unknown_choice(
     assert np.allclose(np.asarray(estimate.pull_back.sum(axis=1)).ravel(), 1.0)
     with pytest.raises(InputError, match="extrinsic refinement"):
         intrinsic_map(source, target, 30, 30, options=IntrinsicOptions(extrinsic_refinement="sometimes"))
+
+
+def test_one_source_eigensolve_serves_the_map_and_the_refinement(monkeypatch):
+    """Where the refinement may run, the source's spectrum is computed once with the refinement's pairs (in the
+    map, and by the command line before it); switched off, or for a same-topology pair under ``auto``, the basis's
+    k alone."""
+    import argparse
+
+    from ib_addon import cli, shape as shape_module
+    from ib_addon.correspondence import intrinsic_map
+    from ib_addon.correspondence.extrinsic_refinement import ExtrinsicSettings, refinement_spectrum_size
+
+    vertices, faces = lumpy_sphere(3)
+    new_vertices, new_faces, _ = permuted(bend(vertices), faces)
+    source, target = Shape(vertices, faces), Shape(new_vertices, new_faces)
+    largest = max(ExtrinsicSettings().deformation_sizes)
+    assert refinement_spectrum_size(source, target, IntrinsicOptions()) == largest
+    assert refinement_spectrum_size(source, target, IntrinsicOptions(extrinsic_refinement="off")) == 0
+    solves = []
+    original = shape_module.laplacian_spectrum
+    monkeypatch.setattr(shape_module, "laplacian_spectrum", lambda *a, **k: solves.append(a[2]) or original(*a, **k))
+    intrinsic_map(source, target, 30, 30)
+    assert solves[0] == largest and solves.count(largest) == 1 and source.spectrum_k == largest
+
+    def asked(map_mode, refinement, second=target):
+        args = argparse.Namespace(map=map_mode, extrinsic_refinement=refinement, auto_landmarks="auto",
+                                  both_directions="auto", proxy="auto", polish_size=0)
+        return cli.source_spectrum_size(args, Shape(vertices, faces), second, 30)
+
+    assert asked("auto", "auto") == largest and asked("intrinsic", "on") == largest
+    assert asked("auto", "off") == 30 and asked("spatial", "auto") == 30
+    assert asked("auto", "auto", second=Shape(vertices, faces)) == 30  # the same topology: the identity

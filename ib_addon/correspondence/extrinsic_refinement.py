@@ -219,6 +219,18 @@ def commutativity_defect(source: Shape, target: Shape, p2p: np.ndarray, size: in
     return float(np.linalg.norm(functional_map * spectrum_m.eigenvalues[None, :] - scaled) / max(np.linalg.norm(scaled), 1e-300))
 
 
+def refinement_spectrum_size(source: Shape, target: Shape, options: IntrinsicOptions,
+                             settings: ExtrinsicSettings = ExtrinsicSettings()) -> int:
+    """The source eigenpairs the refinement reads (the largest deformation size), 0 when ``options`` switch it off
+    for these (connected) shapes. A source spectrum computed before the map with this many pairs serves the map
+    and the refinement alike: one eigensolve instead of two (on the 7K pair of ``bench bodies``, k = 200 takes
+    0.48 s, k = 100 0.22 s). ``"auto"`` decides on the map itself, so a body in two poses pays the larger
+    solve and skips the refinement."""
+    if not switched_on(options.extrinsic_refinement, source, target, options.extrinsic_refinement_vertices):
+        return 0
+    return min(max(settings.deformation_sizes), source.vertex_count - 1)
+
+
 def extrinsic_refined_map(
     source: Shape, target: Shape, p2p: np.ndarray, size: int, landmarks: np.ndarray, options: IntrinsicOptions,
 ) -> tuple[np.ndarray, ExtrinsicFigures | None, ExtrinsicMap | None]:

@@ -27,7 +27,7 @@ from .descriptors_start import intrinsic_candidates
 from .directions import DirectionChoice, better_direction
 from .draft_proxy import draft_proxy, lifted_draft, uses_draft_proxy
 from .symmetry import forward_settled
-from .extrinsic_refinement import extrinsic_refined_map
+from .extrinsic_refinement import extrinsic_refined_map, refinement_spectrum_size
 from .estimate import MapEstimate, MapQuality, PointMapFigures, ProgressCallback
 from .landmarks import MIN_AUTOMATIC_LANDMARKS, automatic_landmarks, local_landmarks, validate_landmarks
 from .options import SWITCH_CHOICES, IntrinsicOptions, switched_on
@@ -294,6 +294,9 @@ def intrinsic_map(
     main_target, target_keep = target.main_piece
     local = local_landmarks(source, target, pairs, source_keep, target_keep)
     size = min(k_source, k_target, main_source.vertex_count - 1, main_target.vertex_count - 1)
+    source_k = min(k_source, main_source.vertex_count - 1)
+    if main_source.spectrum_k < source_k:  # computed here: at once with the pairs the refinement reads
+        main_source.spectrum(max(source_k, refinement_spectrum_size(main_source, main_target, options)))
     if uses_proxy(options, main_source, main_target):
         p2p_main, quality = proxy_map(main_source, main_target, size, local, options, progress)
         both = False
