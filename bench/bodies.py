@@ -47,7 +47,9 @@ comparison runs on pairs of about 7K, 13K and 53K vertices (the body's
 vertex clusters, itself, its Loop subdivision).
 
 Timings depend on the machine's load: ours and pyFM run interleaved in one
-run, and the summary gives medians and their ratio.
+run, and the summary gives medians and their ratio. The package's bytecode
+is written first (:func:`~bench.paths.compile_package`), as an installed
+package has it.
 """
 
 from __future__ import annotations
@@ -66,7 +68,7 @@ import numpy as np
 
 from . import makehuman
 from .body_pairs import FAMILIES, Pair, make_pair, pair_plan, sized_pair
-from .paths import REPOSITORY
+from .paths import REPOSITORY, compile_package
 
 #: Share of the sided parts' vertices sent to the other side beyond which a result counts as mirrored.
 MIRRORED_SHARE = 0.25
@@ -399,6 +401,7 @@ def main(argv: list[str] | None = None) -> int:
             print("bpy is not importable: the remeshed pairs are left out", flush=True)
             plan = [p for p in plan if p[3] not in ("decimate", "voxel", "isotropic")]
     results: list[PairResult] = []
+    compile_package()
     start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="ib_bodies_") as tmp:
         folder = Path(tmp)
