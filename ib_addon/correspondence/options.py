@@ -19,7 +19,9 @@ class IntrinsicOptions:
     """Parameters of the intrinsic estimate (see :func:`intrinsic_map`).
 
     Attributes:
-        initial_size: size k₀ of the descriptor-based map before ZoomOut.
+        initial_size: size k₀ of the descriptor-based map before ZoomOut (35: on
+            the 20 pairs of ``bench bodies`` every pair within 0.002 of 40,
+            with half the descriptor solve's time, docs/measurements.md).
         descriptor_count: wave kernel energies per shape.
         operator_stride: every ``operator_stride``-th descriptor also gives a
             commutativity and an orientation operator.
@@ -109,7 +111,7 @@ class IntrinsicOptions:
             (:attr:`proxy_above_vertices`).
     """
 
-    initial_size: int = 40
+    initial_size: int = 35
     descriptor_count: int = 100
     operator_stride: int = 5
     landmark_energies: int = 20
