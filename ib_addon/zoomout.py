@@ -83,10 +83,13 @@ def zoomout(
     With ``patches`` (the source's :class:`~ib_addon.maps.SurfacePatches`)
     and ``start`` (a source vertex for each row: a map at hand), the point
     maps are found among every source vertex by descent along the edges from
-    the step before (from ``start`` at the first step), or from the nearest
-    jump vertex where that is closer (:meth:`~ib_addon.maps.SurfacePatches.descend`),
-    instead of exhaustively among ``source_rows``: from one size to the next
-    the matches move little, and a descent costs a fraction of the search.
+    the step before (:meth:`~ib_addon.maps.SurfacePatches.descend`), at the
+    first step from ``start`` or from the nearest jump vertex where that is
+    closer, instead of exhaustively among ``source_rows``: from one size to
+    the next the matches move little, and a descent costs a fraction of the
+    search. Only the first step looks at the jump vertices (rows × 1000 ×
+    size multiply-adds a step, most of a descent's cost): on the 20 pairs of
+    ``bench bodies`` the scores of every later step with them, to 0.002.
 
     Returns the final C (final_size × final_size) and the last point map over
     the rows used.
@@ -101,6 +104,7 @@ def zoomout(
     if descending:
         candidates = np.arange(source_eigenvectors.shape[0])
     p2p = None if not descending else np.asarray(start)
+    first_step = True
     for size in sizes(k, final_size, step)[1:] + [None]:
         points = source_eigenvectors[candidates, :k] @ current.T
         queries = target_eigenvectors[rows, :k]
@@ -108,7 +112,8 @@ def zoomout(
             points = np.hstack([points, features[0][candidates]])
             queries = np.hstack([queries, features[1][rows]])
         if descending:
-            p2p = patches.descend(points, queries, p2p, jumps=True)
+            p2p = patches.descend(points, queries, p2p, jumps=first_step)
+            first_step = False
         else:
             p2p = candidates[nearest_neighbours(points, queries)]
         if fixed is not None:
