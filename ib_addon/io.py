@@ -49,6 +49,11 @@ def load_mesh(path) -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
+#: A ``v`` or ``f`` statement (after any indent): the text after its keyword.
+VERTEX_LINE = re.compile(r"^[ \t]*v[ \t]([^\n]*)", re.MULTILINE)
+FACE_LINE = re.compile(r"^[ \t]*f[ \t]([^\n]*)", re.MULTILINE)
+
+
 def read_obj(path, *, fan: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Vertices (``v`` lines, in file order) and triangles (``f`` lines, fan-triangulated) of a Wavefront OBJ.
 
@@ -69,33 +74,30 @@ def read_obj(path, *, fan: bool = False) -> tuple[np.ndarray, np.ndarray]:
         text = Path(path).read_text(encoding="utf-8", errors="replace")
     except OSError as exc:
         raise InputError(f"could not read mesh {path}: {exc}") from None
-    text = text.replace("\\\r\n", " ").replace("\\\n", " ")  # line continuations
+    text = text.replace("\r\n", "\n").replace("\r", "\n")
+    text = text.replace("\\\n", " ")  # line continuations
     if "#" in text:
         text = re.sub(r"#[^\n]*", "", text)  # comments
-    vertex_lines, face_lines, vertices_before = [], [], []
-    for line in text.splitlines():
-        if line[:1].isspace():
-            line = line.lstrip()
-        head = line[:2]
-        if head == "v " or head == "v\t":
-            vertex_lines.append(line)
-        elif head == "f " or head == "f\t":
-            face_lines.append(line)
-            vertices_before.append(len(vertex_lines))
+    # the statements after their keyword, found by one scan each rather than a loop over the lines
+    vertex_lines = VERTEX_LINE.findall(text)
+    face_lines = FACE_LINE.findall(text)
     try:
         vertices = _vertex_coordinates(vertex_lines)
         face_text = "\n".join(face_lines)
         if "/" in face_text:
             face_text = re.sub(r"/\S*", "", face_text)  # keep the vertex of each corner
         rows = face_text.split("\n") if face_lines else []
-        lengths = np.fromiter(map(len, map(str.split, rows)), dtype=np.int64, count=len(rows)) - 1
-        corners = np.array(face_text.replace("f", " ").split(), dtype=np.int64)
+        lengths = np.fromiter(map(len, map(str.split, rows)), dtype=np.int64, count=len(rows))
+        corners = np.array(face_text.split(), dtype=np.int64)
     except ValueError as exc:
         raise InputError(f"could not read mesh {path}: {exc}") from None
     if np.any(lengths < 3):
         raise InputError(f"could not read mesh {path}: a face needs at least three corners")
     # 1-based indices; negative ones count back from the vertices read before the face
-    before = np.repeat(np.asarray(vertices_before, dtype=np.int64), lengths)
+    before = 0
+    if np.any(corners < 0):
+        starts = [np.fromiter((m.start() for m in pattern.finditer(text)), dtype=np.int64) for pattern in (VERTEX_LINE, FACE_LINE)]
+        before = np.repeat(np.searchsorted(starts[0], starts[1]), lengths)
     corners = np.where(corners > 0, corners - 1, np.where(corners < 0, before + corners, -1))
     first = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
     per_polygon = lengths - 2
@@ -115,15 +117,15 @@ def read_obj(path, *, fan: bool = False) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _vertex_coordinates(lines: list[str]) -> np.ndarray:
-    """The first three numbers after ``v`` on each line (n × 3); ValueError for a line with fewer."""
+    """The first three numbers of each ``v`` statement's text (n × 3); ValueError for a line with fewer."""
     if not lines:
         return np.zeros((0, 3))
     fields = np.fromiter(map(len, map(str.split, lines)), dtype=np.int64, count=len(lines))
-    if fields.min() < 4:
+    if fields.min() < 3:
         raise ValueError("a vertex needs three coordinates")
-    if np.all(fields == 4):  # the common case: one parse of all the numbers
-        return np.array(" ".join(line[2:] for line in lines).split(), dtype=np.float64).reshape(-1, 3)
-    return np.array([line.split()[1:4] for line in lines], dtype=np.float64)
+    if np.all(fields == 3):  # the common case: one parse of all the numbers
+        return np.array(" ".join(lines).split(), dtype=np.float64).reshape(-1, 3)
+    return np.array([line.split()[:3] for line in lines], dtype=np.float64)
 
 
 def load_groups(path) -> dict[str, np.ndarray]:
