@@ -102,7 +102,9 @@ def test_the_intrinsic_map_reports_both_directions_and_can_skip_them():
         "forward", "reverse"
     }
     assert np.mean(np.linalg.norm(vertices[default.p2p] - vertices, axis=1) < 0.3) > 0.95
-    off = estimate_map(source, target, 30, 30, "intrinsic", options=IntrinsicOptions(both_directions="off"))
+    # new shapes, so that both estimates start from spectra solved alike (a shape keeps its largest spectrum)
+    fresh = Shape(vertices, faces), Shape(curled, faces)
+    off = estimate_map(*fresh, 30, 30, "intrinsic", options=IntrinsicOptions(both_directions="off"))
     assert off.quality.direction is None
     if direction.chosen == "forward":
         assert np.array_equal(off.p2p, default.p2p)
