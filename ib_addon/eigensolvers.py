@@ -78,14 +78,6 @@ BACKWARD_ERROR_LIMIT = 1e-10
 #: round-off times the shrink factor).
 REORTHOGONALISE_ABOVE = 10.0
 
-#: The Ritz pairs are checked after every block once this share of the k wanted pairs
-#: has converged, before that after every ``RITZ_CHECK_BLOCKS``-th block: each check is an
-#: eigendecomposition of the projected matrix (dimension about 2k), and on the human meshes
-#: of 7K to 13K vertices the converged share grows steadily (for k = 200 from 0.36 at the
-#: first check to 0.83 after twelve blocks), so checks before then only report progress.
-RITZ_CHECK_EVERY_BLOCK_ABOVE = 0.8
-RITZ_CHECK_BLOCKS = 3
-
 #: Seed of the start block (fixed, so results are deterministic).
 START_SEED = 20180801
 
@@ -211,11 +203,9 @@ def shift_invert_lanczos(
     the rest gives ``Q_{j+1} R_j``. The Ritz pairs ``(θ_i, Q y_i)`` of H have
     residuals ``||S Q y_i - θ_i Q y_i|| = ||R_j y_i[block j]||``, so
     convergence (every wanted residual below ``tolerance · |θ_i|``) is
-    checked on small matrices (after every ``RITZ_CHECK_BLOCKS``-th block
-    until ``RITZ_CHECK_EVERY_BLOCK_ABOVE`` of them converged, then after
-    every block). Then ``λ_i = σ + 1/θ_i`` and ``φ_i = s⁻¹ Q y_i``.
-    ``progress(fraction)`` gets the share of the k pairs converged at the
-    last check, after each block.
+    checked on small matrices. Then ``λ_i = σ + 1/θ_i`` and
+    ``φ_i = s⁻¹ Q y_i``. ``progress(fraction)`` gets the share of the k pairs
+    converged after each block.
 
     Returns (eigenvalues ascending, eigenvectors n × k, A-orthonormal).
     """
@@ -232,7 +222,6 @@ def shift_invert_lanczos(
     start, size = 0, first.shape[1]
     basis[:, :size] = first
     rhs = np.empty((n, block_size), order="F")
-    converged = checked_size = blocks_unchecked = 0  # Ritz pairs converged at the last check, its dimension
     while True:
         known = basis[:, :size]
         width = size - start
@@ -250,17 +239,15 @@ def shift_invert_lanczos(
         projected[start:size, :start] = coefs[:start].T
         following = orthonormal_columns(new, 1e-10 * before.max())
         link = transposed_product(following, new)  # R_j
-        blocks_unchecked += 1
-        due = converged >= RITZ_CHECK_EVERY_BLOCK_ABOVE * k or blocks_unchecked >= RITZ_CHECK_BLOCKS
-        if size >= k and (due or checked_size == 0 or following.shape[1] == 0):
+        converged = 0
+        if size >= k:
             thetas, vectors = scipy.linalg.eigh(projected[:size, :size], driver="evd")
             wanted = wanted_ritz(thetas, k, below)
             residuals = np.linalg.norm(link @ vectors[start:size, wanted], axis=0)
             converged = int(np.sum(residuals <= tolerance * np.abs(thetas[wanted])))
-            checked_size, blocks_unchecked = size, 0
         if progress is not None:
             progress(converged / k)
-        if (converged == k and checked_size == size) or following.shape[1] == 0:
+        if converged == k or following.shape[1] == 0:
             break
         width = following.shape[1]
         if size + width > max_dimension:
