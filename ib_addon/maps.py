@@ -189,11 +189,20 @@ class SurfacePatches:
             rows = order[bounds[patch] : bounds[patch + 1]]
             candidates = np.concatenate([self.members[p] for p in indices[indptr[patch] : indptr[patch + 1]]])
             result[rows] = candidates[nearest_by_products(points32[candidates], squared[candidates], queries32[rows])]
-        if jumps and self.jumps.size:
-            far = self.jumps[nearest_by_products(points32[self.jumps], squared[self.jumps], queries32)]
-            better = partial_distances(points32, squared, queries32, far) < partial_distances(points32, squared, queries32, result)
-            result[better] = far[better]
+        if jumps:
+            self.closer_jumps(points32, squared, queries32, result, partial_distances(points32, squared, queries32, result))
         return result
+
+    def closer_jumps(self, points32, squared, queries32, current: np.ndarray, best: np.ndarray) -> None:
+        """Move, in place, each query's ``current`` vertex (at partial distance ``best``, :func:`partial_distances`)
+        to its nearest of the jump vertices ``self.jumps`` where that is closer, and lower ``best`` with it
+        (queries × ``JUMP_VERTICES`` × dimension multiply-adds)."""
+        if not self.jumps.size:
+            return
+        far = self.jumps[nearest_by_products(points32[self.jumps], squared[self.jumps], queries32)]
+        far_distance = partial_distances(points32, squared, queries32, far)
+        closer = far_distance < best
+        current[closer], best[closer] = far[closer], far_distance[closer]
 
     def descend(
         self, points: np.ndarray, queries: np.ndarray, start: np.ndarray, converted=None, jumps: bool = False
@@ -219,11 +228,8 @@ class SurfacePatches:
         degree = np.diff(indptr)
         current = np.array(start, dtype=np.int64)
         best = partial_distances(points32, squared, queries32, current)
-        if jumps and self.jumps.size:
-            far = self.jumps[nearest_by_products(points32[self.jumps], squared[self.jumps], queries32)]
-            far_distance = partial_distances(points32, squared, queries32, far)
-            closer = far_distance < best
-            current[closer], best[closer] = far[closer], far_distance[closer]
+        if jumps:
+            self.closer_jumps(points32, squared, queries32, current, best)
         moving = np.arange(current.size)
         while moving.size:
             moved = []

@@ -104,16 +104,14 @@ def zoomout(
     if descending:
         candidates = np.arange(source_eigenvectors.shape[0])
     p2p = None if not descending else np.asarray(start)
-    first_step = True
-    for size in sizes(k, final_size, step)[1:] + [None]:
+    for number, size in enumerate(sizes(k, final_size, step)[1:] + [None]):
         points = source_eigenvectors[candidates, :k] @ current.T
         queries = target_eigenvectors[rows, :k]
         if features is not None:
             points = np.hstack([points, features[0][candidates]])
             queries = np.hstack([queries, features[1][rows]])
         if descending:
-            p2p = patches.descend(points, queries, p2p, jumps=first_step)
-            first_step = False
+            p2p = patches.descend(points, queries, p2p, jumps=number == 0)
         else:
             p2p = candidates[nearest_neighbours(points, queries)]
         if fixed is not None:

@@ -338,13 +338,13 @@ def intrinsic_map(
     if options.pull_back_in_triangles:
         big = polished.size if polished else None  # after a polish, the triangles are found at its size
         pull_back = triangle_pull_back(source, target, p2p, big or k_source, big or k_target, None if big else functional_map,
-                                       None if refined is None else (refined.source_rows, refined.target_rows))
+                                       embeddings=None if refined is None else (refined.source_rows, refined.target_rows))
     return MapEstimate(functional_map, "intrinsic", point_map=p2p, quality=quality, pull_back=pull_back)
 
 
 def triangle_pull_back(
     source: Shape, target: Shape, p2p: np.ndarray, k_source: int, k_target: int, functional_map: np.ndarray | None,
-    rows: tuple[np.ndarray, np.ndarray] | None = None,
+    embeddings: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> sp.csr_matrix:
     """The point map ``p2p`` (active indices) refined into the source's triangles (:func:`refine_to_triangles`).
 
@@ -353,23 +353,22 @@ def triangle_pull_back(
     share their eigenfunctions with the other pieces (or leave them out).
     ``functional_map`` is C of the whole shapes, the same thing when both
     are in one piece (None: build it here from the point map). Target
-    vertices on other pieces keep their matched vertex. ``rows``: the
+    vertices on other pieces keep their matched vertex. ``embeddings``: the
     largest pieces' (source, target) rows to compare instead of the spectral
     embeddings (after the extrinsic refinement, its product space:
     :class:`.extrinsic_refinement.ExtrinsicMap`).
     """
     (main_source, source_keep), (main_target, target_keep) = source.main_piece, target.main_piece
-    phi_m = main_source.spectrum(min(k_source, main_source.vertex_count - 1)).eigenvectors
-    phi_n = main_target.spectrum(min(k_target, main_target.vertex_count - 1)).eigenvectors
     renumber = np.full(source.vertex_count, -1, dtype=np.int64)
     renumber[source_keep] = np.arange(source_keep.size)
     p2p_main = renumber[p2p[target_keep]]  # the largest piece maps into the largest piece
-    if rows is not None:
-        refined = refine_to_triangles(rows[0], rows[1], main_source.mesh.faces, p2p_main).tocoo()
-    else:
+    if embeddings is None:
+        phi_m = main_source.spectrum(min(k_source, main_source.vertex_count - 1)).eigenvectors
+        phi_n = main_target.spectrum(min(k_target, main_target.vertex_count - 1)).eigenvectors
         if functional_map is None or main_source is not source or main_target is not target:
             functional_map = functional_map_from_p2p(phi_n, main_target.mass, phi_m, p2p_main)
-        refined = refine_to_triangles(phi_m @ functional_map.T, phi_n, main_source.mesh.faces, p2p_main).tocoo()
+        embeddings = (phi_m @ functional_map.T, phi_n)
+    refined = refine_to_triangles(*embeddings, main_source.mesh.faces, p2p_main).tocoo()
     rest = np.setdiff1d(np.arange(target.vertex_count), target_keep)
     rows = np.concatenate([target_keep[refined.row], rest])
     columns = np.concatenate([source_keep[refined.col], p2p[rest]])
