@@ -177,6 +177,23 @@ def wanted_ritz(thetas: np.ndarray, k: int, below: int) -> np.ndarray:
     return np.concatenate([np.arange(below), upper])
 
 
+def ritz_values_settled(values: np.ndarray, previous: np.ndarray | None, tolerance: float) -> bool:
+    """Whether every wanted Ritz value θ_i moved by at most ``tolerance · |θ_i|`` since the previous block.
+
+    A Ritz pair with residual r has its Ritz value within r of an eigenvalue
+    of S, and the extreme Ritz values move monotonically towards theirs
+    (Cauchy interlacing), so a pair that meets the residual test
+    ``r ≤ tolerance · |θ|`` moves by less than that afterwards. Before all
+    wanted values have settled this far, the residuals (which need the
+    eigenvectors of H, 2–4× the cost of its eigenvalues) are not computed:
+    the test then passes at most one block later than with residuals at
+    every block.
+    """
+    if previous is None:
+        return False
+    return bool(np.all(np.abs(values - previous) <= tolerance * np.abs(values)))
+
+
 def shift_invert_lanczos(
     factor,
     mass: np.ndarray,
@@ -203,7 +220,8 @@ def shift_invert_lanczos(
     the rest gives ``Q_{j+1} R_j``. The Ritz pairs ``(θ_i, Q y_i)`` of H have
     residuals ``||S Q y_i - θ_i Q y_i|| = ||R_j y_i[block j]||``, so
     convergence (every wanted residual below ``tolerance · |θ_i|``) is
-    checked on small matrices. Then ``λ_i = σ + 1/θ_i`` and
+    checked on small matrices, once the wanted Ritz values have settled
+    (:func:`ritz_values_settled`). Then ``λ_i = σ + 1/θ_i`` and
     ``φ_i = s⁻¹ Q y_i``. ``progress(fraction)`` gets the share of the k pairs
     converged after each block.
 
@@ -222,6 +240,7 @@ def shift_invert_lanczos(
     start, size = 0, first.shape[1]
     basis[:, :size] = first
     rhs = np.empty((n, block_size), order="F")
+    converged, previous = 0, None
     while True:
         known = basis[:, :size]
         width = size - start
@@ -239,15 +258,19 @@ def shift_invert_lanczos(
         projected[start:size, :start] = coefs[:start].T
         following = orthonormal_columns(new, 1e-10 * before.max())
         link = transposed_product(following, new)  # R_j
-        converged = 0
+        exhausted = following.shape[1] == 0
         if size >= k:
-            thetas, vectors = scipy.linalg.eigh(projected[:size, :size], driver="evd")
-            wanted = wanted_ritz(thetas, k, below)
-            residuals = np.linalg.norm(link @ vectors[start:size, wanted], axis=0)
-            converged = int(np.sum(residuals <= tolerance * np.abs(thetas[wanted])))
+            values = scipy.linalg.eigh(projected[:size, :size], eigvals_only=True, driver="evd")
+            values = values[wanted_ritz(values, k, below)]
+            if exhausted or ritz_values_settled(values, previous, tolerance):
+                thetas, vectors = scipy.linalg.eigh(projected[:size, :size], driver="evd")
+                wanted = wanted_ritz(thetas, k, below)
+                residuals = np.linalg.norm(link @ vectors[start:size, wanted], axis=0)
+                converged = int(np.sum(residuals <= tolerance * np.abs(thetas[wanted])))
+            previous = values
         if progress is not None:
             progress(converged / k)
-        if converged == k or following.shape[1] == 0:
+        if converged == k or exhausted:
             break
         width = following.shape[1]
         if size + width > max_dimension:

@@ -101,6 +101,35 @@ def test_interior_lanczos_is_bit_identical_on_repeat(torus):
     assert np.array_equal(first.eigenvectors, second.eigenvectors)
 
 
+def test_residuals_wait_for_settled_ritz_values_without_changing_the_result(monkeypatch, torus):
+    """The residual test, run only once the Ritz values have settled, stops at the same block as at every block."""
+    stiffness, mass, _ = torus
+    eigenvector_solves = []
+    exact_eigh = scipy.linalg.eigh
+
+    def counted(matrix, *args, **kwargs):
+        if not kwargs.get("eigvals_only") and matrix.shape[0] > 40:  # H, not a block's Gram matrix
+            eigenvector_solves.append(matrix.shape[0])
+        return exact_eigh(matrix, *args, **kwargs)
+
+    monkeypatch.setattr(eigensolvers.scipy.linalg, "eigh", counted)
+    gated = interior_block_lanczos(stiffness, mass, 60, SHIFT)
+    gated_solves = list(eigenvector_solves)
+    eigenvector_solves.clear()
+    monkeypatch.setattr(eigensolvers, "ritz_values_settled", lambda values, previous, tolerance: True)
+    every_block = interior_block_lanczos(stiffness, mass, 60, SHIFT)
+    assert np.array_equal(gated[0], every_block[0]) and np.array_equal(gated[1], every_block[1])
+    assert gated_solves[-1] == eigenvector_solves[-1]  # the same final dimension
+    assert len(gated_solves) < len(eigenvector_solves) / 2
+
+
+def test_ritz_values_settle_within_the_tolerance():
+    values = np.array([-4.0, 2.0, 10.0])
+    assert not eigensolvers.ritz_values_settled(values, None, 1e-4)
+    assert eigensolvers.ritz_values_settled(values, values * (1 - 5e-5), 1e-4)
+    assert not eigensolvers.ritz_values_settled(values, values - np.array([0.0, 0.0, 0.01]), 1e-4)
+
+
 def test_small_k_uses_the_shift_below_the_spectrum(bumpy_operators):
     """For k = 1 no count lies in the share range: the exact solver's shift is used."""
     stiffness, mass, exact = bumpy_operators
