@@ -45,6 +45,7 @@ class Options:
     mask_group: str = ""
     trust_preview: bool = False
     stop_on_failure: bool = False
+    extrinsic_refinement: str = "auto"
 
     @property
     def writes_into_existing(self) -> bool:
@@ -111,6 +112,7 @@ def read_options(props) -> Options:
         mask_group=props.mask_group.strip(),
         trust_preview=props.trust_preview,
         stop_on_failure=props.stop_on_failure,
+        extrinsic_refinement=props.extrinsic_refinement.lower(),
     )
 
 
@@ -118,8 +120,9 @@ def map_options(pairs: list[tuple[int, int]], options: Options) -> MapOptions:
     """The core's map options for one target.
 
     Landmarks go with every mode but identity, the alignment with spatial
-    and automatic maps, the choices of automatic landmarks and of both
-    directions and of the proxies with intrinsic and automatic maps.
+    and automatic maps, the choices of automatic landmarks, of both
+    directions, of the proxies and of the refinement by position with
+    intrinsic and automatic maps.
     """
     landmarks = np.asarray(pairs, dtype=np.int64) if pairs and options.map_mode != "identity" else None
     align = options.alignment if options.map_mode in ("spatial", "auto") else "none"
@@ -127,7 +130,7 @@ def map_options(pairs: list[tuple[int, int]], options: Options) -> MapOptions:
     if options.map_mode in ("intrinsic", "auto"):
         intrinsic = IntrinsicOptions(
             automatic_landmarks=options.automatic_landmarks, both_directions=options.both_directions,
-            proxy=options.proxy,
+            proxy=options.proxy, extrinsic_refinement=options.extrinsic_refinement,
         )
     surface = options.surface if options.map_mode in ("surface", "auto") else None
     swap_sides = options.swap_sides and options.map_mode in ("intrinsic", "auto")

@@ -81,6 +81,7 @@ def draw_map_details(layout, props) -> None:
     sub.prop(props, "automatic_landmarks")
     sub.prop(props, "both_directions")
     sub.prop(props, "proxy")
+    sub.prop(props, "extrinsic_refinement")
     sub.prop(props, "swap_sides")
     sub = layout.column()
     sub.active = props.map_mode in {'SURFACE', 'AUTO'}

@@ -17,7 +17,9 @@ from bpy.props import (
     StringProperty,
 )
 
-from ..ib_addon.correspondence import AUTOMATIC_LANDMARK_VERTICES, BOTH_DIRECTIONS_VERTICES, MAP_MODES, PROXY_ABOVE_VERTICES
+from ..ib_addon.correspondence import (
+    AUTOMATIC_LANDMARK_VERTICES, BOTH_DIRECTIONS_VERTICES, EXTRINSIC_REFINEMENT_VERTICES, MAP_MODES, PROXY_ABOVE_VERTICES,
+)
 from ..ib_addon.settings import DEFAULT_GAMMA, DEFAULT_K, DEFAULT_MAX_SAMPLES, DEFAULT_RHO, DEFAULT_SAMPLE_RATIO
 from ..ib_addon.surface_transfer import DEFAULT_ANGLE, DEFAULT_DISTANCE
 from .presets import PRESET_ITEMS, PRESET_SETTINGS, preset_changed, setting_changed
@@ -219,6 +221,17 @@ def transfer_properties(skip_save: bool) -> dict:
             on="Whenever a mesh has more vertices than a coarse copy",
             off="Match the meshes themselves",
             above=True,
+            options=options,
+        ),
+        "extrinsic_refinement": switch_property(
+            "Refine by Position",
+            "Matching by shape ends by fitting the source onto the target and matching again by shape and position "
+            "together, which moves part boundaries to where the surfaces meet",
+            EXTRINSIC_REFINEMENT_VERTICES,
+            auto="between bodies of other proportions (remeshed, partial or posed), not for one body in two poses, "
+            "whose match is already right",
+            on="At any size and for every match (it needs 200 source vibration modes)",
+            off="Keep the match by shape alone",
             options=options,
         ),
         "surface_distance": number(

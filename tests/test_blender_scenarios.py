@@ -20,6 +20,7 @@ CHECKS = {
         "marked_landmarks_pair_the_meshes_in_a_transfer",
         "automatic_landmarks_are_the_stars_six_arm_tips_unless_off",
         "both_directions_keep_the_inverse_only_when_clearly_better",
+        "refine_by_position_reaches_the_core",
         "swap_sides_reaches_the_core",
         "undo_removes_a_new_landmark_group",
     ],

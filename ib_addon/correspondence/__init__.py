@@ -74,6 +74,7 @@ from .options import (
     ALIGNMENTS,
     AUTOMATIC_LANDMARK_VERTICES,
     BOTH_DIRECTIONS_VERTICES,
+    EXTRINSIC_REFINEMENT_VERTICES,
     MAP_MODES,
     PROXY_ABOVE_VERTICES,
     PROXY_KEEP_FACTOR,
@@ -89,7 +90,8 @@ from .placed_sides import swap_by_placement
 from .symmetry import side_report, swapped_estimate
 
 __all__ = [
-    "ALIGNMENTS", "AUTOMATIC_LANDMARK_VERTICES", "BOTH_DIRECTIONS_VERTICES", "COLLAPSED_COVERAGE", "MAP_MODES",
+    "ALIGNMENTS", "AUTOMATIC_LANDMARK_VERTICES", "BOTH_DIRECTIONS_VERTICES", "COLLAPSED_COVERAGE",
+    "EXTRINSIC_REFINEMENT_VERTICES", "MAP_MODES",
     "PROXY_ABOVE_VERTICES", "PROXY_KEEP_FACTOR", "SPATIAL_GAP_WARNING", "SWITCH_CHOICES", "TORN_WARNING",
     "AlignmentFigures", "AutoChoice", "GapFigures", "IntrinsicOptions", "MapEstimate", "MapOptions", "MapQuality",
     "PointMapFigures", "map_for",

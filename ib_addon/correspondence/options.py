@@ -153,7 +153,7 @@ class IntrinsicOptions:
         return self.proxy_keep_factor * self.proxy_vertices
 
 
-#: Values of the auto/on/off options: ``automatic_landmarks``, ``both_directions`` and ``proxy``.
+#: Values of the auto/on/off options: ``automatic_landmarks``, ``both_directions``, ``proxy`` and ``extrinsic_refinement``.
 SWITCH_CHOICES = ("auto", "on", "off")
 
 #: The defaults' thresholds (:class:`IntrinsicOptions`), named for the documentation.
@@ -161,6 +161,7 @@ AUTOMATIC_LANDMARK_VERTICES = IntrinsicOptions.automatic_landmark_vertices
 BOTH_DIRECTIONS_VERTICES = IntrinsicOptions.both_directions_vertices
 PROXY_KEEP_FACTOR = IntrinsicOptions.proxy_keep_factor
 PROXY_ABOVE_VERTICES = IntrinsicOptions().proxy_above_vertices
+EXTRINSIC_REFINEMENT_VERTICES = IntrinsicOptions.extrinsic_refinement_vertices
 
 @dataclass(frozen=True, eq=False)
 class MapOptions:

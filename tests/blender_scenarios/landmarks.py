@@ -124,6 +124,7 @@ def scenario_landmarks(check: Checks, library_path: str) -> None:
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     import shapes
     DIRECTION_MARGIN = core("correspondence.directions").DIRECTION_MARGIN
+    ISOMETRIC_DEFECT = core("correspondence.extrinsic_refinement").ISOMETRIC_DEFECT
 
     points, faces = shapes.star()
     curled, _ = shapes.star(bend=0.1)
@@ -142,6 +143,11 @@ def scenario_landmarks(check: Checks, library_path: str) -> None:
     s.swap_sides, s.output_suffix = True, "_swapped"
     swapped = call(bpy.ops.object.ib_transfer_groups)
     s.swap_sides = False
+    refinement = {}
+    for flag in ('ON', 'OFF'):
+        s.extrinsic_refinement, s.output_suffix = flag, f"_refine_{flag.lower()}"
+        refinement[flag] = call(bpy.ops.object.ib_transfer_groups)
+    s.extrinsic_refinement = 'AUTO'
 
     @check
     def automatic_landmarks_are_the_stars_six_arm_tips_unless_off():
@@ -164,6 +170,17 @@ def scenario_landmarks(check: Checks, library_path: str) -> None:
                 assert direction["chosen"] == ("reverse" if reverse < (1 - DIRECTION_MARGIN) * forward else "forward")
         assert_finished(one_way)
         assert "direction" not in one_way["report"]["details"]["targets"]["Curled"]["map"]
+
+    @check
+    def refine_by_position_reaches_the_core():
+        # auto measures the map's commutativity defect and refines only away from an isometry
+        auto = automatic["AUTO"]["report"]["details"]["targets"]["Curled"]["map"]["extrinsic"]
+        assert auto["refined"] == (auto["defect"] >= ISOMETRIC_DEFECT), auto
+        assert_finished(refinement["ON"])
+        on = refinement["ON"]["report"]["details"]["targets"]["Curled"]["map"]["extrinsic"]
+        assert on["refined"] is True and on["rounds"] > 0, on
+        assert_finished(refinement["OFF"])
+        assert "extrinsic" not in refinement["OFF"]["report"]["details"]["targets"]["Curled"]["map"]
 
     @check
     def swap_sides_reaches_the_core():

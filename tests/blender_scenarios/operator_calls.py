@@ -57,7 +57,7 @@ def scenario_operators(check: Checks) -> None:
         assert (s.output_suffix, s.replace_existing, s.weight_mode, s.use_color_attribute) == ("_ib", False, "SOFT", True)
         assert (s.mesh_source, s.coefficients, s.group_selection) == ("BASE", "SPARSE", "ALL")
         assert s.map_mode == "AUTO" and s.output_rule == "HYBRID"
-        assert (s.automatic_landmarks, s.both_directions, s.proxy) == ("AUTO", "AUTO", "AUTO")
+        assert (s.automatic_landmarks, s.both_directions, s.proxy, s.extrinsic_refinement) == ("AUTO",) * 4
         assert s.swap_sides is False
 
     scenes.select(source, target)
