@@ -52,7 +52,7 @@ PRESET_VALUES: dict[str, dict] = {
     'REMESHED': {**RIGGING, "map_mode": 'SPATIAL', "alignment": 'NONE'},
     'OTHER_BODY': {
         **RIGGING, "map_mode": 'INTRINSIC', "use_landmarks": True,
-        "automatic_landmarks": 'AUTO', "both_directions": 'AUTO',
+        "automatic_landmarks": 'AUTO', "both_directions": 'AUTO', "extrinsic_refinement": 'AUTO',
     },
     'CLOTHING': {**RIGGING, "map_mode": 'SURFACE'},
     'SEGMENTS': {
