@@ -1,6 +1,6 @@
 """``python -m bench bodies``: the automatic map on bodies it has never seen, beside pyFM.
 
-``python -m bench bodies [--quick] [--no-pyfm] [--no-landmarks] [--no-speed] [--families F ...] [--polish-size K] [--extrinsic-refinement MODE] [--out FILE.json]``
+``python -m bench bodies [--quick] [--no-pyfm] [--no-landmarks] [--no-speed] [--speed-only] [--sizes N ...] [--repeats N] [--families F ...] [--polish-size K] [--extrinsic-refinement MODE] [--out FILE.json]``
 
 Twenty subjects are blended from MakeHuman's macro targets
 (:mod:`~bench.subjects`: child to old, thin to heavy, weak to
@@ -44,7 +44,9 @@ and the map's own errors from those of the transfer through it.
 
 With the ``speed`` section (full mode, ``--no-speed`` skips it) the same
 comparison runs on pairs of about 7K, 13K and 53K vertices (the body's
-vertex clusters, itself, its Loop subdivision).
+vertex clusters, itself, its Loop subdivision), ``--repeats`` times each;
+the speed summary gives each pair's median seconds and the median of
+ours / pyFM taken run by run.
 
 Timings depend on the machine's load: ours and pyFM run interleaved in one
 run, and the summary gives medians and their ratio. The package's bytecode
@@ -349,6 +351,40 @@ def overall(results: list[PairResult]) -> dict:
     return figures
 
 
+def speed_summary(results: list[PairResult]) -> dict:
+    """Per speed pair (by target vertex count): runs, median seconds of ours and of pyFM with their ranges, and
+    the median and range of ours / pyFM taken run by run (each run has both, one after the other, so a drift of
+    the machine's speed between runs does not enter the ratio)."""
+    figures = {}
+    for vertices in sorted({r.target_vertices for r in results if r.family == "speed"}):
+        rows = [r for r in results if r.family == "speed" and r.target_vertices == vertices]
+        entry = {"runs": len(rows)}
+        for method in ("ours", "pyFM"):
+            seconds = [r.runs[method].seconds for r in rows if method in r.runs]
+            if seconds:
+                entry[method] = {"median_seconds": round(float(np.median(seconds)), 2),
+                                 "min_seconds": round(min(seconds), 2), "max_seconds": round(max(seconds), 2)}
+        ratios = [r.runs["ours"].seconds / r.runs["pyFM"].seconds for r in rows if "ours" in r.runs and "pyFM" in r.runs]
+        if ratios:
+            entry["ours_over_pyfm"] = {"median": round(float(np.median(ratios)), 2),
+                                       "min": round(min(ratios), 2), "max": round(max(ratios), 2)}
+        figures[vertices] = entry
+    return figures
+
+
+def print_speed(figures: dict) -> None:
+    if not figures:
+        return
+    print("\nspeed (median seconds, range; ours / pyFM run by run):")
+    for vertices, entry in figures.items():
+        cells = [f"{method} {f['median_seconds']:.1f}s ({f['min_seconds']:.1f}–{f['max_seconds']:.1f})"
+                 for method, f in entry.items() if method in ("ours", "pyFM")]
+        if "ours_over_pyfm" in entry:
+            r = entry["ours_over_pyfm"]
+            cells.append(f"ours / pyFM {r['median']:.2f} ({r['min']:.2f}–{r['max']:.2f})")
+        print(f"  {vertices:7d} v, {entry['runs']} run(s): " + ", ".join(cells))
+
+
 def print_summary(summary: dict, totals: dict) -> None:
     print("\nper family (mean / min score, median seconds, mirrored: all / without warning; weakest pair):")
     for family, methods in summary.items():
@@ -378,6 +414,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--pyfm-landmarks", action="store_true", help="also run pyFM with the five landmark pairs")
     parser.add_argument("--sizes", type=int, nargs="*", default=[size for size, _, _ in SPEED_PAIRS],
                         help="vertex counts of the speed pairs (default 7000 13380 50000)")
+    parser.add_argument("--repeats", type=int, default=1, metavar="N",
+                        help="run each speed pair N times, ours and pyFM in turn each time (default 1); the speed "
+                             "summary gives medians and the median of the runs' ratios")
     parser.add_argument("--polish-size", type=int, default=0, metavar="K",
                         help="pass --polish-size K to ours (the optional final rounds at K eigenfunctions)")
     parser.add_argument("--extrinsic-refinement", choices=["off", "on", "auto"],
@@ -415,11 +454,13 @@ def main(argv: list[str] | None = None) -> int:
                 if size not in args.sizes:
                     continue
                 pair = sized_pair(size, source, target, seed=len(results))
-                results.append(measure(pair, folder, use_pyfm, False, ours_options=ours_options))
-                print_pair(results[-1])
-                save(args.out, results)
+                for _ in range(max(1, args.repeats)):
+                    results.append(measure(pair, folder, use_pyfm, False, ours_options=ours_options))
+                    print_pair(results[-1])
+                    save(args.out, results)
     summary, totals = family_summary(results), overall(results)
     print_summary(summary, totals)
+    print_speed(speed_summary(results))
     print(f"\nbench seconds: {time.perf_counter() - start:.0f}")
     save(args.out, results)
     return 0
@@ -430,7 +471,7 @@ def save(path: str | None, results: list[PairResult]) -> None:
     if not path:
         return
     Path(path).write_text(json.dumps({
-        "summary": family_summary(results), "overall": overall(results),
+        "summary": family_summary(results), "overall": overall(results), "speed": speed_summary(results),
         "pairs": [{**asdict(r), "runs": {m: {**asdict(run), "mirrored": run.mirrored, "mirror_warned": run.mirror_warned}
                                          for m, run in r.runs.items()}} for r in results],
     }, indent=1))

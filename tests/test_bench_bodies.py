@@ -98,3 +98,23 @@ def test_point_map_figures_measure_the_map_against_the_truth():
     moved[head] = int(np.flatnonzero(pair.source_labels == names.index("foot.L"))[0])
     far = bodies.point_map_figures(pair, moved, pair.source_labels[moved])
     assert far.wrong_near_boundary < 0.2 and far.error_p90_mm > 1000.0
+
+
+def test_the_speed_summary_takes_the_ratio_run_by_run():
+    def result(vertices, ours, pyfm=None):
+        runs = {"ours": bodies.Run("ours", 0.9, ours, 0.0, [])}
+        if pyfm is not None:
+            runs["pyFM"] = bodies.Run("pyFM", 0.9, pyfm, 0.0, [])
+        return bodies.PairResult("speed", f"{vertices} v", vertices, vertices, runs)
+
+    # the machine slows down threefold in the third run; the ratio of the medians would be 3.2 / 8.0 = 0.4
+    results = [result(7001, 3.0, 6.0), result(7001, 3.2, 8.0), result(7001, 9.0, 18.0), result(13380, 6.0),
+               bodies.PairResult("pose", "a pose pair", 13380, 13380, {"ours": bodies.Run("ours", 0.99, 50.0, 0.0, [])})]
+    figures = bodies.speed_summary(results)
+    assert sorted(figures) == [7001, 13380]
+    seven = figures[7001]
+    assert seven["runs"] == 3
+    assert seven["ours"] == {"median_seconds": 3.2, "min_seconds": 3.0, "max_seconds": 9.0}
+    assert seven["pyFM"]["median_seconds"] == 8.0
+    assert seven["ours_over_pyfm"] == {"median": 0.5, "min": 0.4, "max": 0.5}
+    assert figures[13380] == {"runs": 1, "ours": {"median_seconds": 6.0, "min_seconds": 6.0, "max_seconds": 6.0}}
