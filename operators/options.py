@@ -25,6 +25,7 @@ class Options:
     automatic_landmarks: str
     both_directions: str
     proxy: str
+    extrinsic_refinement: str
     group_selection: str
     chosen_groups: tuple[str, ...]
     group_filter: str
@@ -45,7 +46,6 @@ class Options:
     mask_group: str = ""
     trust_preview: bool = False
     stop_on_failure: bool = False
-    extrinsic_refinement: str = "auto"
 
     @property
     def writes_into_existing(self) -> bool:
@@ -90,6 +90,7 @@ def read_options(props) -> Options:
         automatic_landmarks=props.automatic_landmarks.lower(),
         both_directions=props.both_directions.lower(),
         proxy=props.proxy.lower(),
+        extrinsic_refinement=props.extrinsic_refinement.lower(),
         group_selection=props.group_selection,
         chosen_groups=tuple(item.name for item in props.group_list if item.use),
         group_filter=props.group_filter,
@@ -112,7 +113,6 @@ def read_options(props) -> Options:
         mask_group=props.mask_group.strip(),
         trust_preview=props.trust_preview,
         stop_on_failure=props.stop_on_failure,
-        extrinsic_refinement=props.extrinsic_refinement.lower(),
     )
 
 
