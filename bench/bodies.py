@@ -450,10 +450,12 @@ def main(argv: list[str] | None = None) -> int:
             print_pair(results[-1])
             save(args.out, results)
         if not args.quick and not args.no_speed and not args.families:
+            seed = len(results)  # one seed per pair made, whatever the repeats
             for size, source, target in SPEED_PAIRS:
                 if size not in args.sizes:
                     continue
-                pair = sized_pair(size, source, target, seed=len(results))
+                pair = sized_pair(size, source, target, seed=seed)
+                seed += 1
                 for _ in range(max(1, args.repeats)):
                     results.append(measure(pair, folder, use_pyfm, False, ours_options=ours_options))
                     print_pair(results[-1])
