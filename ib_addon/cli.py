@@ -204,12 +204,19 @@ def source_spectrum_size(args, source, target, k: int) -> int:
     between bodies, where the larger spectrum goes unused)."""
     if args.map not in ("auto", "intrinsic") or source.pieces.count != 1:
         return k
-    from .correspondence import same_topology, surfaces_overlap
     from .correspondence.extrinsic_refinement import refinement_spectrum_size
 
-    if args.map == "auto" and (same_topology(source, target) or surfaces_overlap(source, target)[0]):
+    if args.map == "auto" and auto_copies_or_overlaps(source, target):
         return k
     return max(k, refinement_spectrum_size(source, target, intrinsic_options_from(args)))
+
+
+def auto_copies_or_overlaps(source, target) -> bool:
+    """``auto``'s first tests, before any shape-based map: the meshes share their topology, or their surfaces
+    overlap (:func:`~ib_addon.correspondence.surfaces_overlap`, measured once per pair and kept)."""
+    from .correspondence import same_topology, surfaces_overlap
+
+    return same_topology(source, target) or surfaces_overlap(source, target)[0]
 
 
 def takes_surface_transfer(args, source, target) -> bool:
@@ -219,10 +226,9 @@ def takes_surface_transfer(args, source, target) -> bool:
         return True
     if args.map != "auto":
         return False
-    from .correspondence import same_topology, surfaces_overlap
     from .correspondence.surface import around_choice
 
-    if same_topology(source, target) or surfaces_overlap(source, target)[0]:
+    if auto_copies_or_overlaps(source, target):
         return False
     return around_choice(source, target, surface_options_from(args))[0] is not None
 

@@ -104,6 +104,20 @@ def orientation_operators(
     return total.reshape(k, p, k).transpose(1, 0, 2).copy()
 
 
+def add_identity_kron(quadratic: np.ndarray, k_n: int, matrix: np.ndarray) -> None:
+    """Add ``I_{k_N} ⊗ matrix`` (matrix k_M × k_M) to ``quadratic`` in place, only at its nonzero entries."""
+    k_m = matrix.shape[0]
+    rows_n = np.arange(k_n)
+    quadratic.reshape(k_n, k_m, k_n, k_m)[rows_n, :, rows_n, :] += matrix
+
+
+def add_kron_identity(quadratic: np.ndarray, k_m: int, matrix: np.ndarray) -> None:
+    """Add ``matrix ⊗ I_{k_M}`` (matrix k_N × k_N) to ``quadratic`` in place, only at its nonzero entries."""
+    k_n = matrix.shape[0]
+    rows_m = np.arange(k_m)
+    quadratic.reshape(k_n, k_m, k_n, k_m)[:, rows_m, :, rows_m] += matrix
+
+
 def add_commutator_form(
     quadratic: np.ndarray, xs: np.ndarray, ys: np.ndarray, weight: float, squares: bool = True, cross: float = -1.0,
 ) -> None:
@@ -121,12 +135,11 @@ def add_commutator_form(
     temporary of the form's size is made but the cross term's.
     """
     k_m, k_n = xs.shape[1], ys.shape[1]
-    blocks = quadratic.reshape(k_n, k_m, k_n, k_m)  # entry ((i, k), (j, l)) at [i, k, j, l]
     if squares:
-        rows_n, rows_m = np.arange(k_n), np.arange(k_m)
-        blocks[rows_n, :, rows_n, :] += weight * np.einsum("fij,fkj->ik", xs, xs)  # I ⊗ Σ X Xᵀ
-        blocks[:, rows_m, :, rows_m] += weight * np.einsum("fji,fjk->ik", ys, ys)  # Σ YᵀY ⊗ I
+        add_identity_kron(quadratic, k_n, weight * np.einsum("fij,fkj->ik", xs, xs))  # I ⊗ Σ X Xᵀ
+        add_kron_identity(quadratic, k_m, weight * np.einsum("fji,fjk->ik", ys, ys))  # Σ YᵀY ⊗ I
     if cross:
+        blocks = quadratic.reshape(k_n, k_m, k_n, k_m)  # entry ((i, k), (j, l)) at [i, k, j, l]
         # Σ_f Y_f[i, j] X_f[k, l] at ((i, k), (j, l)), and its transpose
         outer = (ys.reshape(ys.shape[0], -1).T @ xs.reshape(xs.shape[0], -1)).reshape(k_n, k_n, k_m, k_m)
         outer *= cross * weight
@@ -174,8 +187,7 @@ def descriptor_map_energy(
     size = k_n * k_m
     # descriptor term: vec(C A) = (I ⊗ Aᵀ) vec(C); Gram I ⊗ A Aᵀ, right side vec(B Aᵀ)
     normal = np.zeros((size, size))
-    rows_n = np.arange(k_n)
-    normal.reshape(k_n, k_m, k_n, k_m)[rows_n, :, rows_n, :] += w_d * (source_descriptors @ source_descriptors.T)
+    add_identity_kron(normal, k_n, w_d * (source_descriptors @ source_descriptors.T))
     rhs = w_d * (target_descriptors @ source_descriptors.T).reshape(-1)
     gaps = (target_eigenvalues[:, None] - source_eigenvalues[None, :]) ** 2
     normal[np.diag_indices(size)] += w_l * (gaps / max(gaps.sum(), 1e-300)).reshape(-1)
@@ -208,15 +220,18 @@ def minimise(quadratic: np.ndarray, rhs: np.ndarray, shape: tuple[int, int]) -> 
     The factorisation works on one copy of Q, handed to LAPACK as its
     (Fortran-ordered) transpose, the same matrix.
     """
+    try:
+        factor = scipy.linalg.cho_factor(ridged(quadratic).T, overwrite_a=True, check_finite=False)
+    except np.linalg.LinAlgError:  # the factorisation overwrote its copy: a new one
+        return np.linalg.solve(ridged(quadratic), rhs).reshape(shape)
+    return scipy.linalg.cho_solve(factor, rhs, check_finite=False).reshape(shape)
+
+
+def ridged(quadratic: np.ndarray) -> np.ndarray:
+    """A copy of Q with ``10⁻¹⁰ · tr Q / n`` added to its diagonal (:func:`minimise`'s ridge)."""
     q = quadratic.copy()
     q[np.diag_indices(q.shape[0])] += 1e-10 * max(np.trace(q) / q.shape[0], 1e-300)
-    try:
-        factor = scipy.linalg.cho_factor(q.T, overwrite_a=True, check_finite=False)
-    except np.linalg.LinAlgError:
-        q = quadratic.copy()
-        q[np.diag_indices(q.shape[0])] += 1e-10 * max(np.trace(q) / q.shape[0], 1e-300)
-        return np.linalg.solve(q, rhs).reshape(shape)
-    return scipy.linalg.cho_solve(factor, rhs, check_finite=False).reshape(shape)
+    return q
 
 
 def solve_descriptor_maps(
