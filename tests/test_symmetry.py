@@ -181,3 +181,39 @@ def test_the_report_says_the_placement_swapped_the_sides(posed_pairs):
     assert result.report["sides"]["by_placement"]["swapped"]
     assert any("swapped by the meshes' placement" in w for w in result.report["warnings"])
     assert np.mean(np.argmax(result.weights, axis=1) == labels) > 0.95
+
+
+def test_a_posed_source_takes_the_scenes_axes_from_a_symmetric_target(posed_pairs):
+    """Walking and waving bodies have no plane of symmetry of their own (the one found for waving is the forward
+    axis); the body at rest shows the scene's axes for both, so a right map is settled and mirrored parts are
+    caught."""
+    rest, targets, mirror, arms = posed_pairs
+    identity = np.arange(rest.vertex_count)
+    for pose in ("walking", "waving"):
+        posed = targets[pose]
+        assert symmetry.symmetry_gap(posed.mesh.vertices, posed.mass) > symmetry.SYMMETRIC_GAP, pose
+        right = symmetry.shape_sides(posed, rest, identity)
+        assert right.shared_axes and not right.suspect, pose
+        swapped = symmetry.shape_sides(posed, rest, np.where(arms, mirror, identity))
+        assert swapped.shared_axes and len(swapped.regions) == 2, pose
+        assert arms[swapped.suspect_vertices(rest.vertex_count)].mean() > 0.9, pose
+        assert symmetry.shape_sides(posed, rest, mirror).whole_mirrored, pose
+
+
+def test_the_normals_give_the_forward_sign_where_a_pose_moves_the_points(posed_pairs, monkeypatch):
+    """Walking onto sitting: the thighs' forward coordinates leave the placement's forward correlation too weak,
+    the normals' forward components still face the same way (and the other way with the target turned)."""
+    _, targets, _, _ = posed_pairs
+    walking, sitting = targets["walking"], targets["sitting"]
+    identity = np.arange(sitting.vertex_count)
+    frame, _ = symmetry.shared_frame(walking.mesh.vertices, walking.mass, sitting.mesh.vertices, sitting.mass)
+    points, images = sitting.mesh.vertices, walking.mesh.vertices
+    normals = symmetry.shape_vertex_normals(walking), symmetry.shape_vertex_normals(sitting)
+    assert symmetry.forward_sign(images, points, sitting.mass, frame[2]) == 0.0
+    assert symmetry.forward_sign(images, points, sitting.mass, frame[2], *normals) == 1.0
+    half_turn = makehuman.rotation_matrix((0, 1, 0), 180.0)
+    turned = (points @ half_turn.T, normals[1] @ half_turn.T)
+    assert symmetry.forward_sign(images, turned[0], sitting.mass, frame[2], normals[0], turned[1]) == -1.0
+    assert symmetry.shape_sides(walking, sitting, identity).shared_axes
+    monkeypatch.setattr(symmetry, "SHARED_FORWARD_NORMAL_CORRELATION", 1.01)
+    assert not symmetry.shape_sides(walking, sitting, identity).shared_axes

@@ -106,6 +106,18 @@ def shape_outward_faces(shape) -> np.ndarray:
     return _OUTWARD[shape]
 
 
+#: :func:`shape_vertex_normals` kept per shape, for as long as the shape lives.
+_NORMALS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def shape_vertex_normals(shape) -> np.ndarray:
+    """:func:`vertex_normals` of a :class:`~ib_addon.shape.Shape` with its faces oriented outwards
+    (:func:`shape_outward_faces`), worked out once per shape."""
+    if shape not in _NORMALS:
+        _NORMALS[shape] = vertex_normals(shape.mesh.vertices, shape_outward_faces(shape))
+    return _NORMALS[shape]
+
+
 def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Area-weighted vertex normals: the sum of the incident faces' ``(v1-v0)×(v2-v0)``, normalised."""
     cross = np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]], vertices[faces[:, 2]] - vertices[faces[:, 0]])

@@ -28,7 +28,7 @@ from ..shape import Shape
 from ..zoomout import refine_at_size
 from .estimate import MapEstimate
 from .known import input_p2p
-from .symmetry import SideCheck, check_sides, estimate_check, reflection_map
+from .symmetry import SideCheck, estimate_check, reflection_map, shape_sides
 
 #: Most full-resolution rounds after the swap (:func:`~ib_addon.zoomout.refine_at_size`).
 SWAP_REFINE_ROUNDS = 4
@@ -60,8 +60,8 @@ class SideDecision:
 
 
 def side_checked(source: Shape, target: Shape, p2p: np.ndarray) -> SideCheck:
-    """:func:`.symmetry.check_sides` of a point map over the shapes' active vertices."""
-    return check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass, target.mesh.faces, p2p)
+    """:func:`.symmetry.shape_sides` of a point map over the shapes' active vertices."""
+    return shape_sides(source, target, p2p)
 
 
 def swapped_sides(source: Shape, target: Shape, p2p: np.ndarray, check: SideCheck, size: int) -> np.ndarray:

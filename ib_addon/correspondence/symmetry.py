@@ -15,13 +15,14 @@ the handedness of the placement, and a mirrored one reverses it.
   over their sum, ``h = sign(det M) σ₃ / (σ₁ + σ₂ + σ₃)``: the Kabsch fits
   with and without a reflection differ by ``2 σ₃``, so |h| says how much
   the better of the two wins by.
-- **Parts** (:func:`side_disagreement`): the target brought into the
-  source's frame by the best proper rotation (Kabsch), each vertex's
-  lateral coordinate (along the source's plane of symmetry's normal,
-  :func:`symmetry_normal`) against its image's; connected target regions
-  where both are clearly off the plane and on opposite sides
-  (:func:`disagreeing_regions`) are parts that may be mirrored (a left hand
-  mapped onto the right one).
+- **Parts** (:func:`check_sides`): the target placed in the source's frame,
+  by the scene's shared axes when the meshes agree on them
+  (:func:`shared_frame`, read from whichever mesh is symmetric, and
+  :func:`shared_turn`), else by the best proper rotation (Kabsch); each
+  vertex's lateral coordinate against its image's; connected target
+  regions where both are clearly off the plane and on opposite sides
+  (:func:`disagreeing_regions`) are parts that may be mirrored (a left
+  hand mapped onto the right one).
 
 When the placement says nothing (the whole-map margin below
 ``PLACEMENT_MARGIN``: nearly flat or isotropic clouds), the check says so
@@ -40,6 +41,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from .known import map_from_p2p, input_p2p
+from .orientation import shape_vertex_normals
 
 #: |h| (:func:`handedness`) below this: the placement does not decide the side.
 PLACEMENT_MARGIN = 0.004
@@ -53,6 +55,17 @@ SHARED_AXIS_COS = 0.9
 #: Correlations of the up and forward coordinates (target against images) a shared placement needs.
 SHARED_UP_CORRELATION = 0.8
 SHARED_FORWARD_CORRELATION = 0.3
+#: Correlation of the forward components of the target's vertex normals and their images' that decides the
+#: forward sign by itself (:func:`shared_turn`). Normals keep facing forward where a pose moves the points: with
+#: the true maps of ``bench bodies``' 33 pairs 0.84–0.98, where the coordinates gave 0.19–0.83 (sitting targets
+#: below ``SHARED_FORWARD_CORRELATION``).
+SHARED_FORWARD_NORMAL_CORRELATION = 0.5
+#: A mesh's plane of symmetry (:func:`symmetry_normal`) is taken for the scene's lateral axis only when reflecting
+#: the mesh across it moves its points by at most this share of the square root of its area (mean distance to the
+#: nearest vertex, :func:`symmetry_gap`): on ``bench bodies``' meshes 0.000–0.024 at rest, sitting and arms up,
+#: 0.045–0.062 walking, waving or with the torso twisted, where the plane found is no plane of the body (a quarter
+#: of them named the forward axis lateral).
+SYMMETRIC_GAP = 0.03
 #: Source points sampled for the plane of symmetry.
 SYMMETRY_SAMPLES = 3000
 
@@ -114,34 +127,46 @@ def proper_rotation(source_images: np.ndarray, target_points: np.ndarray, mass: 
     return u @ np.diag([1.0, 1.0, d]) @ vt
 
 
-#: :func:`symmetry_normal` kept per (points, mass) arrays while both live: a map's checks ask for the source's
+#: :func:`symmetric_plane` kept per (points, mass) arrays while both live: a map's checks ask for the source's
 #: normal again and again (nine times on the 7K pair of ``bench bodies``).
 _NORMALS: dict = {}
 
 
 def symmetry_normal(points: np.ndarray, mass: np.ndarray, seed: int = 0) -> np.ndarray:
-    """The normal of the shape's plane of (bilateral) symmetry: of its three principal axes through the
-    centroid, the one whose reflection ``x ↦ x − 2 (x·e) e`` brings the sampled points closest to the shape
-    (mean distance to the nearest vertex). Kept for the same two arrays (not copies of them)."""
+    """The normal of the shape's plane of (bilateral) symmetry (:func:`symmetric_plane`)."""
+    return symmetric_plane(points, mass, seed)[0]
+
+
+def symmetry_gap(points: np.ndarray, mass: np.ndarray, seed: int = 0) -> float:
+    """How far the shape is from its mirror image across :func:`symmetry_normal`'s plane (:func:`symmetric_plane`)."""
+    return symmetric_plane(points, mass, seed)[1]
+
+
+def symmetric_plane(points: np.ndarray, mass: np.ndarray, seed: int = 0) -> tuple[np.ndarray, float]:
+    """The normal e of the shape's plane of (bilateral) symmetry and its gap: of its three principal axes through
+    the centroid c, the one whose reflection ``x ↦ x − 2 ((x − c)·e) e`` brings the sampled points closest to the
+    shape, and that mean distance to the nearest vertex over ``sqrt(Σ a)``. Kept for the same two arrays (not
+    copies of them)."""
     key = (id(points), id(mass), seed)
     kept = _NORMALS.get(key)
     if kept is not None and kept[0]() is points and kept[1]() is mass:
-        return kept[2].copy()
-    normal = _symmetry_normal(points, mass, seed)
-    for stale in [k for k, (p, m, _) in _NORMALS.items() if p() is None or m() is None]:
+        return kept[2].copy(), kept[3]
+    normal, gap = _symmetric_plane(points, mass, seed)
+    for stale in [k for k, (p, m, _, _) in _NORMALS.items() if p() is None or m() is None]:
         del _NORMALS[stale]
-    _NORMALS[key] = (weakref.ref(points), weakref.ref(mass), normal)
-    return normal.copy()
+    _NORMALS[key] = (weakref.ref(points), weakref.ref(mass), normal, gap)
+    return normal.copy(), gap
 
 
-def _symmetry_normal(points: np.ndarray, mass: np.ndarray, seed: int) -> np.ndarray:
+def _symmetric_plane(points: np.ndarray, mass: np.ndarray, seed: int) -> tuple[np.ndarray, float]:
     centred = points - weighted_centre(points, mass)
     _, _, axes = np.linalg.svd(centred * np.sqrt(mass / mass.sum())[:, None], full_matrices=False)
     rng = np.random.default_rng(seed)
     rows = rng.choice(len(points), size=min(SYMMETRY_SAMPLES, len(points)), replace=False)
     tree = cKDTree(centred)
     gaps = [tree.query(centred[rows] - 2.0 * np.outer(centred[rows] @ e, e), k=1)[0].mean() for e in axes]
-    return axes[int(np.argmin(gaps))]
+    best = int(np.argmin(gaps))
+    return axes[best], float(gaps[best] / np.sqrt(max(float(mass.sum()), 1e-300)))
 
 
 def disagreeing_regions(flags: np.ndarray, faces: np.ndarray, mass: np.ndarray, min_area: float) -> list[np.ndarray]:
@@ -180,35 +205,84 @@ def weighted_correlation(a: np.ndarray, b: np.ndarray, mass: np.ndarray) -> floa
     return float(mass @ (a * b) / denominator) if denominator > 0 else 0.0
 
 
-def shared_turn(images: np.ndarray, target_points: np.ndarray, mass: np.ndarray, frame: np.ndarray) -> np.ndarray | None:
+def shared_frame(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
+                 target_mass: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The scene's (lateral, up, forward) axes (:func:`coordinate_frame`) and the source's lateral direction.
+
+    Meshes in one scene share their axes, and a body at rest, sitting or
+    with its arms up shows them for both: the first of the source and the
+    target that is symmetric (:func:`symmetry_gap` at most ``SYMMETRIC_GAP``)
+    gives the frame, and the source's lateral direction is its own symmetry
+    normal when it gave it, else the frame's lateral axis. None when neither
+    mesh is symmetric, or the first that is has no coordinate plane of
+    symmetry (a body turned in the scene about another angle).
+    """
+    for points, mass in ((source_points, source_mass), (target_points, target_mass)):
+        if symmetry_gap(points, mass) > SYMMETRIC_GAP:
+            continue
+        frame = coordinate_frame(points, mass)
+        if frame is None:
+            return None
+        return frame, symmetry_normal(source_points, source_mass) if points is source_points else frame[0]
+    return None
+
+
+def forward_sign(images: np.ndarray, target_points: np.ndarray, mass: np.ndarray, forward: np.ndarray,
+                 image_normals: np.ndarray | None = None, target_normals: np.ndarray | None = None) -> float:
+    """Whether the target faces the way its images do along the ``forward`` axis: +1, −1, or 0 when the placement
+    does not say.
+
+    The vertex normals' forward components (``ρ_n = Σ a n_t n_i / sqrt(Σ a n_t² Σ a n_i²)``, ``n_t`` the target's,
+    ``n_i`` its images') decide when ``|ρ_n| ≥ SHARED_FORWARD_NORMAL_CORRELATION``, else the coordinates' weighted
+    correlation ρ_f when ``|ρ_f| ≥ SHARED_FORWARD_CORRELATION``; two clear verdicts that disagree give 0. A mirror
+    image keeps both: it changes only lateral components.
+    """
+    rho = weighted_correlation(target_points @ forward, images @ forward, mass)
+    by_points = float(np.sign(rho)) if abs(rho) >= SHARED_FORWARD_CORRELATION else 0.0
+    if image_normals is None or target_normals is None:
+        return by_points
+    a, b = target_normals @ forward, image_normals @ forward
+    denominator = np.sqrt((mass @ a**2) * (mass @ b**2))
+    rho_n = float(mass @ (a * b) / denominator) if denominator > 0 else 0.0
+    by_normals = float(np.sign(rho_n)) if abs(rho_n) >= SHARED_FORWARD_NORMAL_CORRELATION else 0.0
+    if by_points and by_normals and by_points != by_normals:
+        return 0.0
+    return by_normals or by_points
+
+
+def shared_turn(images: np.ndarray, target_points: np.ndarray, mass: np.ndarray, frame: np.ndarray,
+                image_normals: np.ndarray | None = None, target_normals: np.ndarray | None = None) -> np.ndarray | None:
     """The signs ``(s_u s_f, s_u, s_f)`` of the proper turn that keeps the frame's axes (the identity or a half
-    turn about one of them) and best matches the target's up and forward coordinates to its images'
-    (``max s_u ρ_u + s_f ρ_f``, ρ the weighted correlations, :func:`weighted_correlation`): the lateral
-    coordinate, the one a mirror image changes, takes no part in the choice. None when the placement does not
-    agree: ``|ρ_u| < SHARED_UP_CORRELATION`` or ``|ρ_f| < SHARED_FORWARD_CORRELATION`` (the target turned about
-    another angle, or lying)."""
-    y, x = images @ frame.T, target_points @ frame.T
-    rho_up = weighted_correlation(x[:, 1], y[:, 1], mass)
-    rho_forward = weighted_correlation(x[:, 2], y[:, 2], mass)
-    if abs(rho_up) < SHARED_UP_CORRELATION or abs(rho_forward) < SHARED_FORWARD_CORRELATION:
+    turn about one of them) and best matches the target's up and forward directions to its images': ``s_u`` the
+    sign of the up coordinates' weighted correlation ρ_u (:func:`weighted_correlation`), ``s_f``
+    :func:`forward_sign` (from the vertex normals when given). The lateral coordinate, the one a mirror image
+    changes, takes no part in the choice. None when the placement does not agree:
+    ``|ρ_u| < SHARED_UP_CORRELATION`` or no forward sign (the target turned about another angle, or lying)."""
+    rho_up = weighted_correlation(target_points @ frame[1], images @ frame[1], mass)
+    if abs(rho_up) < SHARED_UP_CORRELATION:
         return None
-    s_u, s_f = np.sign(rho_up), np.sign(rho_forward)
+    s_f = forward_sign(images, target_points, mass, frame[2], image_normals, target_normals)
+    if not s_f:
+        return None
+    s_u = float(np.sign(rho_up))
     return np.array([s_u * s_f, s_u, s_f])
 
 
 def lateral_coordinates(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
-                        target_mass: np.ndarray, p2p: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, bool]:
+                        target_mass: np.ndarray, p2p: np.ndarray, normals: tuple[np.ndarray, np.ndarray] | None = None,
+                        ) -> tuple[np.ndarray, np.ndarray, float, bool]:
     """Lateral coordinates of each target vertex's image and of the vertex itself in the source's frame, the
-    source's half width, and whether the shared coordinate axes (:func:`coordinate_frame`, :func:`shared_turn`)
-    placed the target: else the best
-    proper rotation (:func:`proper_rotation`, the fallback) did."""
+    source's half width, and whether the shared coordinate axes (:func:`shared_frame`, :func:`shared_turn`, with
+    the (source, target) vertex ``normals`` when given) placed the target: else the best proper rotation
+    (:func:`proper_rotation`, the fallback) did, about the source's symmetry normal."""
     images = source_points[p2p]
-    normal = symmetry_normal(source_points, source_mass)
+    found = shared_frame(source_points, source_mass, target_points, target_mass)
+    frame, normal = found if found is not None else (None, symmetry_normal(source_points, source_mass))
     source_centre = weighted_centre(source_points, source_mass)
     lateral_source = (images - source_centre) @ normal
     centred = target_points - weighted_centre(target_points, target_mass)
-    frame = coordinate_frame(source_points, source_mass)
-    signs = None if frame is None else shared_turn(images, target_points, target_mass, frame)
+    image_normals, target_normals = (None, None) if normals is None else (normals[0][p2p], normals[1])
+    signs = None if frame is None else shared_turn(images, target_points, target_mass, frame, image_normals, target_normals)
     if signs is not None:  # the symmetry normal's sign is arbitrary: measure the target along it too
         lateral_target = signs[0] * np.sign(normal @ frame[0]) * (centred @ frame[0])
     else:
@@ -218,7 +292,8 @@ def lateral_coordinates(source_points: np.ndarray, source_mass: np.ndarray, targ
 
 
 def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
-                target_mass: np.ndarray, target_faces: np.ndarray, p2p: np.ndarray) -> SideCheck:
+                target_mass: np.ndarray, target_faces: np.ndarray, p2p: np.ndarray,
+                normals: tuple[np.ndarray, np.ndarray] | None = None) -> SideCheck:
     """The placement's verdict on the map ``p2p`` (target active vertex → source active vertex).
 
     A target vertex and its image both clearly off the source's plane of
@@ -226,13 +301,14 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     sides disagree; connected regions of them are parts that may be
     mirrored, and the whole map counts as mirrored when more than half of
     the off-plane area disagrees. With shared axes the target is placed by
-    :func:`shared_turn`; without, by the best proper rotation, under which
-    a whole mirror image looks turned half a revolution: then a clearly
-    negative :func:`handedness` says it.
+    :func:`shared_turn` (``normals``: the (source, target) outward vertex
+    normals, which decide its forward sign); without, by the best proper
+    rotation, under which a whole mirror image looks turned half a
+    revolution: then a clearly negative :func:`handedness` says it.
     """
     h = handedness(source_points[p2p], target_points, target_mass)
     lateral_source, lateral_target, half_width, shared = lateral_coordinates(
-        source_points, source_mass, target_points, target_mass, p2p)
+        source_points, source_mass, target_points, target_mass, p2p, normals)
     off_plane = (np.abs(lateral_source) > LATERAL_SHARE * half_width) & (np.abs(lateral_target) > LATERAL_SHARE * half_width)
     flags = off_plane & (np.sign(lateral_source) != np.sign(lateral_target))
     regions = disagreeing_regions(flags, target_faces, target_mass, REGION_AREA)
@@ -242,6 +318,13 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     whole = disagreeing > 0.5 or (not regions and not shared and abs(h) >= PLACEMENT_MARGIN and h < 0)
     share = 1.0 if whole else float(sum(target_mass[r].sum() for r in regions) / target_mass.sum())
     return SideCheck(h, decided, bool(whole), [] if whole else regions, share, shared)
+
+
+def shape_sides(source, target, p2p: np.ndarray) -> SideCheck:
+    """:func:`check_sides` of a point map over two shapes' active vertices, with their outward vertex normals."""
+    normals = (shape_vertex_normals(source), shape_vertex_normals(target))
+    return check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass, target.mesh.faces, p2p,
+                       normals)
 
 
 def involved_groups(names: list[str], weights: np.ndarray, vertices: np.ndarray, count: int = 6) -> list[str]:
@@ -280,7 +363,7 @@ def estimate_check(source, target, estimate) -> SideCheck | None:
     p2p = estimate.point_map
     if np.any(p2p < 0):
         return None
-    return check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass, target.mesh.faces, p2p)
+    return shape_sides(source, target, p2p)
 
 
 def reflection_map(points: np.ndarray, mass: np.ndarray) -> np.ndarray:
@@ -342,5 +425,5 @@ def forward_settled(source, target, p2p: np.ndarray, quality) -> bool:
     limbs; without shared axes (the fallback) it still runs."""
     if (quality.orientation or 0.0) < SETTLED_ORIENTATION:
         return False
-    check = check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass, target.mesh.faces, p2p)
+    check = shape_sides(source, target, p2p)
     return check.shared_axes and not check.suspect
