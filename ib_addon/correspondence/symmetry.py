@@ -57,14 +57,14 @@ SHARED_UP_CORRELATION = 0.8
 SHARED_FORWARD_CORRELATION = 0.3
 #: Correlation of the forward components of the target's vertex normals and their images' that decides the
 #: forward sign by itself (:func:`shared_turn`). Normals keep facing forward where a pose moves the points: with
-#: the true maps of ``bench bodies``' 33 pairs 0.84–0.98, where the coordinates gave 0.19–0.83 (sitting targets
-#: below ``SHARED_FORWARD_CORRELATION``).
+#: the true maps of ``bench bodies --per-family 10`` (the 32 pairs with a shared frame) 0.82–0.99, where the
+#: coordinates gave 0.20–0.99 (walking onto sitting 0.20, below ``SHARED_FORWARD_CORRELATION``).
 SHARED_FORWARD_NORMAL_CORRELATION = 0.5
 #: A mesh's plane of symmetry (:func:`symmetry_normal`) is taken for the scene's lateral axis only when reflecting
 #: the mesh across it moves its points by at most this share of the square root of its area (mean distance to the
 #: nearest vertex, :func:`symmetry_gap`): on ``bench bodies``' meshes 0.000–0.024 at rest, sitting and arms up,
-#: 0.045–0.062 walking, waving or with the torso twisted, where the plane found is no plane of the body (a quarter
-#: of them named the forward axis lateral).
+#: 0.045–0.062 walking, waving or with the torso twisted, where the plane found is no plane of the body (8 of those
+#: 22 named the forward axis lateral).
 SYMMETRIC_GAP = 0.03
 #: Source points sampled for the plane of symmetry.
 SYMMETRY_SAMPLES = 3000
