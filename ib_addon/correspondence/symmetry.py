@@ -414,8 +414,10 @@ def side_report(source, target, estimate, names: list[str], weights: np.ndarray)
 
 
 #: The forward intrinsic estimate needs no reverse one when it keeps orientation on at least this share of the
-#: target (``map_quality``'s ``orientation``) and the placement settles its sides (:func:`forward_settled`).
-SETTLED_ORIENTATION = 0.9
+#: target (``map_quality``'s ``orientation``) and the placement settles its sides (:func:`forward_settled`). On the
+#: 33 pairs of ``bench bodies --per-family 10``, 0.8 instead of 0.9: the same means (0.9694 without and with five
+#: landmarks) for a third less nearest-neighbour work (docs/measurements.md).
+SETTLED_ORIENTATION = 0.8
 
 
 def forward_settled(source, target, p2p: np.ndarray, quality) -> bool:
