@@ -74,11 +74,14 @@ from .paths import REPOSITORY, compile_package
 
 #: Share of the sided parts' vertices sent to the other side beyond which a result counts as mirrored.
 MIRRORED_SHARE = 0.25
-#: The speed pairs: vertex count and (source, target) of each.
+#: The speed pairs: vertex count and (source, target) of each. The last has both bodies posed, as registered
+#: scans of people in several poses are; its source is not symmetric (the scene's axes come from the sitting
+#: target, :func:`ib_addon.correspondence.symmetry.shared_frame`). Each pair's seed is its place among the pairs run.
 SPEED_PAIRS = (
     (7000, ("base", None), ("man_heavy", "walking")),
     (13380, ("base", None), ("old_woman", "arms_up")),
     (50000, ("base", None), ("boy_teen", "sitting")),
+    (7000, ("boy_teen", "walking"), ("man_athlete", "sitting")),
 )
 
 
@@ -352,13 +355,15 @@ def overall(results: list[PairResult]) -> dict:
 
 
 def speed_summary(results: list[PairResult]) -> dict:
-    """Per speed pair (by target vertex count): runs, median seconds of ours and of pyFM with their ranges, and
-    the median and range of ours / pyFM taken run by run (each run has both, one after the other, so a drift of
-    the machine's speed between runs does not enter the ratio)."""
+    """Per speed pair (by name): runs, median seconds of ours and of pyFM with their ranges, and the median and
+    range of ours / pyFM taken run by run (each run has both, one after the other, so a drift of the machine's
+    speed between runs does not enter the ratio). In the order of the pairs' vertex counts."""
     figures = {}
-    for vertices in sorted({r.target_vertices for r in results if r.family == "speed"}):
-        rows = [r for r in results if r.family == "speed" and r.target_vertices == vertices]
-        entry = {"runs": len(rows)}
+    speed = [r for r in results if r.family == "speed"]
+    names = list(dict.fromkeys(r.name for r in speed))  # in the order first run, then by vertex count
+    for name in sorted(names, key=lambda n: min(r.target_vertices for r in speed if r.name == n)):
+        rows = [r for r in speed if r.name == name]
+        entry = {"runs": len(rows), "target_vertices": rows[0].target_vertices}
         for method in ("ours", "pyFM"):
             seconds = [r.runs[method].seconds for r in rows if method in r.runs]
             if seconds:
@@ -368,7 +373,7 @@ def speed_summary(results: list[PairResult]) -> dict:
         if ratios:
             entry["ours_over_pyfm"] = {"median": round(float(np.median(ratios)), 2),
                                        "min": round(min(ratios), 2), "max": round(max(ratios), 2)}
-        figures[vertices] = entry
+        figures[name] = entry
     return figures
 
 
@@ -376,13 +381,13 @@ def print_speed(figures: dict) -> None:
     if not figures:
         return
     print("\nspeed (median seconds, range; ours / pyFM run by run):")
-    for vertices, entry in figures.items():
+    for name, entry in figures.items():
         cells = [f"{method} {f['median_seconds']:.1f}s ({f['min_seconds']:.1f}–{f['max_seconds']:.1f})"
                  for method, f in entry.items() if method in ("ours", "pyFM")]
         if "ours_over_pyfm" in entry:
             r = entry["ours_over_pyfm"]
             cells.append(f"ours / pyFM {r['median']:.2f} ({r['min']:.2f}–{r['max']:.2f})")
-        print(f"  {vertices:7d} v, {entry['runs']} run(s): " + ", ".join(cells))
+        print(f"  {name}, {entry['runs']} run(s): " + ", ".join(cells))
 
 
 def print_summary(summary: dict, totals: dict) -> None:
@@ -412,8 +417,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--speed-only", action="store_true", help="only the speed pairs (--sizes)")
     parser.add_argument("--per-family", type=int, default=4, help="pairs of each family (default 4; at most 5 to 10)")
     parser.add_argument("--pyfm-landmarks", action="store_true", help="also run pyFM with the five landmark pairs")
-    parser.add_argument("--sizes", type=int, nargs="*", default=[size for size, _, _ in SPEED_PAIRS],
-                        help="vertex counts of the speed pairs (default 7000 13380 50000)")
+    parser.add_argument("--sizes", type=int, nargs="*", default=sorted({size for size, _, _ in SPEED_PAIRS}),
+                        help="vertex counts of the speed pairs (default 7000 13380 50000; two pairs at 7000)")
     parser.add_argument("--repeats", type=int, default=1, metavar="N",
                         help="run each speed pair N times, ours and pyFM in turn each time (default 1); the speed "
                              "summary gives medians and the median of the runs' ratios")

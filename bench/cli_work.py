@@ -4,7 +4,8 @@
 
 Each pair (:data:`bench.bodies.SPEED_PAIRS`, built by
 :func:`bench.body_pairs.sized_pair` and written by
-:func:`bench.bodies.write_inputs` into ``DIR/SIZE``, reused when there) runs
+:func:`bench.bodies.write_inputs` into ``DIR/SIZE``, or ``DIR/SIZE_PLACE`` for a second pair of that
+size, reused when there) runs
 ``ib_addon.cli.main(["transfer", …])`` in this process. Printed: the score
 (the share of target vertices whose strongest part is right), the CPU
 seconds (``time.process_time``) and wall seconds of the call, the report's
@@ -56,8 +57,10 @@ class ProductWork:
 
 
 def pair_folder(folder: Path, index: int, size: int, source, target) -> Path:
-    """``folder/SIZE`` with the pair's files and its target labels, written unless there."""
-    place = folder / str(size)
+    """``folder/SIZE`` (``folder/SIZE_INDEX`` for a later pair of the same size) with the pair's files and its
+    target labels, written unless there."""
+    first = next(i for i, (other, _, _) in enumerate(SPEED_PAIRS) if other == size)
+    place = folder / (str(size) if index == first else f"{size}_{index}")
     if not (place / "target_labels.npy").exists():
         place.mkdir(parents=True, exist_ok=True)
         pair = sized_pair(size, source, target, seed=index)  # the seeds of a --speed-only run
@@ -95,7 +98,8 @@ def main(argv: list[str] | None = None) -> int:
             continue
         figures = run_pair(pair_folder(Path(args.folder), index, size, source, target))
         stages = ", ".join(f"{name} {value:.2f}" for name, value in figures["stages"].items())
-        print(f"{size}: score {figures['score']:.4f}, CPU {figures['cpu']:.2f} s, wall {figures['wall']:.2f} s, "
+        name = f"{source[0]}:{source[1] or 'rest'} -> {target[0]}:{target[1] or 'rest'}"
+        print(f"{size} ({name}): score {figures['score']:.4f}, CPU {figures['cpu']:.2f} s, wall {figures['wall']:.2f} s, "
               f"NN work {figures['multiply_adds'] / 1e9:.1f} G multiply-adds in {figures['products']} products "
               f"(status {figures['status']})\n  stages: {stages}", flush=True)
     return 0

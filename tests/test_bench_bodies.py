@@ -101,20 +101,30 @@ def test_point_map_figures_measure_the_map_against_the_truth():
 
 
 def test_the_speed_summary_takes_the_ratio_run_by_run():
-    def result(vertices, ours, pyfm=None):
+    def result(vertices, ours, pyfm=None, name=None):
         runs = {"ours": bodies.Run("ours", 0.9, ours, 0.0, [])}
         if pyfm is not None:
             runs["pyFM"] = bodies.Run("pyFM", 0.9, pyfm, 0.0, [])
-        return bodies.PairResult("speed", f"{vertices} v", vertices, vertices, runs)
+        return bodies.PairResult("speed", name or f"{vertices} v", vertices, vertices, runs)
 
     # the machine slows down threefold in the third run; the ratio of the medians would be 3.2 / 8.0 = 0.4
     results = [result(7001, 3.0, 6.0), result(7001, 3.2, 8.0), result(7001, 9.0, 18.0), result(13380, 6.0),
+               result(7001, 5.0, 10.0, "7001 v: posed -> posed"),
                bodies.PairResult("pose", "a pose pair", 13380, 13380, {"ours": bodies.Run("ours", 0.99, 50.0, 0.0, [])})]
     figures = bodies.speed_summary(results)
-    assert sorted(figures) == [7001, 13380]
-    seven = figures[7001]
-    assert seven["runs"] == 3
+    assert list(figures) == ["7001 v", "7001 v: posed -> posed", "13380 v"]  # two pairs of one size kept apart
+    seven = figures["7001 v"]
+    assert seven["runs"] == 3 and seven["target_vertices"] == 7001
     assert seven["ours"] == {"median_seconds": 3.2, "min_seconds": 3.0, "max_seconds": 9.0}
     assert seven["pyFM"]["median_seconds"] == 8.0
     assert seven["ours_over_pyfm"] == {"median": 0.5, "min": 0.4, "max": 0.5}
-    assert figures[13380] == {"runs": 1, "ours": {"median_seconds": 6.0, "min_seconds": 6.0, "max_seconds": 6.0}}
+    assert figures["7001 v: posed -> posed"]["ours_over_pyfm"]["median"] == 0.5
+    assert figures["13380 v"] == {"runs": 1, "target_vertices": 13380,
+                                  "ours": {"median_seconds": 6.0, "min_seconds": 6.0, "max_seconds": 6.0}}
+
+
+def test_two_speed_pairs_share_the_7k_size():
+    sizes = [size for size, _, _ in bodies.SPEED_PAIRS]
+    assert sizes[:3] == [7000, 13380, 50000] and sizes.count(7000) == 2  # the first three keep their seeds
+    posed = [source for size, source, _ in bodies.SPEED_PAIRS if size == 7000 and source[1] is not None]
+    assert posed == [("boy_teen", "walking")]
