@@ -4,7 +4,7 @@
 
 Each pair (:data:`bench.bodies.SPEED_PAIRS`, built by
 :func:`bench.body_pairs.sized_pair` and written by
-:func:`bench.bodies.write_inputs` into ``DIR/SIZE``, or ``DIR/SIZE_PLACE`` for a second pair of that
+:func:`bench.bodies.write_inputs` into ``DIR/SIZE``, or ``DIR/SIZE_INDEX`` for a later pair of that
 size, reused when there) runs
 ``ib_addon.cli.main(["transfer", …])`` in this process. Printed: the score
 (the share of target vertices whose strongest part is right), the CPU
