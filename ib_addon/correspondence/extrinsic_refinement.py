@@ -43,7 +43,7 @@ from ..maps import functional_map_from_p2p, nearest_on_surface, surface_patches
 from ..shape import Shape
 from .estimate import _present
 from .options import IntrinsicOptions, switched_on
-from .orientation import shape_outward_faces, vertex_normals
+from .orientation import shape_outward_faces, shape_vertex_normals, vertex_normals
 
 #: ``"auto"`` refines a map whose commutativity defect is at least this: measured on the twenty pairs of
 #: ``bench bodies --per-family 4``, 0.054–0.103 for a body in two poses, 0.13–0.22 between bodies of other
@@ -184,9 +184,9 @@ def extrinsic_point_map(
     spectrum = source.spectrum(max(max(sizes), k_e))
     phi_m = spectrum.eigenvectors
     phi_n = target.spectrum(k_e).eigenvectors
-    source_faces, target_faces = shape_outward_faces(source), shape_outward_faces(target)
+    source_faces = shape_outward_faces(source)
     target_points = target.mesh.vertices
-    target_normals = vertex_normals(target_points, target_faces)
+    target_normals = shape_vertex_normals(target)  # of its outward faces, kept with the shape
     patches = surface_patches(source)
     start = p2p.copy()
     scale, rotation, shift = similarity_fit(source.mesh.vertices[p2p], target_points, target.mass)

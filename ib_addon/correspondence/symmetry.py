@@ -198,11 +198,15 @@ def coordinate_frame(source_points: np.ndarray, source_mass: np.ndarray) -> np.n
     return np.eye(3)[[lateral, up, forward]]
 
 
-def weighted_correlation(a: np.ndarray, b: np.ndarray, mass: np.ndarray) -> float:
-    """``Σ m a b / sqrt(Σ m a² Σ m b²)`` of centred columns."""
-    a, b = a - mass @ a / mass.sum(), b - mass @ b / mass.sum()
+def weighted_cosine(a: np.ndarray, b: np.ndarray, mass: np.ndarray) -> float:
+    """``Σ m a b / sqrt(Σ m a² Σ m b²)`` (0 when either column is zero)."""
     denominator = np.sqrt((mass @ a**2) * (mass @ b**2))
     return float(mass @ (a * b) / denominator) if denominator > 0 else 0.0
+
+
+def weighted_correlation(a: np.ndarray, b: np.ndarray, mass: np.ndarray) -> float:
+    """:func:`weighted_cosine` of the columns centred on their weighted means."""
+    return weighted_cosine(a - mass @ a / mass.sum(), b - mass @ b / mass.sum(), mass)
 
 
 def shared_frame(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
@@ -232,8 +236,8 @@ def forward_sign(images: np.ndarray, target_points: np.ndarray, mass: np.ndarray
     """Whether the target faces the way its images do along the ``forward`` axis: +1, −1, or 0 when the placement
     does not say.
 
-    The vertex normals' forward components (``ρ_n = Σ a n_t n_i / sqrt(Σ a n_t² Σ a n_i²)``, ``n_t`` the target's,
-    ``n_i`` its images') decide when ``|ρ_n| ≥ SHARED_FORWARD_NORMAL_CORRELATION``, else the coordinates' weighted
+    The vertex normals' forward components (:func:`weighted_cosine` ``ρ_n = Σ a n_t n_i / sqrt(Σ a n_t² Σ a n_i²)``,
+    ``n_t`` the target's, ``n_i`` its images') decide when ``|ρ_n| ≥ SHARED_FORWARD_NORMAL_CORRELATION``, else the coordinates' weighted
     correlation ρ_f when ``|ρ_f| ≥ SHARED_FORWARD_CORRELATION``; two clear verdicts that disagree give 0. A mirror
     image keeps both: it changes only lateral components.
     """
@@ -241,9 +245,7 @@ def forward_sign(images: np.ndarray, target_points: np.ndarray, mass: np.ndarray
     by_points = float(np.sign(rho)) if abs(rho) >= SHARED_FORWARD_CORRELATION else 0.0
     if image_normals is None or target_normals is None:
         return by_points
-    a, b = target_normals @ forward, image_normals @ forward
-    denominator = np.sqrt((mass @ a**2) * (mass @ b**2))
-    rho_n = float(mass @ (a * b) / denominator) if denominator > 0 else 0.0
+    rho_n = weighted_cosine(target_normals @ forward, image_normals @ forward, mass)
     by_normals = float(np.sign(rho_n)) if abs(rho_n) >= SHARED_FORWARD_NORMAL_CORRELATION else 0.0
     if by_points and by_normals and by_points != by_normals:
         return 0.0
