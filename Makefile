@@ -15,8 +15,8 @@ setup: $(VENV)/.installed
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e ".[dev]"
+	sh tools/pip_install.sh $(PY) --quiet --upgrade pip
+	sh tools/pip_install.sh $(PY) --quiet -e ".[dev]"
 	touch $@
 
 # Without a Python 3.13 the Blender 5.1+ line is left out, and the test that
@@ -31,8 +31,8 @@ $(VENV313)/.installed: pyproject.toml
 	else \
 	  set -e; \
 	  $(PYTHON313) -m venv $(VENV313); \
-	  $(PY313) -m pip install --quiet --upgrade pip; \
-	  $(PY313) -m pip install --quiet -e ".[dev]"; \
+	  sh tools/pip_install.sh $(PY313) --quiet --upgrade pip; \
+	  sh tools/pip_install.sh $(PY313) --quiet -e ".[dev]"; \
 	  touch $@; \
 	fi
 
