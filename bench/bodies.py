@@ -69,7 +69,7 @@ from pathlib import Path
 import numpy as np
 
 from . import makehuman
-from .body_pairs import FAMILIES, Pair, make_pair, pair_plan, sized_pair
+from .body_pairs import EXTRA_FAMILIES, FAMILIES, Pair, make_pair, pair_plan, sized_pair
 from .paths import REPOSITORY, compile_package
 
 #: Share of the sided parts' vertices sent to the other side beyond which a result counts as mirrored.
@@ -302,7 +302,7 @@ def print_pair(result: PairResult) -> None:
 def family_summary(results: list[PairResult]) -> dict:
     """Per family and method: mean and minimum score, median seconds, mirrored counts, the weakest pair."""
     summary: dict = {}
-    for family in sorted({r.family for r in results}, key=lambda f: (FAMILIES + ("speed",)).index(f)):
+    for family in sorted({r.family for r in results}, key=lambda f: (FAMILIES + EXTRA_FAMILIES + ("speed",)).index(f)):
         rows = [r for r in results if r.family == family]
         methods = {m for r in rows for m in r.runs}
         summary[family] = {}
@@ -413,7 +413,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-pyfm", action="store_true", help="leave pyFM out even when it is installed")
     parser.add_argument("--no-landmarks", action="store_true", help="skip the runs with five landmark pairs")
     parser.add_argument("--no-speed", action="store_true", help="skip the 7K / 13K / 53K speed pairs")
-    parser.add_argument("--families", nargs="+", choices=FAMILIES, help="only these families")
+    parser.add_argument("--families", nargs="+", choices=FAMILIES + EXTRA_FAMILIES,
+                        help="only these families (asymmetric: 12 pairs of two posed bodies, run only when named)")
     parser.add_argument("--speed-only", action="store_true", help="only the speed pairs (--sizes)")
     parser.add_argument("--per-family", type=int, default=4, help="pairs of each family (default 4; at most 5 to 10)")
     parser.add_argument("--pyfm-landmarks", action="store_true", help="also run pyFM with the five landmark pairs")
@@ -435,7 +436,8 @@ def main(argv: list[str] | None = None) -> int:
         ours_options += ("--extrinsic-refinement", args.extrinsic_refinement)
     if not args.no_pyfm and not use_pyfm:
         print("pyFM is not installed (pip install 'indicator-basis-transfer[bench]'): ours only", flush=True)
-    plan = [p for p in pair_plan(args.quick, args.per_family) if not args.families or p[0] in args.families]
+    families = tuple(args.families) if args.families else FAMILIES
+    plan = [p for p in pair_plan(args.quick, args.per_family, families) if p[0] in families]
     if args.speed_only:
         plan = []
     if any(p[3] in ("decimate", "voxel", "isotropic") for p in plan):

@@ -33,6 +33,11 @@ LANDMARKS = ("head_top", "hand_tip.L", "hand_tip.R", "heel.L", "heel.R")
 #: Poses every subject takes (of :data:`makehuman.POSES`).
 POSE_NAMES = ("walking", "arms_up", "sitting", "torso_twist", "waving", "left_leg_raised", "bend_forward")
 FAMILIES = ("pose", "subject", "remeshed", "partial", "nonrest")
+#: Families run only when asked for (``--families``): ``asymmetric``, two posed subjects neither of which is
+#: symmetric as placed (walking, torso twisted, waving, left leg raised), as registered scans of people in
+#: several poses give.
+EXTRA_FAMILIES = ("asymmetric",)
+ASYMMETRIC_POSES = ("walking", "torso_twist", "waving", "left_leg_raised")
 #: Scan-like noise: spread (metres) of the offset along the normal and across it.
 NORMAL_NOISE = 0.002
 TANGENT_NOISE = 0.001
@@ -241,7 +246,7 @@ def family_plans() -> dict[str, list[tuple]]:
     """Every family's pairs ``(family, source, target, change)``, in the order a run takes them."""
     names = [s.name for s in subjects.SUBJECTS]
     poses = POSE_NAMES[:5]
-    plans: dict[str, list[tuple]] = {family: [] for family in FAMILIES}
+    plans: dict[str, list[tuple]] = {family: [] for family in FAMILIES + EXTRA_FAMILIES}
     for i, name in enumerate(names[::4]):  # 5 subjects, each in another pose
         plans["pose"].append(("pose", (name, None), (name, poses[i % 5]), None))
     for i, name in enumerate(names[1::2]):  # 10 subjects, poses in turn
@@ -253,12 +258,18 @@ def family_plans() -> dict[str, list[tuple]]:
     for i in range(6):
         a, b = names[(5 * i + 3) % 20], names[(5 * i + 11) % 20]
         plans["nonrest"].append(("nonrest", (a, poses[i % 5]), (b, poses[(i + 2) % 5]), None))
+    for i in range(12):  # two subjects, two of the asymmetric poses
+        a, b = names[(7 * i + 2) % 20], names[(7 * i + 9) % 20]
+        first, second = ASYMMETRIC_POSES[i % 4], ASYMMETRIC_POSES[(i + 1 + i // 4) % 4]
+        if first == second:
+            second = ASYMMETRIC_POSES[(i + 2) % 4]
+        plans["asymmetric"].append(("asymmetric", (a, first), (b, second), None))
     return plans
 
 
-def pair_plan(quick: bool, per_family: int = 4) -> list[tuple]:
-    """``(family, source, target, change)`` of the pairs to run: ``per_family`` of each family (all when
-    fewer), the families in turn so that a run cut short still has each; ``quick``: three pairs (pose,
+def pair_plan(quick: bool, per_family: int = 4, families: tuple[str, ...] = FAMILIES) -> list[tuple]:
+    """``(family, source, target, change)`` of the pairs to run: ``per_family`` of each of ``families`` (all
+    when fewer), the families in turn so that a run cut short still has each; ``quick``: three pairs (pose,
     subject, nonrest) without Blender."""
     if quick:
         return [
@@ -267,4 +278,4 @@ def pair_plan(quick: bool, per_family: int = 4) -> list[tuple]:
             ("nonrest", ("man_heavy", "sitting"), ("woman_thin_tall", "waving"), None),
         ]
     plans = family_plans()
-    return [plans[family][i] for i in range(per_family) for family in FAMILIES if i < len(plans[family])]
+    return [plans[family][i] for i in range(per_family) for family in families if i < len(plans[family])]

@@ -128,3 +128,15 @@ def test_two_speed_pairs_share_the_7k_size():
     assert sizes[:3] == [7000, 13380, 50000] and sizes.count(7000) == 2  # the first three keep their seeds
     posed = [source for size, source, _ in bodies.SPEED_PAIRS if size == 7000 and source[1] is not None]
     assert posed == [("boy_teen", "walking")]
+
+
+def test_the_asymmetric_family_pairs_two_posed_bodies_only_when_asked():
+    """Twelve pairs of two subjects in two poses, neither symmetric as placed; never in the default plans."""
+    plan = body_pairs.pair_plan(False, 12, ("asymmetric",))
+    assert len(plan) == 12
+    for family, (first, first_pose), (second, second_pose), change in plan:
+        assert family == "asymmetric" and change is None and first != second
+        assert first_pose != second_pose and {first_pose, second_pose} <= set(body_pairs.ASYMMETRIC_POSES)
+    for per_family in (4, 10):
+        assert all(p[0] in body_pairs.FAMILIES for p in body_pairs.pair_plan(False, per_family))
+    assert len(body_pairs.pair_plan(False, 4)) == 20 and len(body_pairs.pair_plan(False, 10)) == 33

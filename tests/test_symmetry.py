@@ -217,3 +217,32 @@ def test_the_normals_give_the_forward_sign_where_a_pose_moves_the_points(posed_p
     assert symmetry.shape_sides(walking, sitting, identity).shared_axes
     monkeypatch.setattr(symmetry, "SHARED_FORWARD_NORMAL_CORRELATION", 1.01)
     assert not symmetry.shape_sides(walking, sitting, identity).shared_axes
+
+
+def test_a_posed_bodys_core_shows_the_scenes_axes(posed_pairs):
+    """No posed body is symmetric as a whole, but its torso is: the core gives lateral x, up y and forward z, and
+    follows the body when it is turned a quarter about up."""
+    rest, targets, _, _ = posed_pairs
+    body = makehuman.load_body()
+    for pose in ("walking", "waving", "torso_twist", "left_leg_raised"):
+        posed = targets.get(pose) or Shape(makehuman.pose_body(body, makehuman.POSES[pose]), body.faces)
+        assert symmetry.symmetry_gap(posed.mesh.vertices, posed.mass) > symmetry.SYMMETRIC_GAP, pose
+        assert np.array_equal(symmetry.shape_core_frame(posed), np.eye(3)), pose
+    turned = Shape(targets["waving"].mesh.vertices @ makehuman.rotation_matrix((0, 1, 0), 90.0).T, body.faces)
+    assert np.array_equal(symmetry.shape_core_frame(turned), np.eye(3)[[2, 1, 0]])
+
+
+def test_two_posed_bodies_share_the_axes_of_their_cores(posed_pairs):
+    """Walking onto waving, neither symmetric: the cores' axes settle a right map, and catch swapped arms and a
+    whole mirror image; with the target turned a quarter the cores disagree and the check falls back."""
+    _, targets, mirror, arms = posed_pairs
+    walking, waving = targets["walking"], targets["waving"]
+    identity = np.arange(waving.vertex_count)
+    right = symmetry.shape_sides(walking, waving, identity)
+    assert right.shared_axes and not right.suspect
+    swapped = symmetry.shape_sides(walking, waving, np.where(arms, mirror, identity))
+    assert swapped.shared_axes and len(swapped.regions) == 2
+    assert arms[swapped.suspect_vertices(waving.vertex_count)].mean() > 0.9
+    assert symmetry.shape_sides(walking, waving, mirror).whole_mirrored
+    turned = Shape(waving.mesh.vertices @ makehuman.rotation_matrix((0, 1, 0), 90.0).T, waving.mesh.faces)
+    assert not symmetry.shape_sides(walking, turned, identity).shared_axes

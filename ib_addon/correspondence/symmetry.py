@@ -40,6 +40,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from .extremities import average_geodesic_distance
 from .known import map_from_p2p, input_p2p
 from .orientation import shape_vertex_normals
 
@@ -68,6 +69,15 @@ SHARED_FORWARD_NORMAL_CORRELATION = 0.5
 SYMMETRIC_GAP = 0.03
 #: Source points sampled for the plane of symmetry.
 SYMMETRY_SAMPLES = 3000
+#: A posed body's core (:func:`core_frame`): this share of its area, the vertices of smallest average geodesic
+#: distance (the torso, without the limbs and the head's top).
+CORE_SHARE = 0.4
+#: The core's reflections across the two coordinate planes that hold the up axis: the closer one names the
+#: lateral axis when its gap is at most this share of the other's. On the 20 subjects of ``bench bodies`` in 7
+#: poses and at rest, the right axis won by 0.16–0.88 (0.76 at most with a leg raised, which tilts the core's
+#: principal axes), the wrong one only with the torso twisted, by 0.85–1.0, where the core's own plane names
+#: it (its normal within 0.91 of the lateral axis): 160 of 160 right (docs/measurements.md).
+CORE_GAP_RATIO = 0.8
 
 
 @dataclass(frozen=True)
@@ -198,6 +208,41 @@ def coordinate_frame(source_points: np.ndarray, source_mass: np.ndarray) -> np.n
     return np.eye(3)[[lateral, up, forward]]
 
 
+def core_frame(points: np.ndarray, mass: np.ndarray, agd: np.ndarray) -> np.ndarray | None:
+    """A posed body's (lateral, up, forward) as coordinate axes, read off its core, or None.
+
+    A posed body (walking, waving) has no plane of symmetry as a whole
+    (:func:`symmetry_gap`), but its torso keeps one. The core is the
+    ``CORE_SHARE`` of the area with the smallest average geodesic distance
+    ``agd`` (:func:`.extremities.average_geodesic_distance`). Up is the
+    coordinate axis of the body's largest extent. Of the two others, the
+    lateral one is the axis whose coordinate plane through the core's
+    centroid reflects the core closer onto itself, when its gap is at most
+    ``CORE_GAP_RATIO`` of the other's; else (a twisted torso, whose plane is
+    turned) the coordinate axis within ``SHARED_AXIS_COS`` of the normal of
+    the core's own plane of symmetry (:func:`symmetric_plane`), when that is
+    not up. Forward is the third.
+    """
+    order = np.argsort(agd, kind="stable")
+    core = order[np.cumsum(mass[order]) <= CORE_SHARE * mass.sum()]
+    if core.size < 4:
+        return None
+    up = int(np.argmax(np.ptp(points, axis=0)))
+    others = [axis for axis in range(3) if axis != up]
+    centred = points[core] - weighted_centre(points[core], mass[core])
+    tree = cKDTree(centred)
+    gaps = [tree.query(centred - 2.0 * np.outer(centred[:, axis], np.eye(3)[axis]), k=1)[0].mean() for axis in others]
+    if min(gaps) <= CORE_GAP_RATIO * max(gaps):
+        lateral = others[int(np.argmin(gaps))]
+    else:
+        normal, _ = _symmetric_plane(points[core], mass[core], 0)
+        lateral = int(np.argmax(np.abs(normal)))
+        if lateral == up or abs(normal[lateral]) < SHARED_AXIS_COS:
+            return None
+    forward = next(axis for axis in others if axis != lateral)
+    return np.eye(3)[[lateral, up, forward]]
+
+
 def weighted_cosine(a: np.ndarray, b: np.ndarray, mass: np.ndarray) -> float:
     """``Σ m a b / sqrt(Σ m a² Σ m b²)`` (0 when either column is zero)."""
     denominator = np.sqrt((mass @ a**2) * (mass @ b**2))
@@ -210,16 +255,19 @@ def weighted_correlation(a: np.ndarray, b: np.ndarray, mass: np.ndarray) -> floa
 
 
 def shared_frame(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
-                 target_mass: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+                 target_mass: np.ndarray, cores: tuple | None = None) -> tuple[np.ndarray, np.ndarray] | None:
     """The scene's (lateral, up, forward) axes (:func:`coordinate_frame`) and the source's lateral direction.
 
     Meshes in one scene share their axes, and a body at rest, sitting or
     with its arms up shows them for both: the first of the source and the
     target that is symmetric (:func:`symmetry_gap` at most ``SYMMETRIC_GAP``)
     gives the frame, and the source's lateral direction is its own symmetry
-    normal when it gave it, else the frame's lateral axis. None when neither
-    mesh is symmetric, or the first that is has no coordinate plane of
-    symmetry (a body turned in the scene about another angle).
+    normal when it gave it, else the frame's lateral axis. When neither is
+    symmetric (two posed bodies), ``cores``, the (source, target)
+    :func:`core_frame`, give it when both are found and name the same axes,
+    the source's lateral direction that axis. None otherwise, or when the
+    first symmetric mesh has no coordinate plane of symmetry (a body turned
+    in the scene about another angle).
     """
     for points, mass in ((source_points, source_mass), (target_points, target_mass)):
         if symmetry_gap(points, mass) > SYMMETRIC_GAP:
@@ -228,6 +276,8 @@ def shared_frame(source_points: np.ndarray, source_mass: np.ndarray, target_poin
         if frame is None:
             return None
         return frame, symmetry_normal(source_points, source_mass) if points is source_points else frame[0]
+    if cores is not None and cores[0] is not None and cores[1] is not None and np.array_equal(cores[0], cores[1]):
+        return cores[0], cores[0][0]
     return None
 
 
@@ -272,13 +322,13 @@ def shared_turn(images: np.ndarray, target_points: np.ndarray, mass: np.ndarray,
 
 def lateral_coordinates(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
                         target_mass: np.ndarray, p2p: np.ndarray, normals: tuple[np.ndarray, np.ndarray] | None = None,
-                        ) -> tuple[np.ndarray, np.ndarray, float, bool]:
+                        cores: tuple | None = None) -> tuple[np.ndarray, np.ndarray, float, bool]:
     """Lateral coordinates of each target vertex's image and of the vertex itself in the source's frame, the
     source's half width, and whether the shared coordinate axes (:func:`shared_frame`, :func:`shared_turn`, with
     the (source, target) vertex ``normals`` when given) placed the target: else the best proper rotation
     (:func:`proper_rotation`, the fallback) did, about the source's symmetry normal."""
     images = source_points[p2p]
-    found = shared_frame(source_points, source_mass, target_points, target_mass)
+    found = shared_frame(source_points, source_mass, target_points, target_mass, cores)
     frame, normal = found if found is not None else (None, symmetry_normal(source_points, source_mass))
     source_centre = weighted_centre(source_points, source_mass)
     lateral_source = (images - source_centre) @ normal
@@ -295,7 +345,7 @@ def lateral_coordinates(source_points: np.ndarray, source_mass: np.ndarray, targ
 
 def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
                 target_mass: np.ndarray, target_faces: np.ndarray, p2p: np.ndarray,
-                normals: tuple[np.ndarray, np.ndarray] | None = None) -> SideCheck:
+                normals: tuple[np.ndarray, np.ndarray] | None = None, cores: tuple | None = None) -> SideCheck:
     """The placement's verdict on the map ``p2p`` (target active vertex → source active vertex).
 
     A target vertex and its image both clearly off the source's plane of
@@ -304,13 +354,14 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     mirrored, and the whole map counts as mirrored when more than half of
     the off-plane area disagrees. With shared axes the target is placed by
     :func:`shared_turn` (``normals``: the (source, target) outward vertex
-    normals, which decide its forward sign); without, by the best proper
+    normals, which decide its forward sign; ``cores``: the two posed bodies'
+    :func:`core_frame`); without, by the best proper
     rotation, under which a whole mirror image looks turned half a
     revolution: then a clearly negative :func:`handedness` says it.
     """
     h = handedness(source_points[p2p], target_points, target_mass)
     lateral_source, lateral_target, half_width, shared = lateral_coordinates(
-        source_points, source_mass, target_points, target_mass, p2p, normals)
+        source_points, source_mass, target_points, target_mass, p2p, normals, cores)
     off_plane = (np.abs(lateral_source) > LATERAL_SHARE * half_width) & (np.abs(lateral_target) > LATERAL_SHARE * half_width)
     flags = off_plane & (np.sign(lateral_source) != np.sign(lateral_target))
     regions = disagreeing_regions(flags, target_faces, target_mass, REGION_AREA)
@@ -322,11 +373,27 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     return SideCheck(h, decided, bool(whole), [] if whole else regions, share, shared)
 
 
+#: :func:`shape_core_frame` kept per shape.
+_CORE_FRAMES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def shape_core_frame(shape) -> np.ndarray | None:
+    """:func:`core_frame` of a shape (its active vertices), kept for as long as the shape lives."""
+    if shape not in _CORE_FRAMES:
+        agd, _ = average_geodesic_distance(shape.graph)
+        _CORE_FRAMES[shape] = core_frame(shape.mesh.vertices, shape.mass, agd)
+    return _CORE_FRAMES[shape]
+
+
 def shape_sides(source, target, p2p: np.ndarray) -> SideCheck:
-    """:func:`check_sides` of a point map over two shapes' active vertices, with their outward vertex normals."""
+    """:func:`check_sides` of a point map over two shapes' active vertices, with their outward vertex normals
+    and, when neither is symmetric, their :func:`shape_core_frame`."""
     normals = (shape_vertex_normals(source), shape_vertex_normals(target))
+    cores = None
+    if min(symmetry_gap(source.mesh.vertices, source.mass), symmetry_gap(target.mesh.vertices, target.mass)) > SYMMETRIC_GAP:
+        cores = (shape_core_frame(source), shape_core_frame(target))
     return check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass, target.mesh.faces, p2p,
-                       normals)
+                       normals, cores)
 
 
 def involved_groups(names: list[str], weights: np.ndarray, vertices: np.ndarray, count: int = 6) -> list[str]:
