@@ -17,7 +17,8 @@ the handedness of the placement, and a mirrored one reverses it.
   the better of the two wins by.
 - **Parts** (:func:`check_sides`): the target placed in the source's frame,
   by the scene's shared axes when the meshes agree on them
-  (:func:`shared_frame`, read from whichever mesh is symmetric, and
+  (:func:`shared_frame`, read from whichever mesh is symmetric, else from
+  two posed bodies' cores, :func:`core_frame`, and
   :func:`shared_turn`), else by the best proper rotation (Kabsch); each
   vertex's lateral coordinate against its image's; connected target
   regions where both are clearly off the plane and on opposite sides
@@ -324,8 +325,8 @@ def lateral_coordinates(source_points: np.ndarray, source_mass: np.ndarray, targ
                         target_mass: np.ndarray, p2p: np.ndarray, normals: tuple[np.ndarray, np.ndarray] | None = None,
                         cores: tuple | None = None) -> tuple[np.ndarray, np.ndarray, float, bool]:
     """Lateral coordinates of each target vertex's image and of the vertex itself in the source's frame, the
-    source's half width, and whether the shared coordinate axes (:func:`shared_frame`, :func:`shared_turn`, with
-    the (source, target) vertex ``normals`` when given) placed the target: else the best proper rotation
+    source's half width, and whether the shared coordinate axes (:func:`shared_frame` with the two posed bodies'
+    ``cores``, :func:`shared_turn` with the (source, target) vertex ``normals`` when given) placed the target: else the best proper rotation
     (:func:`proper_rotation`, the fallback) did, about the source's symmetry normal."""
     images = source_points[p2p]
     found = shared_frame(source_points, source_mass, target_points, target_mass, cores)
