@@ -76,7 +76,7 @@ from .paths import REPOSITORY, compile_package
 MIRRORED_SHARE = 0.25
 #: The speed pairs: vertex count and (source, target) of each. The last has both bodies posed, as registered
 #: scans of people in several poses are; its source is not symmetric (the scene's axes come from the sitting
-#: target, :func:`ib_addon.correspondence.symmetry.shared_frame`). Each pair's seed is its place among the pairs run.
+#: target, :func:`ib_addon.correspondence.scene_axes.shared_frame`). Each pair's seed is its place among the pairs run.
 SPEED_PAIRS = (
     (7000, ("base", None), ("man_heavy", "walking")),
     (13380, ("base", None), ("old_woman", "arms_up")),

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from ib_addon.correspondence import symmetry
+from ib_addon.correspondence import scene_axes, symmetry
 from bench import makehuman
 from ib_addon.correspondence import map_from_p2p
 from ib_addon.shape import Shape
@@ -191,7 +191,7 @@ def test_a_posed_source_takes_the_scenes_axes_from_a_symmetric_target(posed_pair
     identity = np.arange(rest.vertex_count)
     for pose in ("walking", "waving"):
         posed = targets[pose]
-        assert symmetry.symmetry_gap(posed.mesh.vertices, posed.mass) > symmetry.SYMMETRIC_GAP, pose
+        assert scene_axes.symmetry_gap(posed.mesh.vertices, posed.mass) > scene_axes.SYMMETRIC_GAP, pose
         right = symmetry.shape_sides(posed, rest, identity)
         assert right.shared_axes and not right.suspect, pose
         swapped = symmetry.shape_sides(posed, rest, np.where(arms, mirror, identity))
@@ -206,16 +206,16 @@ def test_the_normals_give_the_forward_sign_where_a_pose_moves_the_points(posed_p
     _, targets, _, _ = posed_pairs
     walking, sitting = targets["walking"], targets["sitting"]
     identity = np.arange(sitting.vertex_count)
-    frame, _ = symmetry.shared_frame(walking.mesh.vertices, walking.mass, sitting.mesh.vertices, sitting.mass)
+    frame, _ = scene_axes.shared_frame(walking.mesh.vertices, walking.mass, sitting.mesh.vertices, sitting.mass)
     points, images = sitting.mesh.vertices, walking.mesh.vertices
     normals = symmetry.shape_vertex_normals(walking), symmetry.shape_vertex_normals(sitting)
-    assert symmetry.forward_sign(images, points, sitting.mass, frame[2]) == 0.0
-    assert symmetry.forward_sign(images, points, sitting.mass, frame[2], *normals) == 1.0
+    assert scene_axes.forward_sign(images, points, sitting.mass, frame[2]) == 0.0
+    assert scene_axes.forward_sign(images, points, sitting.mass, frame[2], *normals) == 1.0
     half_turn = makehuman.rotation_matrix((0, 1, 0), 180.0)
     turned = (points @ half_turn.T, normals[1] @ half_turn.T)
-    assert symmetry.forward_sign(images, turned[0], sitting.mass, frame[2], normals[0], turned[1]) == -1.0
+    assert scene_axes.forward_sign(images, turned[0], sitting.mass, frame[2], normals[0], turned[1]) == -1.0
     assert symmetry.shape_sides(walking, sitting, identity).shared_axes
-    monkeypatch.setattr(symmetry, "SHARED_FORWARD_NORMAL_CORRELATION", 1.01)
+    monkeypatch.setattr(scene_axes, "SHARED_FORWARD_NORMAL_CORRELATION", 1.01)
     assert not symmetry.shape_sides(walking, sitting, identity).shared_axes
 
 
@@ -226,10 +226,10 @@ def test_a_posed_bodys_core_shows_the_scenes_axes(posed_pairs):
     body = makehuman.load_body()
     for pose in ("walking", "waving", "torso_twist", "left_leg_raised"):
         posed = targets.get(pose) or Shape(makehuman.pose_body(body, makehuman.POSES[pose]), body.faces)
-        assert symmetry.symmetry_gap(posed.mesh.vertices, posed.mass) > symmetry.SYMMETRIC_GAP, pose
-        assert np.array_equal(symmetry.shape_core_frame(posed), np.eye(3)), pose
+        assert scene_axes.symmetry_gap(posed.mesh.vertices, posed.mass) > scene_axes.SYMMETRIC_GAP, pose
+        assert np.array_equal(scene_axes.shape_core_frame(posed), np.eye(3)), pose
     turned = Shape(targets["waving"].mesh.vertices @ makehuman.rotation_matrix((0, 1, 0), 90.0).T, body.faces)
-    assert np.array_equal(symmetry.shape_core_frame(turned), np.eye(3)[[2, 1, 0]])
+    assert np.array_equal(scene_axes.shape_core_frame(turned), np.eye(3)[[2, 1, 0]])
 
 
 def test_two_posed_bodies_share_the_axes_of_their_cores(posed_pairs):

@@ -8,6 +8,8 @@ become landmarks of a second estimate.
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
@@ -43,7 +45,19 @@ def average_geodesic_distance(graph: sp.csr_matrix, sources: int = AGD_SOURCES) 
     return distances.mean(axis=0), float(distances.max())
 
 
-def extremities(graph: sp.csr_matrix) -> tuple[np.ndarray, float]:
+#: :func:`shape_average_geodesic_distance` kept per shape.
+_AVERAGES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def shape_average_geodesic_distance(shape) -> tuple[np.ndarray, float]:
+    """:func:`average_geodesic_distance` of a shape's edge graph, worked out once per shape (its extremities
+    and its core, :func:`.scene_axes.core_frame`, both read it)."""
+    if shape not in _AVERAGES:
+        _AVERAGES[shape] = average_geodesic_distance(shape.graph)
+    return _AVERAGES[shape]
+
+
+def extremities(graph: sp.csr_matrix, average: tuple[np.ndarray, float] | None = None) -> tuple[np.ndarray, float]:
     """Vertices at the tips of a connected shape, and the radius r that defines them.
 
     A vertex v is an extremity when ``AGD(v) = max_{d(u, v) ≤ r} AGD(u)``
@@ -53,9 +67,10 @@ def extremities(graph: sp.csr_matrix) -> tuple[np.ndarray, float]:
     from the largest AGD down; each visited vertex's ball of radius r is
     then passed over, so two extremities are more than r apart.
     Deterministic (ties go to the lowest index). At most
-    ``MAX_EXTREMITIES``.
+    ``MAX_EXTREMITIES``. ``average``: the graph's
+    :func:`average_geodesic_distance` when already known.
     """
-    agd, diameter = average_geodesic_distance(graph)
+    agd, diameter = average_geodesic_distance(graph) if average is None else average
     radius = EXTREMITY_RADIUS * diameter
     floor = EXTREMITY_PROMINENCE * float(np.median(agd))
     passed = np.zeros(agd.size, dtype=bool)

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..shape import Shape
-from .extremities import extremities, paired_extremities
+from .extremities import extremities, paired_extremities, shape_average_geodesic_distance
 from .hole_caps import closed_rims
 
 #: Default prefix of the vertex groups that mark landmarks.
@@ -135,7 +135,7 @@ _EXTREMITIES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 def shape_extremities(shape) -> tuple[np.ndarray, float]:
     """The shape's extremities and their radius (:func:`.extremities.extremities` of its edge graph), found once per shape."""
     if shape not in _EXTREMITIES:
-        _EXTREMITIES[shape] = extremities(shape.graph)
+        _EXTREMITIES[shape] = extremities(shape.graph, shape_average_geodesic_distance(shape))
     return _EXTREMITIES[shape]
 
 

@@ -1,7 +1,7 @@
 """Left and right decided by the placement: the automatic map swaps the sides itself where the shared axes doubt them.
 
 Characters in one scene usually share the scene's up and forward axes.
-When they do (:func:`.symmetry.shared_turn`: the strong case of
+When they do (:func:`.scene_axes.shared_turn`: the strong case of
 :func:`.symmetry.check_sides`), a target vertex whose image lies clearly on
 the other side of the source's plane of symmetry is on the wrong side, and
 the placement, not the intrinsic estimate, can say which side is right.

@@ -10,7 +10,7 @@ ground truth (:func:`.quality.map_quality`): it keeps orientation on little
 of the target and stretches its edges far (:func:`estimate_failed`).
 
 Characters in one scene usually share the scene's up and forward axes
-(:func:`.symmetry.coordinate_frame` finds them on the source). Their
+(:func:`.scene_axes.coordinate_frame` finds them on the source). Their
 torsos and heads overlap once both are centred and scaled to the same
 height, even when the limbs are posed differently. :func:`placement_start`
 turns that overlap into a coarse point map (each target vertex's nearest
@@ -32,7 +32,7 @@ from scipy.spatial import cKDTree
 from ..maps import functional_map_from_p2p
 from ..shape import Shape
 from .estimate import PointMapFigures, _present
-from .symmetry import coordinate_frame, weighted_centre
+from .scene_axes import coordinate_frame, weighted_centre
 
 #: A finished map keeping orientation on less of the target's area than this has failed …
 FAILED_ORIENTATION = 0.8

@@ -24,7 +24,7 @@ from .options import IntrinsicOptions
 from .orientation import orientation_field, vertex_normals
 from .quality import map_quality
 from .refinement import search_cells, zoomout_samples
-from .symmetry import symmetry_normal, weighted_centre
+from .scene_axes import symmetry_normal, weighted_centre
 
 
 def self_symmetry(shape: Shape, size: int, options: IntrinsicOptions, faces: np.ndarray) -> np.ndarray:
@@ -54,7 +54,7 @@ PLACED_SYMMETRY_EDGES = 1.0
 
 def placed_reflection(shape: Shape) -> np.ndarray | None:
     """The shape's reflection as placed, when it is symmetric as placed: each vertex's nearest vertex to its
-    mirror point ``x − 2 ((x − c)·n) n`` across the plane of symmetry (:func:`.symmetry.symmetry_normal`, through
+    mirror point ``x − 2 ((x − c)·n) n`` across the plane of symmetry (:func:`.scene_axes.symmetry_normal`, through
     the centroid c), if the mean distance of the mirror points to those vertices is at most
     ``PLACED_SYMMETRY_EDGES`` median edge lengths; else None (a posed body, whose limbs are not each other's
     mirror image in space). A KD-tree query instead of :func:`self_symmetry`'s estimate: on the 7K body of

@@ -17,9 +17,8 @@ the handedness of the placement, and a mirrored one reverses it.
   the better of the two wins by.
 - **Parts** (:func:`check_sides`): the target placed in the source's frame,
   by the scene's shared axes when the meshes agree on them
-  (:func:`shared_frame`, read from whichever mesh is symmetric, else from
-  two posed bodies' cores, :func:`core_frame`, and
-  :func:`shared_turn`), else by the best proper rotation (Kabsch); each
+  (:mod:`.scene_axes`: read from whichever mesh is symmetric, else from
+  two posed bodies' cores), else by the best proper rotation (Kabsch); each
   vertex's lateral coordinate against its image's; connected target
   regions where both are clearly off the plane and on opposite sides
   (:func:`disagreeing_regions`) are parts that may be mirrored (a left
@@ -33,17 +32,17 @@ orientation term and reflection repair).
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass, field, replace
+from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from .extremities import average_geodesic_distance
 from .known import map_from_p2p, input_p2p
 from .orientation import shape_vertex_normals
+from .scene_axes import shape_core_frame, shared_frame, shared_turn, symmetry_normal, weighted_centre
 
 #: |h| (:func:`handedness`) below this: the placement does not decide the side.
 PLACEMENT_MARGIN = 0.004
@@ -52,33 +51,6 @@ PLACEMENT_MARGIN = 0.004
 LATERAL_SHARE = 0.25
 #: Smallest share of the target's area a disagreeing region needs to be reported.
 REGION_AREA = 0.01
-#: The source's symmetry normal within this cosine of a coordinate axis: the scene's axes may be shared.
-SHARED_AXIS_COS = 0.9
-#: Correlations of the up and forward coordinates (target against images) a shared placement needs.
-SHARED_UP_CORRELATION = 0.8
-SHARED_FORWARD_CORRELATION = 0.3
-#: Correlation of the forward components of the target's vertex normals and their images' that decides the
-#: forward sign by itself (:func:`shared_turn`). Normals keep facing forward where a pose moves the points: with
-#: the true maps of ``bench bodies --per-family 10`` (the 32 pairs with a shared frame) 0.82–0.99, where the
-#: coordinates gave 0.20–0.99 (walking onto sitting 0.20, below ``SHARED_FORWARD_CORRELATION``).
-SHARED_FORWARD_NORMAL_CORRELATION = 0.5
-#: A mesh's plane of symmetry (:func:`symmetry_normal`) is taken for the scene's lateral axis only when reflecting
-#: the mesh across it moves its points by at most this share of the square root of its area (mean distance to the
-#: nearest vertex, :func:`symmetry_gap`): on ``bench bodies``' meshes 0.000–0.024 at rest, sitting and arms up,
-#: 0.045–0.062 walking, waving or with the torso twisted, where the plane found is no plane of the body (8 of those
-#: 22 named the forward axis lateral).
-SYMMETRIC_GAP = 0.03
-#: Source points sampled for the plane of symmetry.
-SYMMETRY_SAMPLES = 3000
-#: A posed body's core (:func:`core_frame`): this share of its area, the vertices of smallest average geodesic
-#: distance (the torso, without the limbs and the head's top).
-CORE_SHARE = 0.4
-#: The core's reflections across the two coordinate planes that hold the up axis: the closer one names the
-#: lateral axis when its gap is at most this share of the other's. On the 20 subjects of ``bench bodies`` in 7
-#: poses and at rest, the right axis won by 0.16–0.88 (0.76 at most with a leg raised, which tilts the core's
-#: principal axes), the wrong one only with the torso twisted, by 0.85–1.0, where the core's own plane names
-#: it (its normal within 0.91 of the lateral axis): 160 of 160 right (docs/measurements.md).
-CORE_GAP_RATIO = 0.8
 
 
 @dataclass(frozen=True)
@@ -86,7 +58,7 @@ class SideCheck:
     """What the placement says of a map's sides.
 
     ``handedness``: h of :func:`handedness`; ``decided``: the axes are shared or |h| ≥ ``PLACEMENT_MARGIN``;
-    ``shared_axes``: the meshes as placed share their coordinate axes (:func:`shared_turn`);
+    ``shared_axes``: the meshes as placed share their coordinate axes (:func:`.scene_axes.shared_turn`);
     ``whole_mirrored``: decided and h < 0; ``regions``: target (active) vertex sets whose side
     disagrees with their images'; ``mirrored_share``: their share of the target's area.
     """
@@ -107,11 +79,6 @@ class SideCheck:
         if self.whole_mirrored:
             return np.arange(count)
         return np.unique(np.concatenate(self.regions)) if self.regions else np.zeros(0, dtype=np.int64)
-
-
-def weighted_centre(points: np.ndarray, mass: np.ndarray) -> np.ndarray:
-    """``c = Σ a_i x_i / Σ a_i``."""
-    return mass @ points / mass.sum()
 
 
 def cross_covariance(source_images: np.ndarray, target_points: np.ndarray, mass: np.ndarray) -> np.ndarray:
@@ -138,48 +105,6 @@ def proper_rotation(source_images: np.ndarray, target_points: np.ndarray, mass: 
     return u @ np.diag([1.0, 1.0, d]) @ vt
 
 
-#: :func:`symmetric_plane` kept per (points, mass) arrays while both live: a map's checks ask for the source's
-#: normal again and again (nine times on the 7K pair of ``bench bodies``).
-_NORMALS: dict = {}
-
-
-def symmetry_normal(points: np.ndarray, mass: np.ndarray, seed: int = 0) -> np.ndarray:
-    """The normal of the shape's plane of (bilateral) symmetry (:func:`symmetric_plane`)."""
-    return symmetric_plane(points, mass, seed)[0]
-
-
-def symmetry_gap(points: np.ndarray, mass: np.ndarray, seed: int = 0) -> float:
-    """How far the shape is from its mirror image across :func:`symmetry_normal`'s plane (:func:`symmetric_plane`)."""
-    return symmetric_plane(points, mass, seed)[1]
-
-
-def symmetric_plane(points: np.ndarray, mass: np.ndarray, seed: int = 0) -> tuple[np.ndarray, float]:
-    """The normal e of the shape's plane of (bilateral) symmetry and its gap: of its three principal axes through
-    the centroid c, the one whose reflection ``x ↦ x − 2 ((x − c)·e) e`` brings the sampled points closest to the
-    shape, and that mean distance to the nearest vertex over ``sqrt(Σ a)``. Kept for the same two arrays (not
-    copies of them)."""
-    key = (id(points), id(mass), seed)
-    kept = _NORMALS.get(key)
-    if kept is not None and kept[0]() is points and kept[1]() is mass:
-        return kept[2].copy(), kept[3]
-    normal, gap = _symmetric_plane(points, mass, seed)
-    for stale in [k for k, (p, m, _, _) in _NORMALS.items() if p() is None or m() is None]:
-        del _NORMALS[stale]
-    _NORMALS[key] = (weakref.ref(points), weakref.ref(mass), normal, gap)
-    return normal.copy(), gap
-
-
-def _symmetric_plane(points: np.ndarray, mass: np.ndarray, seed: int) -> tuple[np.ndarray, float]:
-    centred = points - weighted_centre(points, mass)
-    _, _, axes = np.linalg.svd(centred * np.sqrt(mass / mass.sum())[:, None], full_matrices=False)
-    rng = np.random.default_rng(seed)
-    rows = rng.choice(len(points), size=min(SYMMETRY_SAMPLES, len(points)), replace=False)
-    tree = cKDTree(centred)
-    gaps = [tree.query(centred[rows] - 2.0 * np.outer(centred[rows] @ e, e), k=1)[0].mean() for e in axes]
-    best = int(np.argmin(gaps))
-    return axes[best], float(gaps[best] / np.sqrt(max(float(mass.sum()), 1e-300)))
-
-
 def disagreeing_regions(flags: np.ndarray, faces: np.ndarray, mass: np.ndarray, min_area: float) -> list[np.ndarray]:
     """Connected regions (over the target's edges) of flagged vertices, each of at least ``min_area`` of the area."""
     inside = np.flatnonzero(flags)
@@ -194,140 +119,14 @@ def disagreeing_regions(flags: np.ndarray, faces: np.ndarray, mass: np.ndarray, 
     return [inside[label[inside] == region] for region in np.flatnonzero(area >= min_area * mass.sum())]
 
 
-def coordinate_frame(source_points: np.ndarray, source_mass: np.ndarray) -> np.ndarray | None:
-    """The source's (lateral, up, forward) as coordinate axes, rows of the identity, when its plane of
-    symmetry is nearly a coordinate plane (normal within ``SHARED_AXIS_COS`` of an axis): lateral that axis,
-    up the other axis of larger extent, forward the third. None otherwise."""
-    normal = symmetry_normal(source_points, source_mass)
-    lateral = int(np.argmax(np.abs(normal)))
-    if abs(normal[lateral]) < SHARED_AXIS_COS:
-        return None
-    others = [axis for axis in range(3) if axis != lateral]
-    extent = np.ptp(source_points, axis=0)
-    up = max(others, key=lambda axis: extent[axis])
-    forward = min(others, key=lambda axis: extent[axis])
-    return np.eye(3)[[lateral, up, forward]]
-
-
-def core_frame(points: np.ndarray, mass: np.ndarray, agd: np.ndarray) -> np.ndarray | None:
-    """A posed body's (lateral, up, forward) as coordinate axes, read off its core, or None.
-
-    A posed body (walking, waving) has no plane of symmetry as a whole
-    (:func:`symmetry_gap`), but its torso keeps one. The core is the
-    ``CORE_SHARE`` of the area with the smallest average geodesic distance
-    ``agd`` (:func:`.extremities.average_geodesic_distance`). Up is the
-    coordinate axis of the body's largest extent. Of the two others, the
-    lateral one is the axis whose coordinate plane through the core's
-    centroid reflects the core closer onto itself, when its gap is at most
-    ``CORE_GAP_RATIO`` of the other's; else (a twisted torso, whose plane is
-    turned) the coordinate axis within ``SHARED_AXIS_COS`` of the normal of
-    the core's own plane of symmetry (:func:`symmetric_plane`), when that is
-    not up. Forward is the third.
-    """
-    order = np.argsort(agd, kind="stable")
-    core = order[np.cumsum(mass[order]) <= CORE_SHARE * mass.sum()]
-    if core.size < 4:
-        return None
-    up = int(np.argmax(np.ptp(points, axis=0)))
-    others = [axis for axis in range(3) if axis != up]
-    centred = points[core] - weighted_centre(points[core], mass[core])
-    tree = cKDTree(centred)
-    gaps = [tree.query(centred - 2.0 * np.outer(centred[:, axis], np.eye(3)[axis]), k=1)[0].mean() for axis in others]
-    if min(gaps) <= CORE_GAP_RATIO * max(gaps):
-        lateral = others[int(np.argmin(gaps))]
-    else:
-        normal, _ = _symmetric_plane(points[core], mass[core], 0)
-        lateral = int(np.argmax(np.abs(normal)))
-        if lateral == up or abs(normal[lateral]) < SHARED_AXIS_COS:
-            return None
-    forward = next(axis for axis in others if axis != lateral)
-    return np.eye(3)[[lateral, up, forward]]
-
-
-def weighted_cosine(a: np.ndarray, b: np.ndarray, mass: np.ndarray) -> float:
-    """``Σ m a b / sqrt(Σ m a² Σ m b²)`` (0 when either column is zero)."""
-    denominator = np.sqrt((mass @ a**2) * (mass @ b**2))
-    return float(mass @ (a * b) / denominator) if denominator > 0 else 0.0
-
-
-def weighted_correlation(a: np.ndarray, b: np.ndarray, mass: np.ndarray) -> float:
-    """:func:`weighted_cosine` of the columns centred on their weighted means."""
-    return weighted_cosine(a - mass @ a / mass.sum(), b - mass @ b / mass.sum(), mass)
-
-
-def shared_frame(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
-                 target_mass: np.ndarray, cores: tuple | None = None) -> tuple[np.ndarray, np.ndarray] | None:
-    """The scene's (lateral, up, forward) axes (:func:`coordinate_frame`) and the source's lateral direction.
-
-    Meshes in one scene share their axes, and a body at rest, sitting or
-    with its arms up shows them for both: the first of the source and the
-    target that is symmetric (:func:`symmetry_gap` at most ``SYMMETRIC_GAP``)
-    gives the frame, and the source's lateral direction is its own symmetry
-    normal when it gave it, else the frame's lateral axis. When neither is
-    symmetric (two posed bodies), ``cores``, the (source, target)
-    :func:`core_frame`, give it when both are found and name the same axes,
-    the source's lateral direction that axis. None otherwise, or when the
-    first symmetric mesh has no coordinate plane of symmetry (a body turned
-    in the scene about another angle).
-    """
-    for points, mass in ((source_points, source_mass), (target_points, target_mass)):
-        if symmetry_gap(points, mass) > SYMMETRIC_GAP:
-            continue
-        frame = coordinate_frame(points, mass)
-        if frame is None:
-            return None
-        return frame, symmetry_normal(source_points, source_mass) if points is source_points else frame[0]
-    if cores is not None and cores[0] is not None and cores[1] is not None and np.array_equal(cores[0], cores[1]):
-        return cores[0], cores[0][0]
-    return None
-
-
-def forward_sign(images: np.ndarray, target_points: np.ndarray, mass: np.ndarray, forward: np.ndarray,
-                 image_normals: np.ndarray | None = None, target_normals: np.ndarray | None = None) -> float:
-    """Whether the target faces the way its images do along the ``forward`` axis: +1, −1, or 0 when the placement
-    does not say.
-
-    The vertex normals' forward components (:func:`weighted_cosine` ``ρ_n = Σ a n_t n_i / sqrt(Σ a n_t² Σ a n_i²)``,
-    ``n_t`` the target's, ``n_i`` its images') decide when ``|ρ_n| ≥ SHARED_FORWARD_NORMAL_CORRELATION``, else the coordinates' weighted
-    correlation ρ_f when ``|ρ_f| ≥ SHARED_FORWARD_CORRELATION``; two clear verdicts that disagree give 0. A mirror
-    image keeps both: it changes only lateral components.
-    """
-    rho = weighted_correlation(target_points @ forward, images @ forward, mass)
-    by_points = float(np.sign(rho)) if abs(rho) >= SHARED_FORWARD_CORRELATION else 0.0
-    if image_normals is None or target_normals is None:
-        return by_points
-    rho_n = weighted_cosine(target_normals @ forward, image_normals @ forward, mass)
-    by_normals = float(np.sign(rho_n)) if abs(rho_n) >= SHARED_FORWARD_NORMAL_CORRELATION else 0.0
-    if by_points and by_normals and by_points != by_normals:
-        return 0.0
-    return by_normals or by_points
-
-
-def shared_turn(images: np.ndarray, target_points: np.ndarray, mass: np.ndarray, frame: np.ndarray,
-                image_normals: np.ndarray | None = None, target_normals: np.ndarray | None = None) -> np.ndarray | None:
-    """The signs ``(s_u s_f, s_u, s_f)`` of the proper turn that keeps the frame's axes (the identity or a half
-    turn about one of them) and best matches the target's up and forward directions to its images': ``s_u`` the
-    sign of the up coordinates' weighted correlation ρ_u (:func:`weighted_correlation`), ``s_f``
-    :func:`forward_sign` (from the vertex normals when given). The lateral coordinate, the one a mirror image
-    changes, takes no part in the choice. None when the placement does not agree:
-    ``|ρ_u| < SHARED_UP_CORRELATION`` or no forward sign (the target turned about another angle, or lying)."""
-    rho_up = weighted_correlation(target_points @ frame[1], images @ frame[1], mass)
-    if abs(rho_up) < SHARED_UP_CORRELATION:
-        return None
-    s_f = forward_sign(images, target_points, mass, frame[2], image_normals, target_normals)
-    if not s_f:
-        return None
-    s_u = float(np.sign(rho_up))
-    return np.array([s_u * s_f, s_u, s_f])
-
-
 def lateral_coordinates(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
                         target_mass: np.ndarray, p2p: np.ndarray, normals: tuple[np.ndarray, np.ndarray] | None = None,
-                        cores: tuple | None = None) -> tuple[np.ndarray, np.ndarray, float, bool]:
+                        cores: Callable[[], tuple] | None = None) -> tuple[np.ndarray, np.ndarray, float, bool]:
     """Lateral coordinates of each target vertex's image and of the vertex itself in the source's frame, the
-    source's half width, and whether the shared coordinate axes (:func:`shared_frame` with the two posed bodies'
-    ``cores``, :func:`shared_turn` with the (source, target) vertex ``normals`` when given) placed the target: else the best proper rotation
-    (:func:`proper_rotation`, the fallback) did, about the source's symmetry normal."""
+    source's half width, and whether the shared coordinate axes (:func:`.scene_axes.shared_frame` with the two
+    posed bodies' ``cores``, :func:`.scene_axes.shared_turn` with the (source, target) vertex ``normals`` when
+    given) placed the target: else the best proper rotation (:func:`proper_rotation`, the fallback) did, about
+    the source's symmetry normal."""
     images = source_points[p2p]
     found = shared_frame(source_points, source_mass, target_points, target_mass, cores)
     frame, normal = found if found is not None else (None, symmetry_normal(source_points, source_mass))
@@ -346,7 +145,8 @@ def lateral_coordinates(source_points: np.ndarray, source_mass: np.ndarray, targ
 
 def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
                 target_mass: np.ndarray, target_faces: np.ndarray, p2p: np.ndarray,
-                normals: tuple[np.ndarray, np.ndarray] | None = None, cores: tuple | None = None) -> SideCheck:
+                normals: tuple[np.ndarray, np.ndarray] | None = None, cores: Callable[[], tuple] | None = None,
+                ) -> SideCheck:
     """The placement's verdict on the map ``p2p`` (target active vertex → source active vertex).
 
     A target vertex and its image both clearly off the source's plane of
@@ -354,9 +154,10 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     sides disagree; connected regions of them are parts that may be
     mirrored, and the whole map counts as mirrored when more than half of
     the off-plane area disagrees. With shared axes the target is placed by
-    :func:`shared_turn` (``normals``: the (source, target) outward vertex
-    normals, which decide its forward sign; ``cores``: the two posed bodies'
-    :func:`core_frame`); without, by the best proper
+    :func:`.scene_axes.shared_turn` (``normals``: the (source, target)
+    outward vertex normals, which decide its forward sign; ``cores``: gives
+    the two posed bodies' :func:`.scene_axes.core_frame`, asked for only
+    when neither mesh is symmetric); without, by the best proper
     rotation, under which a whole mirror image looks turned half a
     revolution: then a clearly negative :func:`handedness` says it.
     """
@@ -374,27 +175,12 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     return SideCheck(h, decided, bool(whole), [] if whole else regions, share, shared)
 
 
-#: :func:`shape_core_frame` kept per shape.
-_CORE_FRAMES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
-def shape_core_frame(shape) -> np.ndarray | None:
-    """:func:`core_frame` of a shape (its active vertices), kept for as long as the shape lives."""
-    if shape not in _CORE_FRAMES:
-        agd, _ = average_geodesic_distance(shape.graph)
-        _CORE_FRAMES[shape] = core_frame(shape.mesh.vertices, shape.mass, agd)
-    return _CORE_FRAMES[shape]
-
-
 def shape_sides(source, target, p2p: np.ndarray) -> SideCheck:
     """:func:`check_sides` of a point map over two shapes' active vertices, with their outward vertex normals
-    and, when neither is symmetric, their :func:`shape_core_frame`."""
+    and their :func:`.scene_axes.shape_core_frame`."""
     normals = (shape_vertex_normals(source), shape_vertex_normals(target))
-    cores = None
-    if min(symmetry_gap(source.mesh.vertices, source.mass), symmetry_gap(target.mesh.vertices, target.mass)) > SYMMETRIC_GAP:
-        cores = (shape_core_frame(source), shape_core_frame(target))
     return check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass, target.mesh.faces, p2p,
-                       normals, cores)
+                       normals, lambda: (shape_core_frame(source), shape_core_frame(target)))
 
 
 def involved_groups(names: list[str], weights: np.ndarray, vertices: np.ndarray, count: int = 6) -> list[str]:
@@ -437,7 +223,7 @@ def estimate_check(source, target, estimate) -> SideCheck | None:
 
 
 def reflection_map(points: np.ndarray, mass: np.ndarray) -> np.ndarray:
-    """Each vertex's mirror image across the plane of symmetry (:func:`symmetry_normal`, through the centroid):
+    """Each vertex's mirror image across the plane of symmetry (:func:`.scene_axes.symmetry_normal`, through the centroid):
     the vertex nearest ``x − 2 ((x − c)·n) n``."""
     normal = symmetry_normal(points, mass)
     centred = points - weighted_centre(points, mass)
@@ -493,7 +279,7 @@ SETTLED_ORIENTATION = 0.8
 def forward_settled(source, target, p2p: np.ndarray, quality) -> bool:
     """Whether a forward point map (active vertices of two connected shapes) leaves nothing for the reverse
     estimate to catch: it keeps orientation (``quality.orientation ≥ SETTLED_ORIENTATION``), and the meshes'
-    shared axes (:func:`shared_turn`) find no side in doubt. The reverse estimate is there to catch swapped
+    shared axes (:func:`.scene_axes.shared_turn`) find no side in doubt. The reverse estimate is there to catch swapped
     limbs; without shared axes (the fallback) it still runs."""
     if (quality.orientation or 0.0) < SETTLED_ORIENTATION:
         return False
