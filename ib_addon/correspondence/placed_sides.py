@@ -59,11 +59,6 @@ class SideDecision:
                 "run with --map intrinsic to keep the estimate as it was")
 
 
-def side_checked(source: Shape, target: Shape, p2p: np.ndarray) -> SideCheck:
-    """:func:`.symmetry.shape_sides` of a point map over the shapes' active vertices."""
-    return shape_sides(source, target, p2p)
-
-
 def swapped_sides(source: Shape, target: Shape, p2p: np.ndarray, check: SideCheck, size: int) -> np.ndarray:
     """``π'(t) = r(π(t))`` on the doubted target vertices (all of them for a whole mirror image), r the source's
     :func:`.symmetry.reflection_map`, then rounds of ``C = Φ_Nᵀ A_N Π Φ_M``, ``π = NN(Φ_N, Φ_M Cᵀ)`` near the
@@ -89,7 +84,7 @@ def swap_by_placement(source: Shape, target: Shape, estimate: MapEstimate, k_sou
         return estimate
     size = min(k_source, k_target)
     p2p = swapped_sides(source, target, estimate.point_map, check, size)
-    after = side_checked(source, target, p2p)
+    after = shape_sides(source, target, p2p)
     kept = after.shared_axes and not after.suspect
     decision = SideDecision(kept, check.whole_mirrored, check.mirrored_share, after.mirrored_share)
     if not kept:
