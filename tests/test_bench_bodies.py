@@ -140,3 +140,14 @@ def test_the_asymmetric_family_pairs_two_posed_bodies_only_when_asked():
     for per_family in (4, 10):
         assert all(p[0] in body_pairs.FAMILIES for p in body_pairs.pair_plan(False, per_family))
     assert len(body_pairs.pair_plan(False, 4)) == 20 and len(body_pairs.pair_plan(False, 10)) == 33
+
+
+def test_the_scene_axes_bench_counts_the_right_frames():
+    """A walking body is not symmetric as placed; its core gives the right frame, and so does the body at rest."""
+    from bench import scene_axes as bench_axes
+
+    faces = np.asarray(makehuman.load_body().faces)
+    walking = bench_axes.pose_figures(["old_man"], "walking", faces)
+    assert walking["symmetric"] == 0 and walking["right_by_core"] == 1 and walking["gap_min"] > 0.03
+    rest = bench_axes.pose_figures(["old_man"], None, faces)
+    assert rest["symmetric"] == rest["right_by_plane"] == rest["right_by_core"] == 1
