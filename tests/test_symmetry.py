@@ -246,3 +246,60 @@ def test_two_posed_bodies_share_the_axes_of_their_cores(posed_pairs):
     assert symmetry.shape_sides(walking, waving, mirror).whole_mirrored
     turned = Shape(waving.mesh.vertices @ makehuman.rotation_matrix((0, 1, 0), 90.0).T, waving.mesh.faces)
     assert not symmetry.shape_sides(walking, turned, identity).shared_axes
+
+
+# --------------------------------------------------------------------------
+# parts matched again on their own side of the plane
+# --------------------------------------------------------------------------
+
+
+def test_doubted_parts_are_matched_again_on_their_own_side(posed_pairs):
+    """The rest body onto itself with the arms' images on their twins. Each vertex's embedding row is the
+    position of its mirror twin folded onto one side, so the nearest row over the whole source is the twin:
+    only the side of the plane can bring an arm back."""
+    source, _, mirror, arms = posed_pairs
+    identity = np.arange(source.vertex_count)
+    p2p = np.where(arms, mirror, identity)
+    check = symmetry.shape_sides(source, source, p2p)
+    assert check.shared_axes and len(check.regions) == 2
+    folded = source.mesh.vertices.copy()
+    folded[:, 0] = np.abs(folded[:, 0])
+    rematched = placed.rematched_sides(p2p, check, folded, folded[mirror])
+    gap = np.linalg.norm(source.mesh.vertices[rematched] - source.mesh.vertices, axis=1)
+    height = np.ptp(source.mesh.vertices[:, 1])
+    assert np.mean(gap[arms] < 0.03 * height) > 0.95
+    doubted = np.zeros(source.vertex_count, dtype=bool)
+    doubted[np.concatenate(check.regions)] = True
+    assert np.array_equal(rematched[~doubted], p2p[~doubted])  # nothing else moves
+    whole = symmetry.shape_sides(source, source, mirror)
+    assert np.array_equal(placed.rematched_sides(mirror, whole, folded, folded[mirror]), mirror)
+
+
+def test_a_draft_with_its_hands_swapped_is_mended_and_settled(posed_pairs):
+    """Walking onto waving (the truth is the identity) with each hand's images on the other hand, as the draft
+    between proxies of the posed 7K pair of bench bodies had them: matched again on their side, the hands
+    land in the right hand and the draft is settled, with its tips paired."""
+    from ib_addon.correspondence.intrinsic import DraftMap, checked_draft, side_mended_draft
+    from ib_addon.correspondence.options import IntrinsicOptions
+    from ib_addon.correspondence.orientation import shape_outward_faces
+    from ib_addon.correspondence.quality import map_quality
+    from ib_addon.maps import functional_map_from_p2p
+
+    _, targets, mirror, _ = posed_pairs
+    body = makehuman.load_body()
+    names, labels, _ = makehuman.body_part_segments(body)
+    hands = np.isin(labels, [names.index("hand.L"), names.index("hand.R")])
+    walking, waving = targets["walking"], targets["waving"]
+    size, selection = 60, 50
+    p2p = np.where(hands, mirror, np.arange(waving.vertex_count))
+    phi_m = walking.spectrum(size).eigenvectors[:, :selection]
+    phi_n = waving.spectrum(size).eigenvectors[:, :selection]
+    oriented = (shape_outward_faces(walking), shape_outward_faces(waving))
+    draft = DraftMap(functional_map_from_p2p(phi_n, waving.mass, phi_m, p2p), p2p,
+                     map_quality(walking, waving, p2p, oriented), "preserving", {}, (), None, oriented)
+    assert symmetry.shape_sides(walking, waving, p2p).regions
+    mended = side_mended_draft(walking, waving, size, IntrinsicOptions(), draft)
+    assert np.mean(labels[mended.p2p[hands]] == labels[hands]) > 0.9
+    assert 0.005 < mended.sides_rematched < 0.1
+    kept, quality, settled, automatic = checked_draft(walking, waving, size, IntrinsicOptions(), draft)
+    assert settled and kept.sides_rematched and automatic.shape[0] >= 4

@@ -145,7 +145,9 @@ class MapQuality:
     :class:`.scan_shapes.ScanPreparation`). ``auto``: why the automatic mode chose. ``polish``: the final rounds
     at a larger size, when asked (:class:`.polish.PolishFigures`). ``recovery``: a failed estimate restarted
     from the placement (:class:`.recovery.RecoveryFigures`). ``draft_proxy``: the vertex counts of the proxies
-    the automatic landmarks' draft ran on (:mod:`.draft_proxy`), when it did. ``extrinsic``: the extrinsic
+    the automatic landmarks' draft ran on (:mod:`.draft_proxy`), when it did. ``draft_sides_rematched``: the
+    share of the target's area that draft matched again on its own side of the plane, where the meshes' shared
+    axes doubted it (:func:`.intrinsic.side_mended_draft`). ``extrinsic``: the extrinsic
     refinement of the final map, when asked (:class:`.extrinsic_refinement.ExtrinsicFigures`).
     """
 
@@ -176,6 +178,7 @@ class MapQuality:
     polish: object | None = None
     recovery: object | None = None
     draft_proxy: tuple[int, int] | None = None
+    draft_sides_rematched: float | None = None
     extrinsic: object | None = None
 
     @classmethod

@@ -26,7 +26,7 @@ from ..zoomout import zoomout
 from .descriptors_start import intrinsic_candidates
 from .directions import DirectionChoice, better_direction
 from .draft_proxy import draft_proxy, lifted_draft, uses_draft_proxy
-from .symmetry import forward_settled
+from .symmetry import forward_settled, shape_sides
 from .extrinsic_refinement import extrinsic_refined_map, refinement_spectrum_size
 from .estimate import MapEstimate, MapQuality, PointMapFigures, ProgressCallback
 from .landmarks import MIN_AUTOMATIC_LANDMARKS, automatic_landmarks, local_landmarks, validate_landmarks
@@ -34,6 +34,7 @@ from .options import SWITCH_CHOICES, IntrinsicOptions, switched_on
 from .orientation import shape_outward_faces
 from .other_pieces import map_other_pieces
 from .pinned_tips import pinned_tips_map
+from .placed_sides import rematched_sides
 from .polish import polish_point_map
 from .proxies import proxy_map, uses_proxy
 from .quality import map_quality
@@ -58,7 +59,9 @@ class DraftMap:
     both at the selection; ``samples``: ZoomOut's rows (:func:`.refinement.zoomout_rows`);
     ``features``: the distances to the landmarks appended to the embeddings
     (None without landmarks); ``oriented``: both shapes' faces, oriented outwards;
-    ``proxy_vertices``: the vertex counts of the proxies it ran on (:mod:`.draft_proxy`), None on the shapes.
+    ``proxy_vertices``: the vertex counts of the proxies it ran on (:mod:`.draft_proxy`), None on the shapes;
+    ``sides_rematched``: the share of the target's area matched again on its own side
+    (:func:`side_mended_draft`), None when nothing was.
     """
 
     functional_map: np.ndarray
@@ -70,6 +73,7 @@ class DraftMap:
     features: tuple[np.ndarray, np.ndarray] | None
     oriented: tuple[np.ndarray, np.ndarray]
     proxy_vertices: tuple[int, int] | None = None
+    sides_rematched: float | None = None
 
 
 def draft_active_map(
@@ -149,12 +153,53 @@ def settled_draft(source: Shape, target: Shape, draft: DraftMap) -> tuple[MapQua
     return quality, settled, automatic
 
 
+def side_mended_draft(source: Shape, target: Shape, size: int, options: IntrinsicOptions, draft: DraftMap,
+                      ) -> DraftMap | None:
+    """The draft with the parts the meshes' shared axes doubt (:func:`.symmetry.shape_sides`) matched again on
+    their own side of the plane (:func:`.placed_sides.rematched_sides`, in the draft's embedding
+    ``Φ_M[:, :s] Cᵀ``, ``Φ_N[:, :s]`` at its selection size s), then ``DRAFT_ROUNDS`` full-resolution rounds
+    at that size (:func:`.refinement.full_rounds`); None when the axes are not shared, nothing is in doubt or
+    the whole map is mirrored.
+
+    A draft whose functional map is right can still send a small part onto its twin (on the posed 7K pair of
+    ``bench bodies``, the draft between proxies sent each hand onto the other: 646 vertices), which
+    made the draft run again on the shapes; matched again on their side, every vertex of both hands lands in
+    the right hand (docs/measurements.md).
+    """
+    check = shape_sides(source, target, draft.p2p)
+    if not check.shared_axes or check.whole_mirrored or not check.regions:
+        return None
+    selection = draft.functional_map.shape[0]
+    phi_m = source.spectrum(size).eigenvectors[:, :selection]
+    phi_n = target.spectrum(size).eigenvectors[:, :selection]
+    p2p = rematched_sides(draft.p2p, check, phi_m @ draft.functional_map.T, phi_n)
+    none = np.zeros((0, 2), dtype=np.int64)
+    p2p, _ = full_rounds(p2p, source, target, selection, none, options, draft.features, DRAFT_ROUNDS)
+    return replace(draft, p2p=p2p, figures=map_quality(source, target, p2p, draft.oriented),
+                   sides_rematched=round(check.mirrored_share, 4))
+
+
+def checked_draft(source: Shape, target: Shape, size: int, options: IntrinsicOptions, draft: DraftMap,
+                  ) -> tuple[DraftMap, MapQuality, bool, np.ndarray]:
+    """:func:`settled_draft` of a draft, or, when it is not settled, of :func:`side_mended_draft` when that one
+    is (else the draft's own figures)."""
+    quality, settled, automatic = settled_draft(source, target, draft)
+    if not settled:
+        mended = side_mended_draft(source, target, size, options, draft)
+        if mended is not None:
+            mended_quality, mended_settled, mended_automatic = settled_draft(source, target, mended)
+            if mended_settled:
+                return mended, mended_quality, mended_settled, mended_automatic
+    return draft, quality, settled, automatic
+
+
 def landmark_draft(
     source: Shape, target: Shape, size: int, options: IntrinsicOptions, progress: ProgressCallback | None = None,
     starts: list | None = None,
 ) -> tuple[DraftMap, MapQuality, bool, np.ndarray]:
     """The draft whose extremities give the automatic landmarks (:func:`draft_active_map` with ``DRAFT_ROUNDS``
-    rounds) and :func:`settled_draft`'s figures of it.
+    rounds) and :func:`checked_draft`'s figures of it (with the parts whose sides the placement doubts matched
+    again on their own side, when that settles it).
 
     When :func:`.draft_proxy.uses_draft_proxy`, the draft runs between the shapes' proxies and is lifted onto
     the shapes (:func:`.draft_proxy.lifted_draft`); it is kept when it is settled and pairs at least
@@ -168,17 +213,18 @@ def landmark_draft(
         if None not in proxies:
             draft = draft_active_map(proxies[0][0], proxies[1][0], size, none, options, progress, DRAFT_ROUNDS, starts)
             draft = lifted_draft(source, target, size, options, proxies, draft)
-            quality, settled, automatic = settled_draft(source, target, draft)
+            draft, quality, settled, automatic = checked_draft(source, target, size, options, draft)
             if settled and automatic.shape[0] >= MIN_AUTOMATIC_LANDMARKS:
                 return draft, quality, settled, automatic
     draft = draft_active_map(source, target, size, none, options, progress, DRAFT_ROUNDS, starts)
-    return (draft, *settled_draft(source, target, draft))
+    return checked_draft(source, target, size, options, draft)
 
 
 def draft_quality(draft: DraftMap) -> MapQuality:
     """The figures of a draft's point map, with both orientation candidates'."""
     return MapQuality.of(draft.figures, orientation_candidate=draft.candidate, refine_rounds=0, reflections_repaired=0,
-                         candidates=draft.candidates, draft_proxy=draft.proxy_vertices)
+                         candidates=draft.candidates, draft_proxy=draft.proxy_vertices,
+                         draft_sides_rematched=draft.sides_rematched)
 
 
 def intrinsic_active_map(

@@ -13,6 +13,11 @@ kept only when the check then doubts nothing. Otherwise (the fallback:
 axes not shared; or unsure: the swapped map is still doubted) the map is
 left as estimated and the warning of :func:`.symmetry.side_report` stays.
 
+Inside the estimate, a draft whose parts the shared axes doubt has them
+matched again on their own side of the plane (:func:`rematched_sides`, used
+by :func:`.intrinsic.side_mended_draft`): its functional map is right, and
+the side restricts the nearest-neighbour search, with no reflection needed.
+
 A right map is never doubted under shared axes (``tests/test_symmetry.py``:
 walking, sitting, arms up and waving, as placed), so it is never swapped.
 """
@@ -22,6 +27,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ..maps import functional_map_from_p2p, surface_patches
 from ..shape import Shape
@@ -69,6 +75,30 @@ def swapped_sides(source: Shape, target: Shape, p2p: np.ndarray, check: SideChec
     phi_m, phi_n = source.spectrum(size).eigenvectors, target.spectrum(size).eigenvectors
     refined, _, _ = refine_at_size(swapped, phi_m, phi_n, target.mass, SWAP_REFINE_ROUNDS, patches=surface_patches(source))
     return refined
+
+
+def rematched_sides(p2p: np.ndarray, check: SideCheck, source_rows: np.ndarray, target_rows: np.ndarray) -> np.ndarray:
+    """The map with each vertex t of the check's doubted regions matched again on its own side of the plane:
+    ``π'(t) = argmin_{s : sign l_M(s) = sign l_N(t)} |e_N(t) − e_M(s)|``, with l the lateral coordinates of
+    :func:`.symmetry.check_sides` (the source's frame) and e the rows of the two embeddings (``source_rows``
+    e_M, ``target_rows`` e_N: a functional map's ``Φ_M Cᵀ`` and ``Φ_N``).
+
+    For parts (a hand mapped onto the other hand) of a map that is right elsewhere: the functional map is
+    right, and only the point map took the twin. Unlike :func:`swapped_sides` it needs no reflection of
+    the source, so it serves a posed source, whose hands are not each other's mirror image in space.
+    Returned unchanged for a whole mirror image, or without the check's lateral coordinates.
+    """
+    if check.whole_mirrored or not check.regions or check.source_lateral is None:
+        return p2p
+    rematched = p2p.copy()
+    rows = np.concatenate(check.regions)
+    target_side = np.sign(check.target_lateral[rows])
+    for side in (-1.0, 1.0):
+        queries = rows[target_side == side]
+        candidates = np.flatnonzero(np.sign(check.source_lateral) == side)
+        if queries.size and candidates.size:
+            rematched[queries] = candidates[cKDTree(source_rows[candidates]).query(target_rows[queries], k=1)[1]]
+    return rematched
 
 
 def swap_by_placement(source: Shape, target: Shape, estimate: MapEstimate, k_source: int, k_target: int) -> MapEstimate:

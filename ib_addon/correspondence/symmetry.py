@@ -60,7 +60,9 @@ class SideCheck:
     ``handedness``: h of :func:`handedness`; ``decided``: the axes are shared or |h| ≥ ``PLACEMENT_MARGIN``;
     ``shared_axes``: the meshes as placed share their coordinate axes (:func:`.scene_axes.shared_turn`);
     ``whole_mirrored``: decided and h < 0; ``regions``: target (active) vertex sets whose side
-    disagrees with their images'; ``mirrored_share``: their share of the target's area.
+    disagrees with their images'; ``mirrored_share``: their share of the target's area;
+    ``source_lateral`` and ``target_lateral``: every source and target vertex's lateral coordinate in the
+    source's frame (:func:`lateral_coordinates`), which side of the plane each lies on.
     """
 
     handedness: float
@@ -69,6 +71,8 @@ class SideCheck:
     regions: list[np.ndarray] = field(default_factory=list)
     mirrored_share: float = 0.0
     shared_axes: bool = False
+    source_lateral: np.ndarray | None = field(default=None, repr=False, compare=False)
+    target_lateral: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     @property
     def suspect(self) -> bool:
@@ -122,7 +126,7 @@ def disagreeing_regions(flags: np.ndarray, faces: np.ndarray, mass: np.ndarray, 
 def lateral_coordinates(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
                         target_mass: np.ndarray, p2p: np.ndarray, normals: tuple[np.ndarray, np.ndarray] | None = None,
                         cores: Callable[[], tuple] | None = None) -> tuple[np.ndarray, np.ndarray, float, bool]:
-    """Lateral coordinates of each target vertex's image and of the vertex itself in the source's frame, the
+    """Lateral coordinates of every source vertex and of every target vertex in the source's frame, the
     source's half width, and whether the shared coordinate axes (:func:`.scene_axes.shared_frame` with the two
     posed bodies' ``cores``, :func:`.scene_axes.shared_turn` with the (source, target) vertex ``normals`` when
     given) placed the target: else the best proper rotation (:func:`proper_rotation`, the fallback) did, about
@@ -131,7 +135,7 @@ def lateral_coordinates(source_points: np.ndarray, source_mass: np.ndarray, targ
     found = shared_frame(source_points, source_mass, target_points, target_mass, cores)
     frame, normal = found if found is not None else (None, symmetry_normal(source_points, source_mass))
     source_centre = weighted_centre(source_points, source_mass)
-    lateral_source = (images - source_centre) @ normal
+    lateral_source = (source_points - source_centre) @ normal
     centred = target_points - weighted_centre(target_points, target_mass)
     image_normals, target_normals = (None, None) if normals is None else (normals[0][p2p], normals[1])
     signs = None if frame is None else shared_turn(images, target_points, target_mass, frame, image_normals, target_normals)
@@ -139,7 +143,7 @@ def lateral_coordinates(source_points: np.ndarray, source_mass: np.ndarray, targ
         lateral_target = signs[0] * np.sign(normal @ frame[0]) * (centred @ frame[0])
     else:
         lateral_target = (centred @ proper_rotation(images, target_points, target_mass).T) @ normal
-    half_width = float(np.abs((source_points - source_centre) @ normal).max())
+    half_width = float(np.abs(lateral_source).max())
     return lateral_source, lateral_target, half_width, signs is not None
 
 
@@ -162,8 +166,9 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     revolution: then a clearly negative :func:`handedness` says it.
     """
     h = handedness(source_points[p2p], target_points, target_mass)
-    lateral_source, lateral_target, half_width, shared = lateral_coordinates(
+    source_lateral, lateral_target, half_width, shared = lateral_coordinates(
         source_points, source_mass, target_points, target_mass, p2p, normals, cores)
+    lateral_source = source_lateral[p2p]
     off_plane = (np.abs(lateral_source) > LATERAL_SHARE * half_width) & (np.abs(lateral_target) > LATERAL_SHARE * half_width)
     flags = off_plane & (np.sign(lateral_source) != np.sign(lateral_target))
     regions = disagreeing_regions(flags, target_faces, target_mass, REGION_AREA)
@@ -172,7 +177,7 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     decided = shared or abs(h) >= PLACEMENT_MARGIN
     whole = disagreeing > 0.5 or (not regions and not shared and abs(h) >= PLACEMENT_MARGIN and h < 0)
     share = 1.0 if whole else float(sum(target_mass[r].sum() for r in regions) / target_mass.sum())
-    return SideCheck(h, decided, bool(whole), [] if whole else regions, share, shared)
+    return SideCheck(h, decided, bool(whole), [] if whole else regions, share, shared, source_lateral, lateral_target)
 
 
 def shape_sides(source, target, p2p: np.ndarray) -> SideCheck:
