@@ -201,7 +201,7 @@ def test_polish_ends_the_intrinsic_map_when_asked_and_is_off_by_default():
 def test_the_draft_stops_at_the_selection_size_and_its_rounds_pair_every_arm_tip():
     """The automatic landmarks come from a draft at the selection size (here the whole size, 30): without its
     full-resolution rounds, one of the curled star's six arm tips is not paired."""
-    from ib_addon.correspondence.intrinsic import DRAFT_ROUNDS, draft_active_map
+    from ib_addon.correspondence.drafts import DRAFT_ROUNDS, draft_active_map
     from ib_addon.correspondence.landmarks import automatic_landmarks
     from shapes import star
 
@@ -256,7 +256,7 @@ def test_the_proxies_of_the_draft_carry_the_shapes_own_eigenfunctions():
 def test_the_draft_on_proxies_pairs_every_arm_tip_as_the_draft_on_the_shapes_does():
     """On shapes of more than twice ``draft_proxy_vertices`` the automatic landmarks' draft runs between proxies
     and is lifted: it keeps orientation and pairs the curled star's six arm tips, as the draft on the shapes."""
-    from ib_addon.correspondence.intrinsic import landmark_draft
+    from ib_addon.correspondence.drafts import landmark_draft
     from shapes import ARMS, star
 
     vertices, faces = star()

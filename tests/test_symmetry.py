@@ -279,7 +279,7 @@ def test_a_draft_with_its_hands_swapped_is_mended_and_settled(posed_pairs):
     """Walking onto waving (the truth is the identity) with each hand's images on the other hand, as the draft
     between proxies of the posed 7K pair of bench bodies had them: matched again on their side, the hands
     land in the right hand and the draft is settled, with its tips paired."""
-    from ib_addon.correspondence.intrinsic import DraftMap, checked_draft, side_mended_draft
+    from ib_addon.correspondence.drafts import DraftMap, checked_draft, side_mended_draft
     from ib_addon.correspondence.options import IntrinsicOptions
     from ib_addon.correspondence.orientation import shape_outward_faces
     from ib_addon.correspondence.quality import map_quality

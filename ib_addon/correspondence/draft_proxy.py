@@ -1,6 +1,6 @@
 """The draft of the automatic landmarks on coarse stand-ins, with the full shapes' own eigenfunctions.
 
-The draft (:func:`.intrinsic.draft_active_map`) only has to pick the
+The draft (:func:`.drafts.draft_active_map`) only has to pick the
 orientation, pair the extremities and give the second estimate a start:
 its descriptors, both candidates' ZoomOut, its full-resolution rounds and
 its reflection check need no more than a few thousand vertices. On shapes
@@ -77,7 +77,7 @@ def draft_proxy(shape: Shape, k: int, options: IntrinsicOptions) -> tuple[Shape,
 
 
 def lifted_draft(source: Shape, target: Shape, size: int, options: IntrinsicOptions, proxies: tuple, draft):
-    """A draft between the proxies (a :class:`.intrinsic.DraftMap`) as one of the full shapes.
+    """A draft between the proxies (a :class:`.drafts.DraftMap`) as one of the full shapes.
 
     Each target vertex starts at its cell's match (:func:`~ib_addon.proxy.lift_point_map`); C at the selection
     size s is fitted to that point map on ZoomOut's samples (:func:`~ib_addon.zoomout.fit_map`), and every
@@ -85,7 +85,7 @@ def lifted_draft(source: Shape, target: Shape, size: int, options: IntrinsicOpti
     (:func:`~ib_addon.maps.nearest_on_surface`). The figures are those of that point map; the orientation
     candidates' are the proxies'.
     """
-    from .intrinsic import DraftMap
+    from .drafts import DraftMap
 
     (source_proxy, source_cluster, source_vertices), (target_proxy, target_cluster, target_vertices) = proxies
     lifted = lift_point_map(draft.p2p, target_cluster, target_vertices, source.mesh.vertices, source_vertices)

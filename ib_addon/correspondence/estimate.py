@@ -147,7 +147,7 @@ class MapQuality:
     from the placement (:class:`.recovery.RecoveryFigures`). ``draft_proxy``: the vertex counts of the proxies
     the automatic landmarks' draft ran on (:mod:`.draft_proxy`), when it did. ``draft_sides_rematched``: the
     share of the target's area that draft matched again on its own side of the plane, where the meshes' shared
-    axes doubted it (:func:`.intrinsic.side_mended_draft`). ``extrinsic``: the extrinsic
+    axes doubted it (:func:`.drafts.side_mended_draft`). ``extrinsic``: the extrinsic
     refinement of the final map, when asked (:class:`.extrinsic_refinement.ExtrinsicFigures`).
     """
 

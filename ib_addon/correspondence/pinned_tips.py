@@ -10,7 +10,7 @@ to find: its descriptor map, its two orientation candidates and their
 ZoomOut would land where the first map is. The tips are pinned by the
 steps after the start instead (:func:`pinned_tips_map`), from the first
 map's own functional map at a small size. The first map is the draft of
-:func:`.intrinsic.draft_active_map` (the selection size), and the point
+:func:`.drafts.draft_active_map` (the selection size), and the point
 map after ZoomOut is searched about its matches.
 
 Measured on the 7K pair of ``bench bodies`` (docs/bodies.md): without a

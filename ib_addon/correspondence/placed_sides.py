@@ -15,7 +15,7 @@ left as estimated and the warning of :func:`.symmetry.side_report` stays.
 
 Inside the estimate, a draft whose parts the shared axes doubt has them
 matched again on their own side of the plane (:func:`rematched_sides`, used
-by :func:`.intrinsic.side_mended_draft`): its functional map is right, and
+by :func:`.drafts.side_mended_draft`): its functional map is right, and
 the side restricts the nearest-neighbour search, with no reflection needed.
 
 A right map is never doubted under shared axes (``tests/test_symmetry.py``:
@@ -27,9 +27,8 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.spatial import cKDTree
 
-from ..maps import functional_map_from_p2p, surface_patches
+from ..maps import functional_map_from_p2p, nearest_neighbours, surface_patches
 from ..shape import Shape
 from ..zoomout import refine_at_size
 from .estimate import MapEstimate
@@ -97,7 +96,7 @@ def rematched_sides(p2p: np.ndarray, check: SideCheck, source_rows: np.ndarray, 
         queries = rows[target_side == side]
         candidates = np.flatnonzero(np.sign(check.source_lateral) == side)
         if queries.size and candidates.size:
-            rematched[queries] = candidates[cKDTree(source_rows[candidates]).query(target_rows[queries], k=1)[1]]
+            rematched[queries] = candidates[nearest_neighbours(source_rows[candidates], target_rows[queries])]
     return rematched
 
 
