@@ -35,8 +35,9 @@ POSE_NAMES = ("walking", "arms_up", "sitting", "torso_twist", "waving", "left_le
 FAMILIES = ("pose", "subject", "remeshed", "partial", "nonrest")
 #: Families run only when asked for (``--families``): ``asymmetric``, two posed subjects neither of which is
 #: symmetric as placed (walking, torso twisted, waving, left leg raised), as registered scans of people in
-#: several poses give.
-EXTRA_FAMILIES = ("asymmetric",)
+#: several poses give; ``folded``, a subject with its arms folded across the chest
+#: (:data:`makehuman.ARMS_FOLDED`) on one side.
+EXTRA_FAMILIES = ("asymmetric", "folded")
 ASYMMETRIC_POSES = ("walking", "torso_twist", "waving", "left_leg_raised")
 #: Scan-like noise: spread (metres) of the offset along the normal and across it.
 NORMAL_NOISE = 0.002
@@ -64,7 +65,9 @@ class Pair:
 def posed(subject_name: str, pose: str | None) -> np.ndarray:
     """Vertices of a subject (``"base"``: the bundled body) at rest (``pose`` None) or in a pose."""
     body = makehuman.load_body() if subject_name == "base" else subjects.subject_body(subjects.subject_named(subject_name))
-    return np.array(body.vertices) if pose is None else makehuman.pose_body(body, makehuman.POSES[pose])
+    if pose is None:
+        return np.array(body.vertices)
+    return makehuman.pose_body(body, makehuman.POSES.get(pose) or makehuman.OTHER_POSES[pose])
 
 
 def shuffled(vertices: np.ndarray, faces: np.ndarray, truth: np.ndarray, seed: int):
@@ -264,6 +267,10 @@ def family_plans() -> dict[str, list[tuple]]:
         if first == second:
             second = ASYMMETRIC_POSES[(i + 2) % 4]
         plans["asymmetric"].append(("asymmetric", (a, first), (b, second), None))
+    for i in range(8):  # the arms folded on one side: at rest or posed on the other, either way round
+        a, b, pose = names[(3 * i + 5) % 20], names[(3 * i + 13) % 20], poses[i % 5]
+        folded, other = (a, "arms_folded"), [("base", None), (b, None), (b, pose), (b, pose)][i % 4]
+        plans["folded"].append(("folded", *((other, folded) if i % 2 == 0 else (folded, other)), None))
     return plans
 
 

@@ -335,6 +335,17 @@ POSES: dict[str, dict[str, np.ndarray]] = {
     },
 }
 
+#: Arms folded in front of the chest, each hand beyond the body's plane of symmetry on the other side (the
+#: hands pass through each other): limbs that cross the plane. Not in :data:`POSES` (the paper's poses).
+ARMS_FOLDED: dict[str, np.ndarray] = _symmetric(
+    {
+        "upperarm01.L": _turns(_ARM_DOWN_L, (_X, -70.0), (_Y, -45.0)),
+        "lowerarm01.L": _turns((_ELBOW_L, -80.0)),
+    }
+)
+#: Poses of the benchmarks beyond :data:`POSES`.
+OTHER_POSES: dict[str, dict[str, np.ndarray]] = {"arms_folded": ARMS_FOLDED}
+
 
 def posed_collection(body: Body | None = None) -> list[tuple[str, np.ndarray]]:
     """``(name, posed vertices)`` for every pose of :data:`POSES`, in order."""

@@ -142,6 +142,19 @@ def test_the_asymmetric_family_pairs_two_posed_bodies_only_when_asked():
     assert len(body_pairs.pair_plan(False, 4)) == 20 and len(body_pairs.pair_plan(False, 10)) == 33
 
 
+def test_the_folded_family_folds_the_arms_on_one_side_only_when_asked():
+    """Eight pairs with a subject's arms folded across the chest on one side, either way round; never in the
+    default plans; the pose is built like the others."""
+    plan = body_pairs.pair_plan(False, 8, ("folded",))
+    assert len(plan) == 8 and all(p[0] == "folded" and p[3] is None for p in plan)
+    assert [(source[1], target[1]).count("arms_folded") for _, source, target, _ in plan] == [1] * 8
+    assert {source[1] == "arms_folded" for _, source, _, _ in plan} == {True, False}
+    assert not any("arms_folded" in (p[1][1], p[2][1]) for p in body_pairs.pair_plan(False, 10))
+    assert "arms_folded" not in makehuman.POSES  # the paper's poses stay as they were
+    folded = body_pairs.posed("base", "arms_folded")
+    assert folded.shape == makehuman.load_body().vertices.shape
+
+
 def test_the_scene_axes_bench_counts_the_right_frames():
     """A walking body is not symmetric as placed; its core gives the right frame, and so does the body at rest."""
     from bench import scene_axes as bench_axes

@@ -264,7 +264,7 @@ def test_doubted_parts_are_matched_again_on_their_own_side(posed_pairs):
     assert check.shared_axes and len(check.regions) == 2
     folded = source.mesh.vertices.copy()
     folded[:, 0] = np.abs(folded[:, 0])
-    rematched = placed.rematched_sides(p2p, check, folded, folded[mirror])
+    rematched = placed.rematched_sides(p2p, check, check.regions, folded, folded[mirror])
     gap = np.linalg.norm(source.mesh.vertices[rematched] - source.mesh.vertices, axis=1)
     height = np.ptp(source.mesh.vertices[:, 1])
     assert np.mean(gap[arms] < 0.03 * height) > 0.95
@@ -272,7 +272,7 @@ def test_doubted_parts_are_matched_again_on_their_own_side(posed_pairs):
     doubted[np.concatenate(check.regions)] = True
     assert np.array_equal(rematched[~doubted], p2p[~doubted])  # nothing else moves
     whole = symmetry.shape_sides(source, source, mirror)
-    assert np.array_equal(placed.rematched_sides(mirror, whole, folded, folded[mirror]), mirror)
+    assert np.array_equal(placed.rematched_sides(mirror, whole, whole.regions, folded, folded[mirror]), mirror)
 
 
 def test_a_draft_with_its_hands_swapped_is_mended_and_settled(posed_pairs):
@@ -303,3 +303,58 @@ def test_a_draft_with_its_hands_swapped_is_mended_and_settled(posed_pairs):
     assert 0.005 < mended.sides_rematched < 0.1
     kept, quality, settled, automatic = checked_draft(walking, waving, size, IntrinsicOptions(), draft)
     assert settled and kept.sides_rematched and automatic.shape[0] >= 4
+
+
+def test_arms_folded_across_the_plane_keep_their_shoulders_sides(posed_pairs):
+    """Arms folded in front of the chest put each hand on the other side of the plane. By their points the check
+    doubts a right map there, but those regions are not torn from the forearms' images, so nothing would swap
+    them; by their limbs' roots (the shoulders) it doubts nothing. Hands mapped onto their twins are doubted,
+    torn, and swapped back."""
+    from ib_addon.correspondence.drafts import DraftMap, side_mended_draft
+    from ib_addon.correspondence.options import IntrinsicOptions
+
+    source, _, mirror, _ = posed_pairs
+    body = makehuman.load_body()
+    folded = Shape(makehuman.pose_body(body, makehuman.ARMS_FOLDED), body.faces)
+    identity = np.arange(folded.vertex_count)
+    by_points = check(source, folded, identity)
+    assert len(by_points.regions) == 2
+    assert symmetry.torn_regions(by_points, identity, source.mesh.vertices, folded.mesh.faces) == []
+    right = symmetry.shape_sides(source, folded, identity)
+    assert right.shared_axes and not right.suspect
+    estimate = placed_estimate(source, folded, identity)
+    assert estimate.quality.sides_by_placement is None
+    draft = DraftMap(np.eye(K), identity, None, "preserving", {}, (), None, (source.mesh.faces, folded.mesh.faces))
+    assert side_mended_draft(source, folded, K, IntrinsicOptions(), draft) is None
+
+    names, labels, _ = makehuman.body_part_segments(body)
+    hands = np.isin(labels, [names.index("hand.L"), names.index("hand.R")])
+    swapped = np.where(hands, mirror, identity)
+    doubted = symmetry.shape_sides(source, folded, swapped)
+    assert len(symmetry.torn_regions(doubted, swapped, source.mesh.vertices, folded.mesh.faces)) == 2
+    assert hands[doubted.suspect_vertices(folded.vertex_count)].mean() > 0.9
+    estimate = placed_estimate(source, folded, swapped)
+    assert estimate.quality.sides_by_placement.swapped
+    assert np.mean(labels[estimate.point_map[hands]] == labels[hands]) > 0.9
+
+
+def test_swapped_lower_legs_are_caught_though_their_roots_lie_near_the_plane(posed_pairs):
+    """The legs may join the core at the groin, close to the plane: there a vertex keeps its own point's side,
+    and shins and feet mapped onto their twins are still two regions, at rest onto sitting or walking, with
+    the shapes' own roots and with every leg's root put on the plane."""
+    source, targets, mirror, _ = posed_pairs
+    body = makehuman.load_body()
+    names, labels, _ = makehuman.body_part_segments(body)
+    lower = np.isin(labels, [names.index(p) for p in names if p.split(".")[0] in ("shin", "foot", "toes")])
+    for pose in ("sitting", "walking"):
+        target = targets[pose]
+        p2p = np.where(lower, mirror, np.arange(target.vertex_count))
+        doubted = symmetry.shape_sides(source, target, p2p)
+        assert len(doubted.regions) == 2, pose
+        assert lower[doubted.suspect_vertices(target.vertex_count)].all(), pose
+        roots = [symmetry.shape_limb_roots(source).copy(), symmetry.shape_limb_roots(target).copy()]
+        for points, shape in zip(roots, (source, target)):
+            points[lower, 0] = scene_axes.weighted_centre(shape.mesh.vertices, shape.mass)[0]  # on the plane
+        on_plane = symmetry.check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass,
+                                        target.mesh.faces, p2p, roots=tuple(roots))
+        assert len(on_plane.regions) == 2, pose

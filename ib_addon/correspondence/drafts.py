@@ -27,7 +27,7 @@ from .placed_sides import rematched_sides
 from .quality import map_quality
 from .reflections import repair_reflections
 from .refinement import full_rounds, landmark_features, sample_point_map, zoomout_rows
-from .symmetry import forward_settled, shape_sides
+from .symmetry import forward_settled, shape_sides, torn_regions
 
 
 #: Full-resolution rounds at the selection size of the draft whose extremities give the automatic landmarks.
@@ -133,10 +133,13 @@ def side_mended_draft(source: Shape, target: Shape, size: int, options: Intrinsi
     check = shape_sides(source, target, draft.p2p)
     if not check.shared_axes or check.whole_mirrored or not check.regions:
         return None
+    torn = torn_regions(check, draft.p2p, source.mesh.vertices, target.mesh.faces)
+    if len(torn) < len(check.regions):  # a limb crossing the plane: the check would still doubt it
+        return None
     selection = draft.functional_map.shape[0]
     phi_m = source.spectrum(size).eigenvectors[:, :selection]
     phi_n = target.spectrum(size).eigenvectors[:, :selection]
-    p2p = rematched_sides(draft.p2p, check, phi_m @ draft.functional_map.T, phi_n)
+    p2p = rematched_sides(draft.p2p, check, torn, phi_m @ draft.functional_map.T, phi_n)
     none = np.zeros((0, 2), dtype=np.int64)
     p2p, _ = full_rounds(p2p, source, target, selection, none, options, draft.features, DRAFT_ROUNDS)
     return replace(draft, p2p=p2p, figures=map_quality(source, target, p2p, draft.oriented),

@@ -33,7 +33,7 @@ from ..shape import Shape
 from ..zoomout import refine_at_size
 from .estimate import MapEstimate
 from .known import input_p2p
-from .symmetry import SideCheck, estimate_check, reflection_map, shape_sides
+from .symmetry import SideCheck, estimate_check, reflection_map, shape_sides, torn_regions
 
 #: Most full-resolution rounds after the swap (:func:`~ib_addon.zoomout.refine_at_size`).
 SWAP_REFINE_ROUNDS = 4
@@ -64,20 +64,21 @@ class SideDecision:
                 "run with --map intrinsic to keep the estimate as it was")
 
 
-def swapped_sides(source: Shape, target: Shape, p2p: np.ndarray, check: SideCheck, size: int) -> np.ndarray:
-    """``π'(t) = r(π(t))`` on the doubted target vertices (all of them for a whole mirror image), r the source's
-    :func:`.symmetry.reflection_map`, then rounds of ``C = Φ_Nᵀ A_N Π Φ_M``, ``π = NN(Φ_N, Φ_M Cᵀ)`` near the
-    swapped map (:func:`~ib_addon.zoomout.refine_at_size` at ``size``), which mend the seams."""
+def swapped_sides(source: Shape, target: Shape, p2p: np.ndarray, rows: np.ndarray, size: int) -> np.ndarray:
+    """``π'(t) = r(π(t))`` on the target vertices ``rows``, r the source's :func:`.symmetry.reflection_map`, then
+    rounds of ``C = Φ_Nᵀ A_N Π Φ_M``, ``π = NN(Φ_N, Φ_M Cᵀ)`` near the swapped map
+    (:func:`~ib_addon.zoomout.refine_at_size` at ``size``), which mend the seams."""
     swapped = p2p.copy()
-    rows = check.suspect_vertices(target.vertex_count)
     swapped[rows] = reflection_map(source.mesh.vertices, source.mass)[swapped[rows]]
     phi_m, phi_n = source.spectrum(size).eigenvectors, target.spectrum(size).eigenvectors
     refined, _, _ = refine_at_size(swapped, phi_m, phi_n, target.mass, SWAP_REFINE_ROUNDS, patches=surface_patches(source))
     return refined
 
 
-def rematched_sides(p2p: np.ndarray, check: SideCheck, source_rows: np.ndarray, target_rows: np.ndarray) -> np.ndarray:
-    """The map with each vertex t of the check's doubted regions matched again on its own side of the plane:
+def rematched_sides(p2p: np.ndarray, check: SideCheck, regions: list[np.ndarray], source_rows: np.ndarray,
+                    target_rows: np.ndarray) -> np.ndarray:
+    """The map with each vertex t of ``regions`` (the check's torn ones, :func:`.symmetry.torn_regions`) matched
+    again on its own side of the plane:
     ``π'(t) = argmin_{s : sign l_M(s) = sign l_N(t)} |e_N(t) − e_M(s)|``, with l the lateral coordinates of
     :func:`.symmetry.check_sides` (the source's frame) and e the rows of the two embeddings (``source_rows``
     e_M, ``target_rows`` e_N: a functional map's ``Φ_M Cᵀ`` and ``Φ_N``).
@@ -85,12 +86,12 @@ def rematched_sides(p2p: np.ndarray, check: SideCheck, source_rows: np.ndarray, 
     For parts (a hand mapped onto the other hand) of a map that is right elsewhere: the functional map is
     right, and only the point map took the twin. Unlike :func:`swapped_sides` it needs no reflection of
     the source, so it serves a posed source, whose hands are not each other's mirror image in space.
-    Returned unchanged for a whole mirror image, or without the check's lateral coordinates.
+    Returned unchanged for a whole mirror image, without regions, or without the check's lateral coordinates.
     """
-    if check.whole_mirrored or not check.regions or check.source_lateral is None:
+    if check.whole_mirrored or not regions or check.source_lateral is None:
         return p2p
     rematched = p2p.copy()
-    rows = np.concatenate(check.regions)
+    rows = np.concatenate(regions)
     target_side = np.sign(check.target_lateral[rows])
     for side in (-1.0, 1.0):
         queries = rows[target_side == side]
@@ -111,8 +112,17 @@ def swap_by_placement(source: Shape, target: Shape, estimate: MapEstimate, k_sou
     check = estimate_check(source, target, estimate)
     if check is None or not check.shared_axes or not check.suspect:
         return estimate
+    if check.whole_mirrored:
+        rows = check.suspect_vertices(target.vertex_count)
+    else:  # only parts cut from their surroundings: a limb crossing the plane is left as it is, and warned of
+        torn = torn_regions(check, estimate.point_map, source.mesh.vertices, target.mesh.faces)
+        if not torn:
+            estimate.quality = replace(estimate.quality, sides_by_placement=SideDecision(
+                False, False, check.mirrored_share, check.mirrored_share))
+            return estimate
+        rows = np.concatenate(torn)
     size = min(k_source, k_target)
-    p2p = swapped_sides(source, target, estimate.point_map, check, size)
+    p2p = swapped_sides(source, target, estimate.point_map, rows, size)
     after = shape_sides(source, target, p2p)
     kept = after.shared_axes and not after.suspect
     decision = SideDecision(kept, check.whole_mirrored, check.mirrored_share, after.mirrored_share)

@@ -117,6 +117,13 @@ def coordinate_frame(source_points: np.ndarray, source_mass: np.ndarray) -> np.n
     return np.eye(3)[[lateral, up, forward]]
 
 
+def core_vertices(mass: np.ndarray, agd: np.ndarray) -> np.ndarray:
+    """A body's core: the ``CORE_SHARE`` of its area with the smallest average geodesic distance ``agd`` (the
+    torso: limbs, head and hands lie farther from everything)."""
+    order = np.argsort(agd, kind="stable")
+    return order[np.cumsum(mass[order]) <= CORE_SHARE * mass.sum()]
+
+
 def core_frame(points: np.ndarray, mass: np.ndarray, agd: np.ndarray) -> np.ndarray | None:
     """A posed body's (lateral, up, forward) as coordinate axes, read off its core, or None.
 
@@ -132,8 +139,7 @@ def core_frame(points: np.ndarray, mass: np.ndarray, agd: np.ndarray) -> np.ndar
     the core's own plane of symmetry (:func:`symmetric_plane`), when that is
     not up. Forward is the third.
     """
-    order = np.argsort(agd, kind="stable")
-    core = order[np.cumsum(mass[order]) <= CORE_SHARE * mass.sum()]
+    core = core_vertices(mass, agd)
     if core.size < 4:
         return None
     up = int(np.argmax(np.ptp(points, axis=0)))

@@ -19,10 +19,13 @@ the handedness of the placement, and a mirrored one reverses it.
   by the scene's shared axes when the meshes agree on them
   (:mod:`.scene_axes`: read from whichever mesh is symmetric, else from
   two posed bodies' cores), else by the best proper rotation (Kabsch); each
-  vertex's lateral coordinate against its image's; connected target
-  regions where both are clearly off the plane and on opposite sides
-  (:func:`disagreeing_regions`) are parts that may be mirrored (a left
-  hand mapped onto the right one).
+  vertex's side against its image's, a vertex counting by its limb's root
+  on the body's core (:func:`limb_roots`: a hand folded across the chest
+  keeps its shoulder's side); connected target regions where both are
+  clearly off the plane and on opposite sides (:func:`disagreeing_regions`)
+  are parts that may be mirrored (a left hand mapped onto the right one),
+  and those whose images are torn from their surroundings'
+  (:func:`torn_regions`) are the ones the automatic mode may swap.
 
 When the placement says nothing (the whole-map margin below
 ``PLACEMENT_MARGIN``: nearly flat or isotropic clouds), the check says so
@@ -32,17 +35,19 @@ orientation term and reflection repair).
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
+from scipy.sparse.csgraph import connected_components, dijkstra
 from scipy.spatial import cKDTree
 
 from .known import map_from_p2p, input_p2p
 from .orientation import shape_vertex_normals
-from .scene_axes import shape_core_frame, shared_frame, shared_turn, symmetry_normal, weighted_centre
+from .extremities import shape_average_geodesic_distance
+from .scene_axes import core_vertices, shape_core_frame, shared_frame, shared_turn, symmetry_normal, weighted_centre
 
 #: |h| (:func:`handedness`) below this: the placement does not decide the side.
 PLACEMENT_MARGIN = 0.004
@@ -51,6 +56,11 @@ PLACEMENT_MARGIN = 0.004
 LATERAL_SHARE = 0.25
 #: Smallest share of the target's area a disagreeing region needs to be reported.
 REGION_AREA = 0.01
+#: A doubted region is torn from its surroundings (:func:`torn_regions`) when the mean distance from the images of
+#: the target vertices around it to the nearest image of the region is above this share of the source's half
+#: width. On the bundled body: a hand or an arm mapped onto its twin 0.38–1.65; arms folded across the plane
+#: (:data:`bench.makehuman.ARMS_FOLDED`), mapped right, 0.013–0.014.
+TORN_GAP = 0.1
 
 
 @dataclass(frozen=True)
@@ -62,7 +72,8 @@ class SideCheck:
     ``whole_mirrored``: decided and h < 0; ``regions``: target (active) vertex sets whose side
     disagrees with their images'; ``mirrored_share``: their share of the target's area;
     ``source_lateral`` and ``target_lateral``: every source and target vertex's lateral coordinate in the
-    source's frame (:func:`lateral_coordinates`), which side of the plane each lies on.
+    source's frame (:class:`LateralFrame`; of its root with roots, :func:`check_sides`), whose sign is the
+    side of the plane it counts on; ``half_width``: the source's largest lateral coordinate.
     """
 
     handedness: float
@@ -73,6 +84,7 @@ class SideCheck:
     shared_axes: bool = False
     source_lateral: np.ndarray | None = field(default=None, repr=False, compare=False)
     target_lateral: np.ndarray | None = field(default=None, repr=False, compare=False)
+    half_width: float = 0.0
 
     @property
     def suspect(self) -> bool:
@@ -123,69 +135,158 @@ def disagreeing_regions(flags: np.ndarray, faces: np.ndarray, mass: np.ndarray, 
     return [inside[label[inside] == region] for region in np.flatnonzero(area >= min_area * mass.sum())]
 
 
-def lateral_coordinates(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
-                        target_mass: np.ndarray, p2p: np.ndarray, normals: tuple[np.ndarray, np.ndarray] | None = None,
-                        cores: Callable[[], tuple] | None = None) -> tuple[np.ndarray, np.ndarray, float, bool]:
-    """Lateral coordinates of every source vertex and of every target vertex in the source's frame, the
-    source's half width, and whether the shared coordinate axes (:func:`.scene_axes.shared_frame` with the two
-    posed bodies' ``cores``, :func:`.scene_axes.shared_turn` with the (source, target) vertex ``normals`` when
-    given) placed the target: else the best proper rotation (:func:`proper_rotation`, the fallback) did, about
-    the source's symmetry normal."""
+@dataclass(frozen=True)
+class LateralFrame:
+    """Where the source's plane of symmetry lies, and the target placed against it: the lateral coordinate of
+    a source point is ``(y − c_M)·n``, of a target point ``(x − c_N)·a``, with n the source's lateral direction
+    and a the target's axis that the placement turns onto it. ``shared``: the scene's shared axes placed the
+    target (:func:`.scene_axes.shared_turn`), else the best proper rotation did."""
+
+    source_centre: np.ndarray
+    normal: np.ndarray
+    target_centre: np.ndarray
+    target_axis: np.ndarray
+    shared: bool
+
+    def source(self, points: np.ndarray) -> np.ndarray:
+        return (points - self.source_centre) @ self.normal
+
+    def target(self, points: np.ndarray) -> np.ndarray:
+        return (points - self.target_centre) @ self.target_axis
+
+
+def lateral_frame(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
+                  target_mass: np.ndarray, p2p: np.ndarray, normals: tuple[np.ndarray, np.ndarray] | None = None,
+                  cores: Callable[[], tuple] | None = None) -> LateralFrame:
+    """The :class:`LateralFrame` of a map: the shared coordinate axes (:func:`.scene_axes.shared_frame` with the
+    two posed bodies' ``cores``, :func:`.scene_axes.shared_turn` with the (source, target) vertex ``normals``
+    when given) place the target; else the best proper rotation R (:func:`proper_rotation`, the fallback)
+    does, about the source's symmetry normal n (``a = Rᵀ n``)."""
     images = source_points[p2p]
     found = shared_frame(source_points, source_mass, target_points, target_mass, cores)
     frame, normal = found if found is not None else (None, symmetry_normal(source_points, source_mass))
-    source_centre = weighted_centre(source_points, source_mass)
-    lateral_source = (source_points - source_centre) @ normal
-    centred = target_points - weighted_centre(target_points, target_mass)
     image_normals, target_normals = (None, None) if normals is None else (normals[0][p2p], normals[1])
     signs = None if frame is None else shared_turn(images, target_points, target_mass, frame, image_normals, target_normals)
     if signs is not None:  # the symmetry normal's sign is arbitrary: measure the target along it too
-        lateral_target = signs[0] * np.sign(normal @ frame[0]) * (centred @ frame[0])
+        axis = signs[0] * np.sign(normal @ frame[0]) * frame[0]
     else:
-        lateral_target = (centred @ proper_rotation(images, target_points, target_mass).T) @ normal
-    half_width = float(np.abs(lateral_source).max())
-    return lateral_source, lateral_target, half_width, signs is not None
+        axis = proper_rotation(images, target_points, target_mass).T @ normal
+    return LateralFrame(weighted_centre(source_points, source_mass), normal,
+                        weighted_centre(target_points, target_mass), axis, signs is not None)
 
 
 def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
                 target_mass: np.ndarray, target_faces: np.ndarray, p2p: np.ndarray,
                 normals: tuple[np.ndarray, np.ndarray] | None = None, cores: Callable[[], tuple] | None = None,
-                ) -> SideCheck:
+                roots: tuple[np.ndarray, np.ndarray] | None = None) -> SideCheck:
     """The placement's verdict on the map ``p2p`` (target active vertex → source active vertex).
 
     A target vertex and its image both clearly off the source's plane of
-    symmetry (beyond ``LATERAL_SHARE`` of its half width) and on opposite
-    sides disagree; connected regions of them are parts that may be
+    symmetry (beyond ``LATERAL_SHARE`` of its half width) and whose sides
+    differ disagree; connected regions of them are parts that may be
     mirrored, and the whole map counts as mirrored when more than half of
-    the off-plane area disagrees. With shared axes the target is placed by
-    :func:`.scene_axes.shared_turn` (``normals``: the (source, target)
-    outward vertex normals, which decide its forward sign; ``cores``: gives
-    the two posed bodies' :func:`.scene_axes.core_frame`, asked for only
-    when neither mesh is symmetric); without, by the best proper
-    rotation, under which a whole mirror image looks turned half a
-    revolution: then a clearly negative :func:`handedness` says it.
+    the off-plane area disagrees. A vertex's side is that of its point,
+    or, with ``roots`` (the (source, target) points where each vertex's
+    limb joins the body, :func:`limb_roots`), that of its root: a hand
+    folded across the chest keeps the side of its shoulder. With shared
+    axes the target is placed by :func:`.scene_axes.shared_turn`
+    (``normals``: the (source, target) outward vertex normals, which decide
+    its forward sign; ``cores``: gives the two posed bodies'
+    :func:`.scene_axes.core_frame`, asked for only when neither mesh is
+    symmetric); without, by the best proper rotation, under which a whole
+    mirror image looks turned half a revolution: then a clearly negative
+    :func:`handedness` says it.
     """
     h = handedness(source_points[p2p], target_points, target_mass)
-    source_lateral, lateral_target, half_width, shared = lateral_coordinates(
-        source_points, source_mass, target_points, target_mass, p2p, normals, cores)
-    lateral_source = source_lateral[p2p]
-    off_plane = (np.abs(lateral_source) > LATERAL_SHARE * half_width) & (np.abs(lateral_target) > LATERAL_SHARE * half_width)
-    flags = off_plane & (np.sign(lateral_source) != np.sign(lateral_target))
+    frame = lateral_frame(source_points, source_mass, target_points, target_mass, p2p, normals, cores)
+    source_lateral, target_lateral = frame.source(source_points), frame.target(target_points)
+    half_width = float(np.abs(source_lateral).max())
+    source_side, target_side = source_lateral, target_lateral
+    source_clear = np.abs(source_lateral) > LATERAL_SHARE * half_width
+    target_clear = np.abs(target_lateral) > LATERAL_SHARE * half_width
+    if roots is not None:  # a vertex whose root is clearly off the plane takes the root's side
+        source_roots, target_roots = frame.source(roots[0]), frame.target(roots[1])
+        root_width = float(np.abs(source_roots).max())
+        source_rooted = np.abs(source_roots) > LATERAL_SHARE * root_width
+        target_rooted = np.abs(target_roots) > LATERAL_SHARE * root_width
+        source_side = np.where(source_rooted, source_roots, source_lateral)
+        target_side = np.where(target_rooted, target_roots, target_lateral)
+        source_clear, target_clear = source_clear | source_rooted, target_clear | target_rooted
+    off_plane = source_clear[p2p] & target_clear
+    flags = off_plane & (np.sign(source_side[p2p]) != np.sign(target_side))
     regions = disagreeing_regions(flags, target_faces, target_mass, REGION_AREA)
     off_area = target_mass[off_plane].sum()
     disagreeing = target_mass[flags].sum() / off_area if off_area > 0 else 0.0
+    shared = frame.shared
     decided = shared or abs(h) >= PLACEMENT_MARGIN
     whole = disagreeing > 0.5 or (not regions and not shared and abs(h) >= PLACEMENT_MARGIN and h < 0)
     share = 1.0 if whole else float(sum(target_mass[r].sum() for r in regions) / target_mass.sum())
-    return SideCheck(h, decided, bool(whole), [] if whole else regions, share, shared, source_lateral, lateral_target)
+    return SideCheck(h, decided, bool(whole), [] if whole else regions, share, shared, source_side, target_side,
+                     half_width)
+
+
+#: :func:`shape_limb_roots` kept per shape.
+_ROOTS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def limb_roots(graph: sp.csr_matrix, core: np.ndarray) -> np.ndarray:
+    """Each vertex's root: the core vertex nearest to it along the edges (itself on the core), -1 where no path
+    reaches (one multi-source Dijkstra from the core)."""
+    _, _, nearest = dijkstra(graph, directed=False, indices=core, min_only=True, return_predecessors=True)
+    return nearest
+
+
+def shape_limb_roots(shape) -> np.ndarray:
+    """The point of each active vertex's root (:func:`limb_roots`) on its largest piece's core (the
+    ``CORE_SHARE`` of the area of least average geodesic distance, :func:`.scene_axes.core_vertices`: the
+    torso); a vertex off that piece is its own root. Kept for as long as the shape lives."""
+    if shape not in _ROOTS:
+        piece, keep = shape.main_piece
+        agd, _ = shape_average_geodesic_distance(piece)
+        nearest = limb_roots(piece.graph, core_vertices(piece.mass, agd))
+        points = shape.mesh.vertices.copy()
+        reached = nearest >= 0
+        points[keep[reached]] = shape.mesh.vertices[keep[nearest[reached]]]
+        _ROOTS[shape] = points
+    return _ROOTS[shape]
+
+
+def torn_regions(check: SideCheck, p2p: np.ndarray, source_points: np.ndarray, target_faces: np.ndarray,
+                 ) -> list[np.ndarray]:
+    """The check's doubted regions whose images are torn from their surroundings': the mean distance from the
+    images ``π(r)`` of the ring r (target vertices next to the region, outside it) to the nearest image of the
+    region is above ``TORN_GAP`` times the source's half width; a region with no ring counts as torn.
+
+    A part mapped onto its twin is cut from the limb it hangs on, whose images stay on the other side. A limb
+    that crosses the plane (arms folded, a hand on the other hip) disagrees with the placement as well, but
+    a right map carries its surroundings along: the placement cannot tell it from a mirrored part, the tear
+    can. Only torn regions are swapped or matched again by the automatic mode (:mod:`.placed_sides`).
+    """
+    if not check.regions or check.source_lateral is None:
+        return []
+    half_width = check.half_width
+    edges = target_faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    torn = []
+    for region in check.regions:
+        inside = np.zeros(len(p2p), dtype=bool)
+        inside[region] = True
+        ring = np.unique(edges[inside[edges[:, 0]] & ~inside[edges[:, 1]], 1])
+        if ring.size == 0:
+            torn.append(region)
+            continue
+        gaps = cKDTree(source_points[p2p[region]]).query(source_points[p2p[ring]], k=1)[0]
+        if gaps.mean() > TORN_GAP * half_width:
+            torn.append(region)
+    return torn
 
 
 def shape_sides(source, target, p2p: np.ndarray) -> SideCheck:
-    """:func:`check_sides` of a point map over two shapes' active vertices, with their outward vertex normals
-    and their :func:`.scene_axes.shape_core_frame`."""
+    """:func:`check_sides` of a point map over two shapes' active vertices, with their outward vertex normals,
+    their :func:`.scene_axes.shape_core_frame` and their limbs' roots (:func:`shape_limb_roots`)."""
     normals = (shape_vertex_normals(source), shape_vertex_normals(target))
     return check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass, target.mesh.faces, p2p,
-                       normals, lambda: (shape_core_frame(source), shape_core_frame(target)))
+                       normals, lambda: (shape_core_frame(source), shape_core_frame(target)),
+                       (shape_limb_roots(source), shape_limb_roots(target)))
 
 
 def involved_groups(names: list[str], weights: np.ndarray, vertices: np.ndarray, count: int = 6) -> list[str]:
