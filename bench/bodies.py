@@ -107,7 +107,7 @@ class Run:
 
     @property
     def mirror_warned(self) -> bool:
-        """Whether the run carried the left/right warning (``ib_addon.correspondence.symmetry.side_warning``)."""
+        """Whether the run carried the left/right warning (``ib_addon.correspondence.side_warnings.side_warning``)."""
         return any("mirrored" in w or "left and right look swapped" in w for w in self.warnings)
 
 

@@ -304,7 +304,7 @@ def transfer_groups(
     a partition of unity on the source keep it on the target; ``locked``
     (a bool per group) marks groups that normalizing leaves as they are.
     ``swap_sides`` swaps left and right where the meshes' placement doubts
-    an intrinsic map's sides (:func:`correspondence.symmetry.swapped_estimate`).
+    an intrinsic map's sides (:func:`correspondence.side_warnings.swapped_estimate`).
     """
     names, values = group_matrix(groups, source.input_vertex_count)
     if map_options is not None:

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from ib_addon.correspondence import scene_axes, symmetry
+from ib_addon.correspondence import scene_axes, side_warnings, symmetry
 from bench import makehuman
 from ib_addon.correspondence import map_from_p2p
 from ib_addon.shape import Shape
@@ -52,14 +52,14 @@ def test_swapped_arms_are_regions_naming_them(body_pair):
     assert arms[doubted].mean() > 0.95 and 0.1 < result.mirrored_share < 0.3
     names = ["arms", "rest"]
     weights = np.stack([arms, ~arms], axis=1).astype(float)
-    assert symmetry.involved_groups(names, weights, doubted) == ["arms"]
-    assert "arms" in symmetry.side_warning(result, ["arms"])
+    assert side_warnings.involved_groups(names, weights, doubted) == ["arms"]
+    assert "arms" in side_warnings.side_warning(result, ["arms"])
 
 
 def test_swapped_estimate_undoes_a_mirror_image(body_pair):
     source, target, mirror, _ = body_pair
     estimate = map_from_p2p(source, target, mirror, 20, 20, "intrinsic")
-    fixed = symmetry.swapped_estimate(source, target, estimate, 20, 20)
+    fixed = side_warnings.swapped_estimate(source, target, estimate, 20, 20)
     assert fixed.quality.sides_swapped == 1.0
     # back on the right side: within a few edge lengths of the true vertex
     gap = np.linalg.norm(source.mesh.vertices[fixed.p2p] - source.mesh.vertices, axis=1)
@@ -69,7 +69,7 @@ def test_swapped_estimate_undoes_a_mirror_image(body_pair):
 
 def test_reflection_map_pairs_the_sides(body_pair):
     source, _, mirror, _ = body_pair
-    reflected = symmetry.reflection_map(source.mesh.vertices, source.mass)
+    reflected = side_warnings.reflection_map(source.mesh.vertices, source.mass)
     assert np.mean(reflected == mirror) > 0.9
 
 

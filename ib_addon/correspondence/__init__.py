@@ -87,7 +87,7 @@ from .spatial import common_placement, spatial_map, surfaces_overlap
 from .surface import around_choice, surface_estimate
 from .scan_shapes import prepared_intrinsic_map
 from .placed_sides import swap_by_placement
-from .symmetry import side_report, swapped_estimate
+from .side_warnings import side_report, swapped_estimate
 
 __all__ = [
     "ALIGNMENTS", "AUTOMATIC_LANDMARK_VERTICES", "BOTH_DIRECTIONS_VERTICES", "COLLAPSED_COVERAGE",
@@ -124,7 +124,7 @@ def estimate_map(
     ``surface``: the surface transfer's
     :class:`~ib_addon.surface_transfer.SurfaceOptions` (None: defaults);
     ``swap_sides``: an intrinsic map with left and right swapped where the
-    meshes' placement doubts them (:func:`.symmetry.swapped_estimate`).
+    meshes' placement doubts them (:func:`.side_warnings.swapped_estimate`).
     Inside, the map lives on active vertices (:attr:`MapEstimate.point_map`);
     here, where it leaves, it is also given over input vertices
     (:attr:`MapEstimate.p2p`), once.

@@ -138,7 +138,7 @@ class MapQuality:
     target's area, the ``distance_threshold`` (input units) and the
     ``angle_threshold`` (degrees). ``sides_swapped``: the share of the
     target's area whose left and right were swapped on request
-    (:func:`.symmetry.swapped_estimate`). ``second_estimate``: how the automatic landmarks' second estimate ran
+    (:func:`.side_warnings.swapped_estimate`). ``second_estimate``: how the automatic landmarks' second estimate ran
     (``"pinned tips"``, :mod:`.pinned_tips`, or ``"full"``). ``sides_by_placement``: left and right swapped by
     the automatic mode itself where the meshes' shared axes doubted them (:class:`.placed_sides.SideDecision`).
     ``scan``: a partial or rough side prepared before the intrinsic estimate (smoothed, its holes closed:

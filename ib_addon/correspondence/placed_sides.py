@@ -7,11 +7,11 @@ the other side of the source's plane of symmetry is on the wrong side, and
 the placement, not the intrinsic estimate, can say which side is right.
 :func:`swap_by_placement` then applies the one-step fix the warning offers
 (the doubted parts' images sent through the source's reflection,
-:func:`.symmetry.reflection_map`), refines the result at full resolution
+:func:`.side_warnings.reflection_map`), refines the result at full resolution
 (:func:`~ib_addon.zoomout.refine_at_size`) and checks it again: the swap is
 kept only when the check then doubts nothing. Otherwise (the fallback:
 axes not shared; or unsure: the swapped map is still doubted) the map is
-left as estimated and the warning of :func:`.symmetry.side_report` stays.
+left as estimated and the warning of :func:`.side_warnings.side_report` stays.
 
 Inside the estimate, a draft whose parts the shared axes doubt has them
 matched again on their own side of the plane (:func:`rematched_sides`, used
@@ -33,7 +33,8 @@ from ..shape import Shape
 from ..zoomout import refine_at_size
 from .estimate import MapEstimate
 from .known import input_p2p
-from .symmetry import SideCheck, estimate_check, reflection_map, shape_sides, torn_regions
+from .side_warnings import reflection_map
+from .symmetry import SideCheck, estimate_check, shape_sides, torn_regions
 
 #: Most full-resolution rounds after the swap (:func:`~ib_addon.zoomout.refine_at_size`).
 SWAP_REFINE_ROUNDS = 4
@@ -65,7 +66,7 @@ class SideDecision:
 
 
 def swapped_sides(source: Shape, target: Shape, p2p: np.ndarray, rows: np.ndarray, size: int) -> np.ndarray:
-    """``π'(t) = r(π(t))`` on the target vertices ``rows``, r the source's :func:`.symmetry.reflection_map`, then
+    """``π'(t) = r(π(t))`` on the target vertices ``rows``, r the source's :func:`.side_warnings.reflection_map`, then
     rounds of ``C = Φ_Nᵀ A_N Π Φ_M``, ``π = NN(Φ_N, Φ_M Cᵀ)`` near the swapped map
     (:func:`~ib_addon.zoomout.refine_at_size` at ``size``), which mend the seams."""
     swapped = p2p.copy()

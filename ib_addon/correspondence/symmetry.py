@@ -1,4 +1,5 @@
-"""Left and right: whether a point map swaps the sides of a nearly symmetric shape, and the swap that undoes it.
+"""Left and right: whether a point map swaps the sides of a nearly symmetric shape (the warning and the swap that
+undoes it: :mod:`.side_warnings`).
 
 A map between two bodies is judged intrinsically (descriptors, orientation)
 everywhere else; left and right of a bilaterally symmetric body are alike
@@ -36,7 +37,7 @@ orientation term and reflection repair).
 from __future__ import annotations
 
 import weakref
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -44,7 +45,6 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components, dijkstra
 from scipy.spatial import cKDTree
 
-from .known import map_from_p2p, input_p2p
 from .orientation import shape_vertex_normals
 from .extremities import shape_average_geodesic_distance
 from .scene_axes import core_vertices, shape_core_frame, shared_frame, shared_turn, symmetry_normal, weighted_centre
@@ -289,34 +289,6 @@ def shape_sides(source, target, p2p: np.ndarray) -> SideCheck:
                        (shape_limb_roots(source), shape_limb_roots(target)))
 
 
-def involved_groups(names: list[str], weights: np.ndarray, vertices: np.ndarray, count: int = 6) -> list[str]:
-    """The groups with the most weight on ``vertices`` (target input rows of ``weights``), at most ``count``."""
-    if vertices.size == 0 or not names:
-        return []
-    totals = weights[vertices].sum(axis=0)
-    order = [j for j in np.argsort(-totals) if totals[j] > 0.05 * totals.max()]
-    return [names[j] for j in order[:count]]
-
-
-def side_warning(check: SideCheck, group_names: list[str]) -> str | None:
-    """The warning of a suspect check, naming the groups involved, else None."""
-    if not check.suspect:
-        return None
-    parts = ", ".join(group_names) if group_names else "the whole target"
-    if check.whole_mirrored:
-        where = "the whole map looks mirrored (left and right swapped) against the meshes' placement"
-    else:
-        where = (f"left and right look swapped against the meshes' placement on {100 * check.mirrored_share:.0f} % of "
-                 "the target")
-    return (f"{where}: {parts}. Check these groups; to fix it in one step run again with the sides swapped "
-            "(--swap-sides; in Blender, Map > Swap Sides), or give landmarks (head, hands, feet)")
-
-
-# --------------------------------------------------------------------------
-# the check of a map estimate, and the swap that undoes a mirror image
-# --------------------------------------------------------------------------
-
-
 def estimate_check(source, target, estimate) -> SideCheck | None:
     """:func:`check_sides` of an intrinsic estimate's point map on the shapes' active vertices (None for the
     other modes, which follow the geometry and cannot swap sides, or without a point map)."""
@@ -326,53 +298,6 @@ def estimate_check(source, target, estimate) -> SideCheck | None:
     if np.any(p2p < 0):
         return None
     return shape_sides(source, target, p2p)
-
-
-def reflection_map(points: np.ndarray, mass: np.ndarray) -> np.ndarray:
-    """Each vertex's mirror image across the plane of symmetry (:func:`.scene_axes.symmetry_normal`, through the centroid):
-    the vertex nearest ``x − 2 ((x − c)·n) n``."""
-    normal = symmetry_normal(points, mass)
-    centred = points - weighted_centre(points, mass)
-    return cKDTree(centred).query(centred - 2.0 * np.outer(centred @ normal, normal), k=1)[1]
-
-
-def swapped_estimate(source, target, estimate, k_source: int, k_target: int):
-    """The estimate with left and right swapped where :func:`estimate_check` doubts them (everywhere for a
-    whole mirror image, else its regions): ``π'(t) = r(π(t))`` with r the source's :func:`reflection_map`,
-    C rebuilt from π'. Returned unchanged (with ``sides_swapped: 0``) when nothing is in doubt."""
-    check = estimate_check(source, target, estimate)
-    if check is None or not check.suspect:
-        estimate.quality = replace(estimate.quality, sides_swapped=0.0)
-        return estimate
-    p2p = estimate.point_map.copy()
-    rows = check.suspect_vertices(target.vertex_count)
-    p2p[rows] = reflection_map(source.mesh.vertices, source.mass)[p2p[rows]]
-    swapped = map_from_p2p(source, target, input_p2p(source, target, p2p), k_source, k_target, "intrinsic")
-    swapped.quality = replace(estimate.quality, sides_swapped=round(float(target.mass[rows].sum() / target.mass.sum()), 4))
-    swapped.choice = estimate.choice
-    return swapped
-
-
-def side_report(source, target, estimate, names: list[str], weights: np.ndarray) -> tuple[dict | None, str | None]:
-    """The figures of :func:`estimate_check` for a transfer's report and its warning (naming the groups with
-    most weight where the sides are in doubt, ``weights`` over the target's input vertices), or Nones. When
-    the automatic map swapped the sides itself (:mod:`.placed_sides`) and nothing is in doubt after it, the
-    warning is the sentence saying so."""
-    check = estimate_check(source, target, estimate)
-    if check is None:
-        return None, None
-    figures = {
-        "handedness": round(check.handedness, 4), "shared_axes": check.shared_axes, "decided": check.decided,
-        "mirrored": check.whole_mirrored, "mirrored_share": round(check.mirrored_share, 4),
-    }
-    decision = estimate.quality.sides_by_placement  # auto's own swap (.placed_sides)
-    if decision is not None:
-        figures["by_placement"] = decision.as_dict()
-    if not check.suspect:
-        return figures, None if decision is None else decision.note
-    doubted = check.suspect_vertices(target.vertex_count)
-    rows = np.flatnonzero(np.isin(target.mesh.active_of_input, doubted))
-    return figures, side_warning(check, involved_groups(names, weights, rows))
 
 
 #: The forward intrinsic estimate needs no reverse one when it keeps orientation on at least this share of the
