@@ -7,11 +7,13 @@ the other side of the source's plane of symmetry is on the wrong side, and
 the placement, not the intrinsic estimate, can say which side is right.
 :func:`swap_by_placement` then applies the one-step fix the warning offers
 (the doubted parts' images sent through the source's reflection,
-:func:`.side_warnings.reflection_map`), refines the result at full resolution
-(:func:`~ib_addon.zoomout.refine_at_size`) and checks it again: the swap is
-kept only when the check then doubts nothing. Otherwise (the fallback:
-axes not shared; or unsure: the swapped map is still doubted) the map is
-left as estimated and the warning of :func:`.side_warnings.side_report` stays.
+:func:`.side_warnings.reflection_map`; only parts torn from their
+surroundings, :func:`.symmetry.torn_regions`), refines the result at full
+resolution (:func:`~ib_addon.zoomout.refine_at_size`) and checks it again:
+the swap is kept only when the check then doubts nothing. Otherwise (the
+fallback: axes not shared; no part torn; or unsure: the swapped map is
+still doubted) the map is left as estimated and the warning of
+:func:`.side_warnings.side_report` stays.
 
 Inside the estimate, a draft whose parts the shared axes doubt has them
 matched again on their own side of the plane (:func:`rematched_sides`, used
@@ -19,7 +21,8 @@ by :func:`.drafts.side_mended_draft`): its functional map is right, and
 the side restricts the nearest-neighbour search, with no reflection needed.
 
 A right map is never doubted under shared axes (``tests/test_symmetry.py``:
-walking, sitting, arms up and waving, as placed), so it is never swapped.
+walking, sitting, arms up, waving and arms folded across the chest, as
+placed), so it is never swapped.
 """
 
 from __future__ import annotations

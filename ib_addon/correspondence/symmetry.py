@@ -58,8 +58,8 @@ LATERAL_SHARE = 0.25
 REGION_AREA = 0.01
 #: A doubted region is torn from its surroundings (:func:`torn_regions`) when the mean distance from the images of
 #: the target vertices around it to the nearest image of the region is above this share of the source's half
-#: width. On the bundled body: a hand or an arm mapped onto its twin 0.38–1.65; arms folded across the plane
-#: (:data:`bench.makehuman.ARMS_FOLDED`), mapped right, 0.013–0.014.
+#: width. On the bundled body: a hand or an arm mapped onto its twin 0.47–1.65; arms folded across the plane
+#: (:data:`bench.makehuman.ARMS_FOLDED`), mapped right and judged by their points, 0.013–0.014.
 TORN_GAP = 0.1
 
 
@@ -187,8 +187,11 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     mirrored, and the whole map counts as mirrored when more than half of
     the off-plane area disagrees. A vertex's side is that of its point,
     or, with ``roots`` (the (source, target) points where each vertex's
-    limb joins the body, :func:`limb_roots`), that of its root: a hand
-    folded across the chest keeps the side of its shoulder. With shared
+    limb joins the body, :func:`shape_limb_roots`), that of its root where
+    the root is clearly off the plane (beyond ``LATERAL_SHARE`` of the
+    roots' half width), and such a vertex counts as off the plane: a hand
+    folded across the chest keeps the side of its shoulder, while the legs,
+    which join the core near the groin, keep their points'. With shared
     axes the target is placed by :func:`.scene_axes.shared_turn`
     (``normals``: the (source, target) outward vertex normals, which decide
     its forward sign; ``cores``: gives the two posed bodies'
