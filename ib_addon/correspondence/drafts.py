@@ -122,8 +122,9 @@ def side_mended_draft(source: Shape, target: Shape, size: int, options: Intrinsi
     """The draft with the parts the meshes' shared axes doubt (:func:`.symmetry.shape_sides`) matched again on
     their own side of the plane (:func:`.placed_sides.rematched_sides`, in the draft's embedding
     ``Φ_M[:, :s] Cᵀ``, ``Φ_N[:, :s]`` at its selection size s), then ``DRAFT_ROUNDS`` full-resolution rounds
-    at that size (:func:`.refinement.full_rounds`); None when the axes are not shared, nothing is in doubt or
-    the whole map is mirrored.
+    at that size (:func:`.refinement.full_rounds`); None when the axes are not shared, nothing is in doubt,
+    the whole map is mirrored, or a doubted region is not torn from its surroundings
+    (:func:`.symmetry.torn_regions`: a limb crossing the plane, which the check would still doubt).
 
     A draft whose functional map is right can still send a small part onto its twin (on the posed 7K pair of
     ``bench bodies``, the draft between proxies sent each hand onto the other: 646 vertices), which
