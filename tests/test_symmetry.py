@@ -319,7 +319,7 @@ def test_arms_folded_across_the_plane_keep_their_shoulders_sides(posed_pairs):
     identity = np.arange(folded.vertex_count)
     by_points = check(source, folded, identity)
     assert len(by_points.regions) == 2
-    assert symmetry.torn_regions(by_points, identity, source.mesh.vertices, folded.mesh.faces) == []
+    assert symmetry.detached_regions(by_points, identity, source.mesh.vertices, folded.mesh.faces) == []
     right = symmetry.shape_sides(source, folded, identity)
     assert right.shared_axes and not right.suspect
     estimate = placed_estimate(source, folded, identity)
@@ -331,7 +331,7 @@ def test_arms_folded_across_the_plane_keep_their_shoulders_sides(posed_pairs):
     hands = np.isin(labels, [names.index("hand.L"), names.index("hand.R")])
     swapped = np.where(hands, mirror, identity)
     doubted = symmetry.shape_sides(source, folded, swapped)
-    assert len(symmetry.torn_regions(doubted, swapped, source.mesh.vertices, folded.mesh.faces)) == 2
+    assert len(symmetry.detached_regions(doubted, swapped, source.mesh.vertices, folded.mesh.faces)) == 2
     assert hands[doubted.suspect_vertices(folded.vertex_count)].mean() > 0.9
     estimate = placed_estimate(source, folded, swapped)
     assert estimate.quality.sides_by_placement.swapped

@@ -27,7 +27,7 @@ from .placed_sides import rematched_sides
 from .quality import map_quality
 from .reflections import repair_reflections
 from .refinement import full_rounds, landmark_features, sample_point_map, zoomout_rows
-from .symmetry import forward_settled, shape_sides, torn_regions
+from .symmetry import forward_settled, shape_sides, detached_regions
 
 
 #: Full-resolution rounds at the selection size of the draft whose extremities give the automatic landmarks.
@@ -124,7 +124,7 @@ def side_mended_draft(source: Shape, target: Shape, size: int, options: Intrinsi
     ``Φ_M[:, :s] Cᵀ``, ``Φ_N[:, :s]`` at its selection size s), then ``DRAFT_ROUNDS`` full-resolution rounds
     at that size (:func:`.refinement.full_rounds`); None when the axes are not shared, nothing is in doubt,
     the whole map is mirrored, or a doubted region is not torn from its surroundings
-    (:func:`.symmetry.torn_regions`: a limb crossing the plane, which the check would still doubt).
+    (:func:`.symmetry.detached_regions`: a limb crossing the plane, which the check would still doubt).
 
     A draft whose functional map is right can still send a small part onto its twin (on the posed 7K pair of
     ``bench bodies``, the draft between proxies sent each hand onto the other: 646 vertices), which
@@ -134,7 +134,7 @@ def side_mended_draft(source: Shape, target: Shape, size: int, options: Intrinsi
     check = shape_sides(source, target, draft.p2p)
     if not check.shared_axes or check.whole_mirrored or not check.regions:
         return None
-    torn = torn_regions(check, draft.p2p, source.mesh.vertices, target.mesh.faces)
+    torn = detached_regions(check, draft.p2p, source.mesh.vertices, target.mesh.faces)
     if len(torn) < len(check.regions):  # a limb crossing the plane: the check would still doubt it
         return None
     selection = draft.functional_map.shape[0]

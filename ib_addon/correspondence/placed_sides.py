@@ -8,7 +8,7 @@ the placement, not the intrinsic estimate, can say which side is right.
 :func:`swap_by_placement` then applies the one-step fix the warning offers
 (the doubted parts' images sent through the source's reflection,
 :func:`.side_warnings.reflection_map`; only parts torn from their
-surroundings, :func:`.symmetry.torn_regions`), refines the result at full
+surroundings, :func:`.symmetry.detached_regions`), refines the result at full
 resolution (:func:`~ib_addon.zoomout.refine_at_size`) and checks it again:
 the swap is kept only when the check then doubts nothing. Otherwise (the
 fallback: axes not shared; no part torn; or unsure: the swapped map is
@@ -37,7 +37,7 @@ from ..zoomout import refine_at_size
 from .estimate import MapEstimate
 from .known import input_p2p
 from .side_warnings import reflection_map
-from .symmetry import SideCheck, estimate_check, shape_sides, torn_regions
+from .symmetry import SideCheck, estimate_check, shape_sides, detached_regions
 
 #: Most full-resolution rounds after the swap (:func:`~ib_addon.zoomout.refine_at_size`).
 SWAP_REFINE_ROUNDS = 4
@@ -81,7 +81,7 @@ def swapped_sides(source: Shape, target: Shape, p2p: np.ndarray, rows: np.ndarra
 
 def rematched_sides(p2p: np.ndarray, check: SideCheck, regions: list[np.ndarray], source_rows: np.ndarray,
                     target_rows: np.ndarray) -> np.ndarray:
-    """The map with each vertex t of ``regions`` (the check's torn ones, :func:`.symmetry.torn_regions`) matched
+    """The map with each vertex t of ``regions`` (the check's torn ones, :func:`.symmetry.detached_regions`) matched
     again on its own side of the plane:
     ``π'(t) = argmin_{s : sign l_M(s) = sign l_N(t)} |e_N(t) − e_M(s)|``, with l the lateral coordinates of
     :func:`.symmetry.check_sides` (the source's frame) and e the rows of the two embeddings (``source_rows``
@@ -119,7 +119,7 @@ def swap_by_placement(source: Shape, target: Shape, estimate: MapEstimate, k_sou
     if check.whole_mirrored:
         rows = check.suspect_vertices(target.vertex_count)
     else:  # only parts cut from their surroundings: a limb crossing the plane is left as it is, and warned of
-        torn = torn_regions(check, estimate.point_map, source.mesh.vertices, target.mesh.faces)
+        torn = detached_regions(check, estimate.point_map, source.mesh.vertices, target.mesh.faces)
         if not torn:
             estimate.quality = replace(estimate.quality, sides_by_placement=SideDecision(
                 False, False, check.mirrored_share, check.mirrored_share))

@@ -25,6 +25,7 @@ from .orientation import orientation_field, vertex_normals
 from .quality import map_quality
 from .refinement import search_cells, zoomout_samples
 from .scene_axes import symmetry_normal, weighted_centre
+from .target_regions import flagged_regions, region_ring
 
 
 def self_symmetry(shape: Shape, size: int, options: IntrinsicOptions, faces: np.ndarray) -> np.ndarray:
@@ -83,21 +84,9 @@ def source_reflection(shape: Shape, size: int, options: IntrinsicOptions, faces:
 
 
 def mirrored_regions(field: np.ndarray, target: Shape, threshold: float, min_area: float) -> list[np.ndarray]:
-    """Connected regions of target vertices where ``field < -threshold``, each covering at least ``min_area``."""
-    inside = np.flatnonzero(field < -threshold)
-    if inside.size == 0:
-        return []
-    faces = target.mesh.faces
-    n = target.vertex_count
-    keep = np.zeros(n, dtype=bool)
-    keep[inside] = True
-    edges = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-    edges = edges[keep[edges[:, 0]] & keep[edges[:, 1]]]
-    graph = sp.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
-    _, label = connected_components(graph, directed=False)
-    area = np.bincount(label[inside], weights=target.mass[inside], minlength=label.max() + 1)
-    big = np.flatnonzero(area >= min_area * target.mass.sum())
-    return [inside[label[inside] == region] for region in big]
+    """Connected regions of target vertices where ``field < -threshold``, each covering at least ``min_area``
+    (:func:`.target_regions.flagged_regions`)."""
+    return flagged_regions(field < -threshold, target.mesh.faces, target.mass, min_area)
 
 
 def torn_regions(p2p: np.ndarray, source: Shape, target: Shape, min_area: float) -> list[np.ndarray]:
@@ -145,10 +134,7 @@ def attaches_better(region: np.ndarray, p2p: np.ndarray, mirror: np.ndarray, tar
     True when the mean distance from the ring's images to the nearest
     reflected image is under half of that to the nearest current image.
     """
-    inside = np.zeros(target.vertex_count, dtype=bool)
-    inside[region] = True
-    edges = target.mesh.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-    ring = np.unique(edges[inside[edges[:, 0]] & ~inside[edges[:, 1]], 1])
+    ring = region_ring(region, target.mesh.faces, target.vertex_count)
     if ring.size == 0:
         return False
     anchors = positions[p2p[ring]]

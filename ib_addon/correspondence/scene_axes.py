@@ -124,13 +124,29 @@ def core_vertices(mass: np.ndarray, agd: np.ndarray) -> np.ndarray:
     return order[np.cumsum(mass[order]) <= CORE_SHARE * mass.sum()]
 
 
-def core_frame(points: np.ndarray, mass: np.ndarray, agd: np.ndarray) -> np.ndarray | None:
+#: :func:`shape_core` kept per shape.
+_CORES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def shape_core(shape):
+    """A shape's largest piece (:attr:`~ib_addon.shape.Shape.main_piece`), its vertices' indices in the shape, and
+    that piece's core (:func:`core_vertices` of its average geodesic distance), kept for as long as the shape
+    lives: the core frame (:func:`shape_core_frame`) and the limbs' roots (:func:`.symmetry.shape_limb_roots`)
+    both read it."""
+    if shape not in _CORES:
+        piece, keep = shape.main_piece
+        agd, _ = shape_average_geodesic_distance(piece)
+        _CORES[shape] = (piece, keep, core_vertices(piece.mass, agd))
+    return _CORES[shape]
+
+
+def core_frame(points: np.ndarray, mass: np.ndarray, core: np.ndarray) -> np.ndarray | None:
     """A posed body's (lateral, up, forward) as coordinate axes, read off its core, or None.
 
     A posed body (walking, waving) has no plane of symmetry as a whole
     (:func:`symmetry_gap`), but its torso keeps one. The core is the
     ``CORE_SHARE`` of the area with the smallest average geodesic distance
-    ``agd`` (:func:`.extremities.average_geodesic_distance`). Up is the
+    (``core``, :func:`core_vertices`). Up is the
     coordinate axis of the body's largest extent. Of the two others, the
     lateral one is the axis whose coordinate plane through the core's
     centroid reflects the core closer onto itself, when its gap is at most
@@ -139,7 +155,6 @@ def core_frame(points: np.ndarray, mass: np.ndarray, agd: np.ndarray) -> np.ndar
     the core's own plane of symmetry (:func:`symmetric_plane`), when that is
     not up. Forward is the third.
     """
-    core = core_vertices(mass, agd)
     if core.size < 4:
         return None
     up = int(np.argmax(np.ptp(points, axis=0)))
@@ -243,8 +258,9 @@ _CORE_FRAMES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
 def shape_core_frame(shape) -> np.ndarray | None:
-    """:func:`core_frame` of a shape (its active vertices), kept for as long as the shape lives."""
+    """:func:`core_frame` of a shape's largest piece and its core (:func:`shape_core`), kept for as long as the
+    shape lives."""
     if shape not in _CORE_FRAMES:
-        agd, _ = shape_average_geodesic_distance(shape)
-        _CORE_FRAMES[shape] = core_frame(shape.mesh.vertices, shape.mass, agd)
+        piece, _, core = shape_core(shape)
+        _CORE_FRAMES[shape] = core_frame(piece.mesh.vertices, piece.mass, core)
     return _CORE_FRAMES[shape]

@@ -23,10 +23,10 @@ the handedness of the placement, and a mirrored one reverses it.
   vertex's side against its image's, a vertex counting by its limb's root
   on the body's core (:func:`limb_roots`: a hand folded across the chest
   keeps its shoulder's side); connected target regions where both are
-  clearly off the plane and on opposite sides (:func:`disagreeing_regions`)
+  clearly off the plane and on opposite sides (:func:`.target_regions.flagged_regions`)
   are parts that may be mirrored (a left hand mapped onto the right one),
   and those whose images are torn from their surroundings'
-  (:func:`torn_regions`) are the ones the automatic mode may swap.
+  (:func:`detached_regions`) are the ones the automatic mode may swap.
 
 When the placement says nothing (the whole-map margin below
 ``PLACEMENT_MARGIN``: nearly flat or isotropic clouds), the check says so
@@ -42,12 +42,12 @@ from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components, dijkstra
+from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from .orientation import shape_vertex_normals
-from .extremities import shape_average_geodesic_distance
-from .scene_axes import core_vertices, shape_core_frame, shared_frame, shared_turn, symmetry_normal, weighted_centre
+from .target_regions import flagged_regions, region_ring
+from .scene_axes import shape_core, shape_core_frame, shared_frame, shared_turn, symmetry_normal, weighted_centre
 
 #: |h| (:func:`handedness`) below this: the placement does not decide the side.
 PLACEMENT_MARGIN = 0.004
@@ -56,11 +56,11 @@ PLACEMENT_MARGIN = 0.004
 LATERAL_SHARE = 0.25
 #: Smallest share of the target's area a disagreeing region needs to be reported.
 REGION_AREA = 0.01
-#: A doubted region is torn from its surroundings (:func:`torn_regions`) when the mean distance from the images of
+#: A doubted region is torn from its surroundings (:func:`detached_regions`) when the mean distance from the images of
 #: the target vertices around it to the nearest image of the region is above this share of the source's half
 #: width. On the bundled body: a hand or an arm mapped onto its twin 0.47–1.65; arms folded across the plane
 #: (:data:`bench.makehuman.ARMS_FOLDED`), mapped right and judged by their points, 0.013–0.014.
-TORN_GAP = 0.1
+DETACHED_GAP = 0.1
 
 
 @dataclass(frozen=True)
@@ -119,20 +119,6 @@ def proper_rotation(source_images: np.ndarray, target_points: np.ndarray, mass: 
     u, _, vt = np.linalg.svd(cross_covariance(source_images, target_points, mass))
     d = np.sign(np.linalg.det(u @ vt)) or 1.0
     return u @ np.diag([1.0, 1.0, d]) @ vt
-
-
-def disagreeing_regions(flags: np.ndarray, faces: np.ndarray, mass: np.ndarray, min_area: float) -> list[np.ndarray]:
-    """Connected regions (over the target's edges) of flagged vertices, each of at least ``min_area`` of the area."""
-    inside = np.flatnonzero(flags)
-    if inside.size == 0:
-        return []
-    n = len(flags)
-    edges = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-    edges = edges[flags[edges[:, 0]] & flags[edges[:, 1]]]
-    graph = sp.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
-    _, label = connected_components(graph, directed=False)
-    area = np.bincount(label[inside], weights=mass[inside], minlength=label.max() + 1)
-    return [inside[label[inside] == region] for region in np.flatnonzero(area >= min_area * mass.sum())]
 
 
 @dataclass(frozen=True)
@@ -217,7 +203,7 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
         source_clear, target_clear = source_clear | source_rooted, target_clear | target_rooted
     off_plane = source_clear[p2p] & target_clear
     flags = off_plane & (np.sign(source_side[p2p]) != np.sign(target_side))
-    regions = disagreeing_regions(flags, target_faces, target_mass, REGION_AREA)
+    regions = flagged_regions(flags, target_faces, target_mass, REGION_AREA)
     off_area = target_mass[off_plane].sum()
     disagreeing = target_mass[flags].sum() / off_area if off_area > 0 else 0.0
     shared = frame.shared
@@ -240,13 +226,12 @@ def limb_roots(graph: sp.csr_matrix, core: np.ndarray) -> np.ndarray:
 
 
 def shape_limb_roots(shape) -> np.ndarray:
-    """The point of each active vertex's root (:func:`limb_roots`) on its largest piece's core (the
-    ``CORE_SHARE`` of the area of least average geodesic distance, :func:`.scene_axes.core_vertices`: the
-    torso); a vertex off that piece is its own root. Kept for as long as the shape lives."""
+    """The point of each active vertex's root (:func:`limb_roots`) on its largest piece's core
+    (:func:`.scene_axes.shape_core`: the torso); a vertex off that piece is its own root. Kept for as long as
+    the shape lives."""
     if shape not in _ROOTS:
-        piece, keep = shape.main_piece
-        agd, _ = shape_average_geodesic_distance(piece)
-        nearest = limb_roots(piece.graph, core_vertices(piece.mass, agd))
+        piece, keep, core = shape_core(shape)
+        nearest = limb_roots(piece.graph, core)
         points = shape.mesh.vertices.copy()
         reached = nearest >= 0
         points[keep[reached]] = shape.mesh.vertices[keep[nearest[reached]]]
@@ -254,11 +239,11 @@ def shape_limb_roots(shape) -> np.ndarray:
     return _ROOTS[shape]
 
 
-def torn_regions(check: SideCheck, p2p: np.ndarray, source_points: np.ndarray, target_faces: np.ndarray,
+def detached_regions(check: SideCheck, p2p: np.ndarray, source_points: np.ndarray, target_faces: np.ndarray,
                  ) -> list[np.ndarray]:
     """The check's doubted regions whose images are torn from their surroundings': the mean distance from the
     images ``π(r)`` of the ring r (target vertices next to the region, outside it) to the nearest image of the
-    region is above ``TORN_GAP`` times the source's half width; a region with no ring counts as torn.
+    region is above ``DETACHED_GAP`` times the source's half width; a region with no ring counts as torn.
 
     A part mapped onto its twin is cut from the limb it hangs on, whose images stay on the other side. A limb
     that crosses the plane (arms folded, a hand on the other hip) disagrees with the placement as well, but
@@ -267,20 +252,16 @@ def torn_regions(check: SideCheck, p2p: np.ndarray, source_points: np.ndarray, t
     """
     if not check.regions or check.source_lateral is None:
         return []
-    half_width = check.half_width
-    edges = target_faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-    torn = []
+    detached = []
     for region in check.regions:
-        inside = np.zeros(len(p2p), dtype=bool)
-        inside[region] = True
-        ring = np.unique(edges[inside[edges[:, 0]] & ~inside[edges[:, 1]], 1])
+        ring = region_ring(region, target_faces, len(p2p))
         if ring.size == 0:
-            torn.append(region)
+            detached.append(region)
             continue
         gaps = cKDTree(source_points[p2p[region]]).query(source_points[p2p[ring]], k=1)[0]
-        if gaps.mean() > TORN_GAP * half_width:
-            torn.append(region)
-    return torn
+        if gaps.mean() > DETACHED_GAP * check.half_width:
+            detached.append(region)
+    return detached
 
 
 def shape_sides(source, target, p2p: np.ndarray) -> SideCheck:
