@@ -27,7 +27,7 @@ from .placed_sides import rematched_sides
 from .quality import map_quality
 from .reflections import repair_reflections
 from .refinement import full_rounds, landmark_features, sample_point_map, zoomout_rows
-from .symmetry import forward_settled, shape_sides, detached_regions
+from .symmetry import SideCheck, detached_regions, forward_settled, shape_sides
 
 
 #: Full-resolution rounds at the selection size of the draft whose extremities give the automatic landmarks.
@@ -108,17 +108,18 @@ def draft_active_map(
     return DraftMap(refined, p2p, figures, name, candidate_figures, samples, features, oriented)
 
 
-def settled_draft(source: Shape, target: Shape, draft: DraftMap) -> tuple[MapQuality, bool, np.ndarray]:
-    """A draft's figures, whether it is settled (:func:`.symmetry.forward_settled`) and the automatic landmarks it
-    pairs (none unless settled)."""
+def settled_draft(source: Shape, target: Shape, draft: DraftMap, check: SideCheck | None = None,
+                  ) -> tuple[MapQuality, bool, np.ndarray]:
+    """A draft's figures, whether it is settled (:func:`.symmetry.forward_settled`, from ``check``, the draft's
+    :func:`.symmetry.shape_sides`, when given) and the automatic landmarks it pairs (none unless settled)."""
     quality = draft_quality(draft)
-    settled = forward_settled(source, target, draft.p2p, quality)
+    settled = forward_settled(source, target, draft.p2p, quality, check)
     automatic = automatic_landmarks(source, target, draft.p2p) if settled else np.zeros((0, 2), dtype=np.int64)
     return quality, settled, automatic
 
 
 def side_mended_draft(source: Shape, target: Shape, size: int, options: IntrinsicOptions, draft: DraftMap,
-                      ) -> DraftMap | None:
+                      check: SideCheck | None = None) -> DraftMap | None:
     """The draft with the parts the meshes' shared axes doubt (:func:`.symmetry.shape_sides`) matched again on
     their own side of the plane (:func:`.placed_sides.rematched_sides`, in the draft's embedding
     ``Φ_M[:, :s] Cᵀ``, ``Φ_N[:, :s]`` at its selection size s), then ``DRAFT_ROUNDS`` full-resolution rounds
@@ -129,9 +130,9 @@ def side_mended_draft(source: Shape, target: Shape, size: int, options: Intrinsi
     A draft whose functional map is right can still send a small part onto its twin (on the posed 7K pair of
     ``bench bodies``, the draft between proxies sent each hand onto the other: 646 vertices), which
     made the draft run again on the shapes; matched again on their side, every vertex of both hands lands in
-    the right hand (docs/measurements.md).
+    the right hand (docs/measurements.md). ``check``: the draft's :func:`.symmetry.shape_sides` when at hand.
     """
-    check = shape_sides(source, target, draft.p2p)
+    check = check or shape_sides(source, target, draft.p2p)
     if not check.shared_axes or check.whole_mirrored or not check.regions:
         return None
     torn = detached_regions(check, draft.p2p, source.mesh.vertices, target.mesh.faces)
@@ -151,9 +152,10 @@ def checked_draft(source: Shape, target: Shape, size: int, options: IntrinsicOpt
                   ) -> tuple[DraftMap, MapQuality, bool, np.ndarray]:
     """:func:`settled_draft` of a draft, or, when it is not settled, of :func:`side_mended_draft` when that one
     is (else the draft's own figures)."""
-    quality, settled, automatic = settled_draft(source, target, draft)
+    check = shape_sides(source, target, draft.p2p)  # read by both tests
+    quality, settled, automatic = settled_draft(source, target, draft, check)
     if not settled:
-        mended = side_mended_draft(source, target, size, options, draft)
+        mended = side_mended_draft(source, target, size, options, draft, check)
         if mended is not None:
             mended_quality, mended_settled, mended_automatic = settled_draft(source, target, mended)
             if mended_settled:

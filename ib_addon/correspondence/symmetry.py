@@ -291,12 +291,13 @@ def estimate_check(source, target, estimate) -> SideCheck | None:
 SETTLED_ORIENTATION = 0.8
 
 
-def forward_settled(source, target, p2p: np.ndarray, quality) -> bool:
+def forward_settled(source, target, p2p: np.ndarray, quality, check: SideCheck | None = None) -> bool:
     """Whether a forward point map (active vertices of two connected shapes) leaves nothing for the reverse
     estimate to catch: it keeps orientation (``quality.orientation ≥ SETTLED_ORIENTATION``), and the meshes'
     shared axes (:func:`.scene_axes.shared_turn`) find no side in doubt. The reverse estimate is there to catch swapped
-    limbs; without shared axes (the fallback) it still runs."""
+    limbs; without shared axes (the fallback) it still runs. ``check``: :func:`shape_sides` of ``p2p`` when
+    already at hand."""
     if (quality.orientation or 0.0) < SETTLED_ORIENTATION:
         return False
-    check = shape_sides(source, target, p2p)
+    check = check or shape_sides(source, target, p2p)
     return check.shared_axes and not check.suspect
