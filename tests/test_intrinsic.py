@@ -120,7 +120,7 @@ def test_a_body_symmetric_as_placed_is_its_own_reflection_and_a_walking_one_is_n
 
 def test_the_pinned_tips_keep_the_tips_where_the_landmarks_put_them():
     from bench import makehuman
-    from ib_addon.correspondence.pinned_tips import pinned_tips_map
+    from ib_addon.correspondence.pinned_tips import PINNED_ROUNDS, pinned_tips_map
     from ib_addon.correspondence.estimate import MapQuality
 
     body = makehuman.load_body()
@@ -137,6 +137,7 @@ def test_the_pinned_tips_keep_the_tips_where_the_landmarks_put_them():
                                    IntrinsicOptions())
     assert np.array_equal(p2p[tips[:, 1]], tips[:, 0])
     assert quality.second_estimate == "pinned tips" and quality.orientation_candidate == "preserving"
+    assert 1 <= quality.refine_rounds <= PINNED_ROUNDS  # from the first map's matches: fewer rounds than a new start
     gap = np.linalg.norm(source.mesh.vertices[p2p] - source.mesh.vertices, axis=1)
     first_gap = np.linalg.norm(source.mesh.vertices[first] - source.mesh.vertices, axis=1)
     height = np.ptp(source.mesh.vertices[:, 1])

@@ -37,6 +37,13 @@ from .refinement import landmark_features, zoomed_point_map, zoomout_rows
 #: frequency above it: 20 and 50 gave 0.920 and 0.919 on the 7K pair of ``bench bodies``.
 PINNED_START_SIZE = 20
 
+#: Most full-resolution rounds of the pinned map (fewer when ``IntrinsicOptions.refine_rounds`` says so): its
+#: ZoomOut descends from the first map's matches, so the point map starts near where the rounds end. Two rounds
+#: instead of four: on the 41 pairs of ``bench bodies --per-family 10`` and ``--families folded`` the same mean
+#: score (with the repair's two rounds, :data:`.reflections.REPAIR_ROUNDS`), a quarter less nearest-neighbour
+#: work (docs/measurements.md).
+PINNED_ROUNDS = 2
+
 
 def first_map_start(first: np.ndarray, phi_m: np.ndarray, phi_n: np.ndarray, rows: np.ndarray, weights: np.ndarray,
                     start: int) -> np.ndarray:
@@ -55,8 +62,8 @@ def pinned_tips_map(
     From :func:`first_map_start` at ``PINNED_START_SIZE``: ZoomOut to
     ``size`` on the samples with the landmark pairs fixed and the distances
     to them appended to the embeddings (:func:`.refinement.landmark_features`),
-    the point map of every vertex and the full-resolution rounds
-    (:func:`.refinement.zoomed_point_map`), then the repair of parts mapped
+    the point map of every vertex and at most ``PINNED_ROUNDS``
+    full-resolution rounds (:func:`.refinement.zoomed_point_map`), then the repair of parts mapped
     as their mirror image (:func:`.reflections.repair_reflections`): the
     steps after the start of :func:`.intrinsic.intrinsic_active_map`.
     """
@@ -67,7 +74,8 @@ def pinned_tips_map(
     features = landmark_features(source, target, size, landmarks, options.landmark_feature_weight)
     if progress:
         progress("zoomout", 0.3)
-    p2p, rounds = zoomed_point_map(initial, source, target, size, landmarks, options, samples, features, progress, start=first)
+    p2p, rounds = zoomed_point_map(initial, source, target, size, landmarks, options, samples, features, progress,
+                                   rounds=min(options.refine_rounds, PINNED_ROUNDS), start=first)
     fixed = (landmarks[:, 1], landmarks[:, 0])
     p2p, repaired = repair_reflections(source, target, p2p, size, options, oriented, fixed, features, progress)
     figures = map_quality(source, target, p2p, oriented)

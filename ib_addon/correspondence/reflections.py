@@ -31,21 +31,34 @@ from .target_regions import flagged_regions, region_ring
 def self_symmetry(shape: Shape, size: int, options: IntrinsicOptions, faces: np.ndarray) -> np.ndarray:
     """The shape's intrinsic reflection as a point map onto itself (active vertices).
 
-    The orientation-reversing descriptor map from the shape to itself,
-    refined by ZoomOut to ``size``, then one point map at full resolution:
-    on a left-right symmetric body it sends each point to its mirror image.
+    The orientation-reversing descriptor map C₀ from the shape to itself,
+    its point map ``NN(Φ, Φ C₀ᵀ)`` at the initial size, then ZoomOut to
+    ``size`` with each step's point map found by descent along the edges
+    from the step before (:func:`~ib_addon.zoomout.zoomout` with patches and
+    a start), and one point map at full resolution searched about the last:
+    on a left-right symmetric body it sends each point to its mirror image
+    (on girl_thin of ``bench bodies`` at rest, 13K vertices, the images lie 0.0009 of
+    √area on average from the mirror points' nearest vertices, against
+    0.0015 when each step searched among the samples, for half the time).
     Rounds of full-resolution refinement (as for the map itself) left the
     reflection as it was (on the bundled body, every vertex within 0.02 of
     its mirror image either way) at the cost of four more searches.
     """
     none = np.zeros((0, 2), dtype=np.int64)
-    _, reversing = intrinsic_candidates(shape, shape, size, none, options, faces, faces)
+    _, (_, reversing) = intrinsic_candidates(shape, shape, size, none, options, faces, faces)
     phi = shape.spectrum(size).eigenvectors
     rows = zoomout_samples(shape, options.zoomout_samples, options.seed, none[:, 0])
     candidates = zoomout_samples(shape, options.zoomout_candidates, options.seed + 1, none[:, 0])
     weights = np.ones(rows.size) if rows.size < shape.vertex_count else shape.mass
-    refined, _ = zoomout(reversing[1], phi, phi, size, options.zoomout_step, rows, weights, None, candidates)
-    return nearest_on_surface(phi @ refined.T, phi, surface_patches(shape), seeds=candidates, query_cells=search_cells(shape))
+    patches = surface_patches(shape)
+    k0 = reversing.shape[0]
+    start = nearest_on_surface(phi[:, :k0] @ reversing.T, phi[:, :k0], patches, seeds=candidates,
+                               query_cells=search_cells(shape))
+    refined, last = zoomout(reversing, phi, phi, size, options.zoomout_step, rows, weights, None, candidates,
+                            None, patches, start[rows])
+    if rows.size == shape.vertex_count:
+        start = last
+    return nearest_on_surface(phi @ refined.T, phi, patches, start=start)
 
 
 #: A shape's mirror image across its plane of symmetry stands for its intrinsic reflection when the mirrored
@@ -68,6 +81,11 @@ def placed_reflection(shape: Shape) -> np.ndarray | None:
     edge = float(np.median(np.linalg.norm(points[edges[:, 0]] - points[edges[:, 1]], axis=1)))
     return nearest.astype(np.int64) if distance.mean() <= PLACED_SYMMETRY_EDGES * edge else None
 
+
+#: Most full-resolution rounds after a repair (fewer when ``IntrinsicOptions.refine_rounds`` says so): the
+#: repaired regions sit among matches already refined, so two rounds settle them; four measured the same on the
+#: 41 pairs of ``bench bodies --per-family 10`` and ``--families folded`` (docs/measurements.md).
+REPAIR_ROUNDS = 2
 
 #: :func:`source_reflection` kept per shape.
 _REFLECTIONS: "weakref.WeakKeyDictionary[Shape, dict]" = weakref.WeakKeyDictionary()
@@ -167,7 +185,7 @@ def repair_reflections(
     of symmetry) or joins them to their surroundings
     (:func:`attaches_better`: a part mapped onto its twin), the images are
     sent through the reflection, then the map is refined again at full
-    resolution. A pass is
+    resolution (at most ``REPAIR_ROUNDS`` rounds). A pass is
     kept only when it raises the orientation score of the whole map, so a
     shape without a symmetry is left alone. Returns the map and the number
     of passes kept.
@@ -200,7 +218,7 @@ def repair_reflections(
         for region in regions:
             candidate[region] = mirror[candidate[region]]
         candidate, _, _ = refine_at_size(
-            candidate, phi_m, phi_n, target.mass, options.refine_rounds, fixed=fixed, features=features,
+            candidate, phi_m, phi_n, target.mass, min(options.refine_rounds, REPAIR_ROUNDS), fixed=fixed, features=features,
             patches=surface_patches(source), target_cells=search_cells(target),
         )
         candidate_score = map_quality(source, target, candidate, oriented).orientation
