@@ -37,9 +37,10 @@ def self_symmetry(shape: Shape, size: int, options: IntrinsicOptions, faces: np.
     from the step before (:func:`~ib_addon.zoomout.zoomout` with patches and
     a start), and one point map at full resolution searched about the last:
     on a left-right symmetric body it sends each point to its mirror image
-    (on girl_thin of ``bench bodies`` at rest, 13K vertices, the images lie 0.0009 of
-    √area on average from the mirror points' nearest vertices, against
-    0.0015 when each step searched among the samples, for half the time).
+    (on girl_thin of ``bench bodies`` at rest, 13K vertices, the images lie
+    0.0009 of √area on average from the mirror points' nearest vertices,
+    against 0.0015 when each step searched among the samples, in about
+    three quarters of the time, the descriptor map included).
     Rounds of full-resolution refinement (as for the map itself) left the
     reflection as it was (on the bundled body, every vertex within 0.02 of
     its mirror image either way) at the cost of four more searches.
