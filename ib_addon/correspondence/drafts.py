@@ -132,7 +132,8 @@ def side_mended_draft(source: Shape, target: Shape, size: int, options: Intrinsi
     made the draft run again on the shapes; matched again on their side, every vertex of both hands lands in
     the right hand (docs/measurements.md). ``check``: the draft's :func:`.symmetry.shape_sides` when at hand.
     """
-    check = check or shape_sides(source, target, draft.p2p)
+    if check is None:
+        check = shape_sides(source, target, draft.p2p)
     if not check.shared_axes or check.whole_mirrored or not check.regions:
         return None
     torn = detached_regions(check, draft.p2p, source.mesh.vertices, target.mesh.faces)

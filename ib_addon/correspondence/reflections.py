@@ -13,7 +13,6 @@ import weakref
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
 from ..maps import nearest_on_surface, surface_patches
 from ..shape import Shape
@@ -24,8 +23,8 @@ from .options import IntrinsicOptions
 from .orientation import orientation_field, vertex_normals
 from .quality import map_quality
 from .refinement import search_cells, zoomout_samples
-from .scene_axes import symmetry_normal, weighted_centre
-from .target_regions import flagged_regions, region_ring
+from .scene_axes import mirror_neighbours
+from .target_regions import flagged_regions, nearest_gap, region_ring
 
 
 def self_symmetry(shape: Shape, size: int, options: IntrinsicOptions, faces: np.ndarray) -> np.ndarray:
@@ -75,12 +74,10 @@ def placed_reflection(shape: Shape) -> np.ndarray | None:
     mirror image in space). A KD-tree query instead of :func:`self_symmetry`'s estimate: on the 7K body of
     ``bench bodies``, 2.6 s of CPU less."""
     points = shape.mesh.vertices
-    normal = symmetry_normal(points, shape.mass)
-    centred = points - weighted_centre(points, shape.mass)
-    distance, nearest = cKDTree(centred).query(centred - 2.0 * np.outer(centred @ normal, normal), k=1)
+    distance, nearest = mirror_neighbours(points, shape.mass)
     edges = shape.edges
     edge = float(np.median(np.linalg.norm(points[edges[:, 0]] - points[edges[:, 1]], axis=1)))
-    return nearest.astype(np.int64) if distance.mean() <= PLACED_SYMMETRY_EDGES * edge else None
+    return nearest if distance.mean() <= PLACED_SYMMETRY_EDGES * edge else None
 
 
 #: Most full-resolution rounds after a repair (fewer when ``IntrinsicOptions.refine_rounds`` says so): the
@@ -157,9 +154,7 @@ def attaches_better(region: np.ndarray, p2p: np.ndarray, mirror: np.ndarray, tar
     if ring.size == 0:
         return False
     anchors = positions[p2p[ring]]
-    current = cKDTree(positions[p2p[region]]).query(anchors, k=1)[0].mean()
-    reflected = cKDTree(positions[mirror[p2p[region]]]).query(anchors, k=1)[0].mean()
-    return bool(reflected < 0.5 * current)
+    return nearest_gap(positions[mirror[p2p[region]]], anchors) < 0.5 * nearest_gap(positions[p2p[region]], anchors)
 
 
 def repair_reflections(

@@ -54,6 +54,15 @@ def weighted_centre(points: np.ndarray, mass: np.ndarray) -> np.ndarray:
     return mass @ points / mass.sum()
 
 
+def mirror_neighbours(points: np.ndarray, mass: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each vertex, the distance from its mirror point ``x − 2 ((x − c)·n) n`` across the plane of symmetry
+    (:func:`symmetry_normal`, through the centroid c) to the nearest vertex, and that vertex."""
+    normal = symmetry_normal(points, mass)
+    centred = points - weighted_centre(points, mass)
+    distance, nearest = cKDTree(centred).query(centred - 2.0 * np.outer(centred @ normal, normal), k=1)
+    return distance, nearest.astype(np.int64)
+
+
 #: :func:`symmetric_plane` kept per (points, mass) arrays while both live: a map's checks ask for the source's
 #: normal again and again (nine times on the 7K pair of ``bench bodies``).
 _NORMALS: dict = {}

@@ -9,10 +9,9 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .known import input_p2p, map_from_p2p
-from .scene_axes import symmetry_normal, weighted_centre
+from .scene_axes import mirror_neighbours
 from .symmetry import SideCheck, estimate_check
 
 
@@ -40,11 +39,9 @@ def side_warning(check: SideCheck, group_names: list[str]) -> str | None:
 
 
 def reflection_map(points: np.ndarray, mass: np.ndarray) -> np.ndarray:
-    """Each vertex's mirror image across the plane of symmetry (:func:`.scene_axes.symmetry_normal`, through the centroid):
-    the vertex nearest ``x − 2 ((x − c)·n) n``."""
-    normal = symmetry_normal(points, mass)
-    centred = points - weighted_centre(points, mass)
-    return cKDTree(centred).query(centred - 2.0 * np.outer(centred @ normal, normal), k=1)[1]
+    """Each vertex's mirror image across the plane of symmetry: the vertex nearest ``x − 2 ((x − c)·n) n``
+    (:func:`.scene_axes.mirror_neighbours`)."""
+    return mirror_neighbours(points, mass)[1]
 
 
 def swapped_estimate(source, target, estimate, k_source: int, k_target: int):

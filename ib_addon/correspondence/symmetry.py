@@ -43,10 +43,9 @@ from typing import Callable
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
-from scipy.spatial import cKDTree
 
 from .orientation import shape_vertex_normals
-from .target_regions import flagged_regions, region_ring
+from .target_regions import flagged_regions, nearest_gap, region_ring
 from .scene_axes import shape_core, shape_core_frame, shared_frame, shared_turn, symmetry_normal, weighted_centre
 
 #: |h| (:func:`handedness`) below this: the placement does not decide the side.
@@ -239,8 +238,8 @@ def shape_limb_roots(shape) -> np.ndarray:
     return _ROOTS[shape]
 
 
-def detached_regions(check: SideCheck, p2p: np.ndarray, source_points: np.ndarray, target_faces: np.ndarray,
-                 ) -> list[np.ndarray]:
+def detached_regions(check: SideCheck, p2p: np.ndarray, source_points: np.ndarray,
+                     target_faces: np.ndarray) -> list[np.ndarray]:
     """The check's doubted regions whose images are torn from their surroundings': the mean distance from the
     images ``π(r)`` of the ring r (target vertices next to the region, outside it) to the nearest image of the
     region is above ``DETACHED_GAP`` times the source's half width; a region with no ring counts as torn.
@@ -258,8 +257,7 @@ def detached_regions(check: SideCheck, p2p: np.ndarray, source_points: np.ndarra
         if ring.size == 0:
             detached.append(region)
             continue
-        gaps = cKDTree(source_points[p2p[region]]).query(source_points[p2p[ring]], k=1)[0]
-        if gaps.mean() > DETACHED_GAP * check.half_width:
+        if nearest_gap(source_points[p2p[region]], source_points[p2p[ring]]) > DETACHED_GAP * check.half_width:
             detached.append(region)
     return detached
 
@@ -299,5 +297,6 @@ def forward_settled(source, target, p2p: np.ndarray, quality, check: SideCheck |
     already at hand."""
     if (quality.orientation or 0.0) < SETTLED_ORIENTATION:
         return False
-    check = check or shape_sides(source, target, p2p)
+    if check is None:
+        check = shape_sides(source, target, p2p)
     return check.shared_axes and not check.suspect

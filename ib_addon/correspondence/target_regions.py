@@ -1,4 +1,4 @@
-"""Connected regions of a target's vertices, and the ring around one: shared by the side check
+"""Connected regions of a target's vertices, the ring around one and the gap between their images: shared by the side check
 (:mod:`.symmetry`) and the repair of mirrored parts (:mod:`.reflections`)."""
 
 from __future__ import annotations
@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
 
 
 def face_edges(faces: np.ndarray) -> np.ndarray:
@@ -34,3 +35,10 @@ def region_ring(region: np.ndarray, faces: np.ndarray, vertex_count: int) -> np.
     inside[region] = True
     edges = face_edges(faces)
     return np.unique(edges[inside[edges[:, 0]] & ~inside[edges[:, 1]], 1])
+
+
+def nearest_gap(points: np.ndarray, anchors: np.ndarray) -> float:
+    """The mean distance from each of ``anchors`` to the nearest of ``points``: with a region's images as the
+    points and the images of its ring as the anchors, how far the region's images lie from where it should
+    continue."""
+    return float(cKDTree(points).query(anchors, k=1)[0].mean())
