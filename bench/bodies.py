@@ -415,7 +415,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-speed", action="store_true", help="skip the 7K / 13K / 53K speed pairs")
     parser.add_argument("--families", nargs="+", choices=FAMILIES + EXTRA_FAMILIES,
                         help="only these families (asymmetric: 12 pairs of two posed bodies; folded: 8 pairs with the arms folded "
-                             "across the chest on one side; both run only when named)")
+                             "across the chest on one side; random: 12 pairs of random bodies in random poses; these three "
+                             "run only when named)")
     parser.add_argument("--speed-only", action="store_true", help="only the speed pairs (--sizes)")
     parser.add_argument("--per-family", type=int, default=4, help="pairs of each family (default 4; at most 5 to 10)")
     parser.add_argument("--pyfm-landmarks", action="store_true", help="also run pyFM with the five landmark pairs")

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
-from . import makehuman, subjects
+from . import makehuman, random_poses, subjects
 
 #: Landmarks given in the "with landmarks" runs (names of :func:`makehuman.landmarks`).
 LANDMARKS = ("head_top", "hand_tip.L", "hand_tip.R", "heel.L", "heel.R")
@@ -36,8 +36,14 @@ FAMILIES = ("pose", "subject", "remeshed", "partial", "nonrest")
 #: Families run only when asked for (``--families``): ``asymmetric``, two posed subjects neither of which is
 #: symmetric as placed (walking, torso twisted, waving, left leg raised), as registered scans of people in
 #: several poses give; ``folded``, a subject with its arms folded across the chest
-#: (:data:`makehuman.ARMS_FOLDED`) on one side.
-EXTRA_FAMILIES = ("asymmetric", "folded")
+#: (:data:`makehuman.ARMS_FOLDED`) on one side; ``random``, random subjects in random poses turned a little about
+#: up (:mod:`bench.random_poses`), from the bundled body at rest or from another random body, one target in four
+#: remeshed.
+EXTRA_FAMILIES = ("asymmetric", "folded", "random")
+#: The first seed of the ``random`` family's bodies (other seeds than ``bench scene_axes`` and the tests read), and
+#: how far they are turned about up.
+RANDOM_SEED = 8000
+RANDOM_TURN = 15.0
 ASYMMETRIC_POSES = ("walking", "torso_twist", "waving", "left_leg_raised")
 #: Scan-like noise: spread (metres) of the offset along the normal and across it.
 NORMAL_NOISE = 0.002
@@ -63,7 +69,10 @@ class Pair:
 
 
 def posed(subject_name: str, pose: str | None) -> np.ndarray:
-    """Vertices of a subject (``"base"``: the bundled body) at rest (``pose`` None) or in a pose."""
+    """Vertices of a subject (``"base"``: the bundled body) at rest (``pose`` None) or in a pose; subject
+    ``"random"`` is the random body of the seed ``pose`` (:func:`bench.random_poses.random_body`)."""
+    if subject_name == "random":
+        return random_poses.random_body(int(pose), RANDOM_TURN)
     body = makehuman.load_body() if subject_name == "base" else subjects.subject_body(subjects.subject_named(subject_name))
     if pose is None:
         return np.array(body.vertices)
@@ -271,6 +280,10 @@ def family_plans() -> dict[str, list[tuple]]:
         a, b, pose = names[(3 * i + 5) % 20], names[(3 * i + 13) % 20], poses[i % 5]
         folded, other = (a, "arms_folded"), [("base", None), (b, None), (b, pose), (b, pose)][i % 4]
         plans["folded"].append(("folded", *((other, folded) if i % 2 == 0 else (folded, other)), None))
+    for i in range(12):  # random bodies: from the bundled body at rest or from another random body
+        source = ("base", None) if i % 2 == 0 else ("random", str(RANDOM_SEED + 2 * i))
+        change = ("decimate", "voxel", "isotropic")[i // 4] if i % 4 == 3 else None
+        plans["random"].append(("random", source, ("random", str(RANDOM_SEED + 2 * i + 1)), change))
     return plans
 
 

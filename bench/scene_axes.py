@@ -1,7 +1,7 @@
 """How often the scene's axes are read right off one body, by pose: the whole mesh's plane of symmetry and a posed
 body's core.
 
-``python -m bench scene_axes [--subjects N]``
+``python -m bench scene_axes [--subjects N] [--random N] [--turn DEG]``
 
 Every subject of :mod:`bench.subjects` (or the first N), at rest and in each pose of
 :data:`bench.body_pairs.POSE_NAMES`, as :func:`bench.body_pairs.posed` builds them. MakeHuman's axes are lateral x,
@@ -10,6 +10,8 @@ up y and forward z. Printed per pose: the range of
 ``SYMMETRIC_GAP``), how many of those give the right frame
 (:func:`~ib_addon.correspondence.scene_axes.coordinate_frame`), and how many give the right frame from their core
 (:func:`~ib_addon.correspondence.scene_axes.shape_core_frame`, None counting as not right).
+Then ``--random`` bodies of :mod:`bench.random_poses` (seeds ``RANDOM_SEED`` onwards, turned by up to ``--turn``
+degrees): how many core frames are right, none, or wrong.
 """
 
 from __future__ import annotations
@@ -21,11 +23,13 @@ import numpy as np
 from ib_addon.correspondence import scene_axes
 from ib_addon.shape import Shape
 
-from . import makehuman, subjects
+from . import makehuman, random_poses, subjects
 from .body_pairs import POSE_NAMES, posed
 
 #: MakeHuman's (lateral, up, forward) as rows of the identity.
 TRUE_FRAME = np.eye(3)
+#: The first seed of the random bodies.
+RANDOM_SEED = 7000
 
 
 def pose_figures(names: list[str], pose: str | None, faces: np.ndarray) -> dict:
@@ -46,9 +50,21 @@ def pose_figures(names: list[str], pose: str | None, faces: np.ndarray) -> dict:
             "right_by_plane": by_plane, "right_by_core": by_core}
 
 
+def random_figures(count: int, turn: float, faces: np.ndarray) -> dict:
+    """Core frames of ``count`` random bodies (:func:`bench.random_poses.random_body`): right, none and wrong."""
+    tally = {"right": 0, "none": 0, "wrong": 0}
+    for seed in range(RANDOM_SEED, RANDOM_SEED + count):
+        core = scene_axes.shape_core_frame(Shape(random_poses.random_body(seed, turn), faces))
+        tally["none" if core is None else "right" if np.array_equal(core, TRUE_FRAME) else "wrong"] += 1
+    return tally
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench scene_axes", description=__doc__.split("\n")[0])
     parser.add_argument("--subjects", type=int, default=None, metavar="N", help="only the first N subjects")
+    parser.add_argument("--random", type=int, default=200, metavar="N", help="random bodies (default 200; 0: none)")
+    parser.add_argument("--turn", type=float, default=20.0, metavar="DEG",
+                        help="the random bodies are turned about up by up to DEG degrees (default 20)")
     args = parser.parse_args(argv)
     names = [s.name for s in subjects.SUBJECTS][: args.subjects]
     faces = np.asarray(makehuman.load_body().faces)
@@ -60,4 +76,8 @@ def main(argv: list[str] | None = None) -> int:
               f" (right frame {f['right_by_plane']}), right frame from the core {f['right_by_core']}/{f['meshes']}",
               flush=True)
     print(f"core frames right: {right} of {total}")
+    if args.random:
+        tally = random_figures(args.random, args.turn, faces)
+        print(f"random bodies turned up to {args.turn:g}°: core frames right {tally['right']}, none {tally['none']},"
+              f" wrong {tally['wrong']} of {args.random}")
     return 0

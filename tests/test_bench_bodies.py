@@ -155,6 +155,19 @@ def test_the_folded_family_folds_the_arms_on_one_side_only_when_asked():
     assert folded.shape == makehuman.load_body().vertices.shape
 
 
+def test_the_random_family_draws_new_bodies_only_when_asked():
+    """Twelve pairs onto random bodies, each seed its own body (the same every time), from the bundled body at
+    rest or another random body, one target in four remeshed; never in the default plans."""
+    plan = body_pairs.pair_plan(False, 12, ("random",))
+    assert len(plan) == 12 and all(p[0] == "random" and p[2][0] == "random" for p in plan)
+    assert [p[3] for p in plan if p[3]] == ["decimate", "voxel", "isotropic"]
+    assert {p[1][0] for p in plan} == {"base", "random"}
+    assert not any("random" in (p[1][0], p[2][0]) for p in body_pairs.pair_plan(False, 10))
+    first, again, other = (body_pairs.posed("random", seed) for seed in ("8001", "8001", "8003"))
+    assert np.array_equal(first, again) and not np.allclose(first, other)
+    assert first.shape == makehuman.load_body().vertices.shape
+
+
 def test_the_scene_axes_bench_counts_the_right_frames():
     """A walking body is not symmetric as placed; its core gives the right frame, and so does the body at rest."""
     from bench import scene_axes as bench_axes
@@ -164,3 +177,4 @@ def test_the_scene_axes_bench_counts_the_right_frames():
     assert walking["symmetric"] == 0 and walking["right_by_core"] == 1 and walking["gap_min"] > 0.03
     rest = bench_axes.pose_figures(["old_man"], None, faces)
     assert rest["symmetric"] == rest["right_by_plane"] == rest["right_by_core"] == 1
+    assert bench_axes.random_figures(2, 0.0, faces) == {"right": 2, "none": 0, "wrong": 0}

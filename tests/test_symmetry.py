@@ -5,7 +5,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 from ib_addon.correspondence import scene_axes, side_warnings, symmetry
-from bench import makehuman
+from bench import makehuman, random_poses
 from ib_addon.correspondence import map_from_p2p
 from ib_addon.shape import Shape
 
@@ -202,7 +202,8 @@ def test_a_posed_source_takes_the_scenes_axes_from_a_symmetric_target(posed_pair
 
 def test_the_normals_give_the_forward_sign_where_a_pose_moves_the_points(posed_pairs, monkeypatch):
     """Walking onto sitting: the thighs' forward coordinates leave the placement's forward correlation too weak,
-    the normals' forward components still face the same way (and the other way with the target turned)."""
+    the normals' forward components still face the same way (and the other way with the target turned), and so
+    do the torso's points, which the side check reads."""
     _, targets, _, _ = posed_pairs
     walking, sitting = targets["walking"], targets["sitting"]
     identity = np.arange(sitting.vertex_count)
@@ -216,6 +217,10 @@ def test_the_normals_give_the_forward_sign_where_a_pose_moves_the_points(posed_p
     assert scene_axes.forward_sign(images, turned[0], sitting.mass, frame[2], normals[0], turned[1]) == -1.0
     assert symmetry.shape_sides(walking, sitting, identity).shared_axes
     monkeypatch.setattr(scene_axes, "SHARED_FORWARD_NORMAL_CORRELATION", 1.01)
+    torso = scene_axes.shape_core_rows(sitting)
+    assert scene_axes.forward_sign(images, points, sitting.mass, frame[2], rows=torso) == 1.0
+    assert symmetry.shape_sides(walking, sitting, identity).shared_axes
+    monkeypatch.setattr(scene_axes, "SHARED_FORWARD_CORRELATION", 1.01)
     assert not symmetry.shape_sides(walking, sitting, identity).shared_axes
 
 
@@ -230,6 +235,33 @@ def test_a_posed_bodys_core_shows_the_scenes_axes(posed_pairs):
         assert np.array_equal(scene_axes.shape_core_frame(posed), np.eye(3)), pose
     turned = Shape(targets["waving"].mesh.vertices @ makehuman.rotation_matrix((0, 1, 0), 90.0).T, body.faces)
     assert np.array_equal(scene_axes.shape_core_frame(turned), np.eye(3)[[2, 1, 0]])
+
+
+def test_a_twisted_or_turned_core_still_shows_the_scenes_axes():
+    """A twisted torso turned a little about up reflects onto itself across neither coordinate plane; its width
+    names lateral. And random bodies in random poses (some with the arms spread wider than the body is tall, some
+    with the legs out in front) all get their axes right: up from the core's extent, not the whole body's."""
+    body = makehuman.load_body()
+    for pose, angle in (("torso_twist", 15.0), ("torso_twist", 20.0), ("walking", -15.0)):
+        posed = makehuman.pose_body(body, makehuman.POSES[pose])
+        centre = posed.mean(axis=0)
+        turned = (posed - centre) @ makehuman.rotation_matrix((0.0, 1.0, 0.0), angle).T + centre
+        assert np.array_equal(scene_axes.shape_core_frame(Shape(turned, body.faces)), np.eye(3)), (pose, angle)
+    for seed in range(7000, 7030):
+        shape = Shape(random_poses.random_body(seed, turn=0.0), body.faces)
+        assert np.array_equal(scene_axes.shape_core_frame(shape), np.eye(3)), seed
+
+
+def test_the_torso_says_which_way_a_posed_target_faces():
+    """Two random bodies whose limbs reach forward and back unlike each other's (the second pair of ``bench bodies
+    --families random``): under the true map the whole bodies' forward coordinates correlate at −0.73 and their
+    normals at only 0.43, which turned the target half a revolution and made the true map look mirrored. Their
+    torsos' normals (0.62) face the same way, and the map is judged right."""
+    faces = makehuman.load_body().faces
+    source = Shape(random_poses.random_body(8002, turn=15.0), faces)
+    target = Shape(random_poses.random_body(8003, turn=15.0), faces)
+    check = symmetry.shape_sides(source, target, np.arange(target.vertex_count))
+    assert check.shared_axes and not check.suspect
 
 
 def test_two_posed_bodies_share_the_axes_of_their_cores(posed_pairs):

@@ -42,11 +42,18 @@ SYMMETRY_SAMPLES = 3000
 #: distance (the torso, without the limbs and the head's top).
 CORE_SHARE = 0.4
 #: The core's reflections across the two coordinate planes that hold the up axis: the closer one names the
-#: lateral axis when its gap is at most this share of the other's. On the 20 subjects of ``bench bodies`` in 7
-#: poses and at rest, the right axis won by 0.16–0.88 (0.76 at most with a leg raised, which tilts the core's
-#: principal axes), the wrong one only with the torso twisted, by 0.85–1.0, where the core's own plane names
-#: it (its normal within 0.91 of the lateral axis): 160 of 160 right (docs/measurements.md).
-CORE_GAP_RATIO = 0.8
+#: lateral axis when its gap is at most this share of the other's. A torso bent forward keeps its plane of
+#: symmetry, so this decides there, where its horizontal extent does not (:data:`CORE_WIDTH_RATIO`). On the 20
+#: subjects of ``bench bodies`` in the 13 poses of :mod:`bench.makehuman` no gap ratio at most 0.7 named a wrong
+#: axis; of 200 random bodies in random poses turned up to 20° about up (:mod:`bench.random_poses`), 5 did between
+#: 0.7 and 0.8 (docs/measurements.md).
+CORE_GAP_RATIO = 0.7
+#: A torso is wider than it is deep: where the gaps do not decide (a twisted torso, a body turned a little in the
+#: scene), lateral is the coordinate axis nearest the core's major horizontal principal axis, when that axis's
+#: variance is at least this multiple of the minor one's. On the meshes above where it decided, the right axis had
+#: ratios 1.02–2.51 (those below 1.3 are left undecided, 5 of 164); 3 wrong ones, 2.11–2.36, had the shoulders
+#: turned 42–58° in all.
+CORE_WIDTH_RATIO = 1.3
 
 
 def weighted_centre(points: np.ndarray, mass: np.ndarray) -> np.ndarray:
@@ -149,35 +156,45 @@ def shape_core(shape):
     return _CORES[shape]
 
 
+def shape_core_rows(shape) -> np.ndarray:
+    """The shape's core (:func:`shape_core`) as indices of the shape's own vertices."""
+    _, keep, core = shape_core(shape)
+    return keep[core]
+
+
 def core_frame(points: np.ndarray, mass: np.ndarray, core: np.ndarray) -> np.ndarray | None:
     """A posed body's (lateral, up, forward) as coordinate axes, read off its core, or None.
 
     A posed body (walking, waving) has no plane of symmetry as a whole
     (:func:`symmetry_gap`), but its torso keeps one. The core is the
     ``CORE_SHARE`` of the area with the smallest average geodesic distance
-    (``core``, :func:`core_vertices`). Up is the
-    coordinate axis of the body's largest extent. Of the two others, the
-    lateral one is the axis whose coordinate plane through the core's
-    centroid reflects the core closer onto itself, when its gap is at most
-    ``CORE_GAP_RATIO`` of the other's; else (a twisted torso, whose plane is
-    turned) the coordinate axis within ``SHARED_AXIS_COS`` of the normal of
-    the core's own plane of symmetry (:func:`symmetric_plane`), when that is
-    not up. Forward is the third.
+    (``core``, :func:`core_vertices`): the torso, without the limbs, so
+    that up is the coordinate axis of the core's largest extent (the whole
+    body's can be lateral with the arms spread, or forward with the legs
+    out in front). Of the two others, the lateral one is the axis whose
+    coordinate plane through the core's centroid reflects the core closer
+    onto itself, when its gap is at most ``CORE_GAP_RATIO`` of the other's;
+    else (a twisted torso, or a body turned a little about up, whose plane
+    is no coordinate plane) the axis nearest the major axis of the core's
+    mass-weighted covariance across up, ``Σ a_v (x_v - c)(x_v - c)ᵀ`` in the
+    two horizontal coordinates, when its eigenvalues differ by at least
+    ``CORE_WIDTH_RATIO`` (the torso is wider than deep). Forward is the third.
     """
     if core.size < 4:
         return None
-    up = int(np.argmax(np.ptp(points, axis=0)))
-    others = [axis for axis in range(3) if axis != up]
     centred = points[core] - weighted_centre(points[core], mass[core])
+    up = int(np.argmax(np.ptp(centred, axis=0)))
+    others = [axis for axis in range(3) if axis != up]
     tree = cKDTree(centred)
     gaps = [mirror_gap(tree, centred, np.eye(3)[axis]) for axis in others]
     if min(gaps) <= CORE_GAP_RATIO * max(gaps):
         lateral = others[int(np.argmin(gaps))]
     else:
-        normal, _ = _symmetric_plane(points[core], mass[core], 0)
-        lateral = int(np.argmax(np.abs(normal)))
-        if lateral == up or abs(normal[lateral]) < SHARED_AXIS_COS:
+        across = centred[:, others]
+        variances, directions = np.linalg.eigh((across * mass[core, None]).T @ across)
+        if variances[1] < CORE_WIDTH_RATIO * variances[0]:
             return None
+        lateral = others[int(np.argmax(np.abs(directions[:, 1])))]
     forward = next(axis for axis in others if axis != lateral)
     return np.eye(3)[[lateral, up, forward]]
 
@@ -224,15 +241,21 @@ def shared_frame(source_points: np.ndarray, source_mass: np.ndarray, target_poin
 
 
 def forward_sign(images: np.ndarray, target_points: np.ndarray, mass: np.ndarray, forward: np.ndarray,
-                 image_normals: np.ndarray | None = None, target_normals: np.ndarray | None = None) -> float:
+                 image_normals: np.ndarray | None = None, target_normals: np.ndarray | None = None,
+                 rows: np.ndarray | None = None) -> float:
     """Whether the target faces the way its images do along the ``forward`` axis: +1, −1, or 0 when the placement
     does not say.
 
     The vertex normals' forward components (:func:`weighted_cosine` ``ρ_n = Σ a n_t n_i / sqrt(Σ a n_t² Σ a n_i²)``,
     ``n_t`` the target's, ``n_i`` its images') decide when ``|ρ_n| ≥ SHARED_FORWARD_NORMAL_CORRELATION``, else the coordinates' weighted
     correlation ρ_f when ``|ρ_f| ≥ SHARED_FORWARD_CORRELATION``; two clear verdicts that disagree give 0. A mirror
-    image keeps both: it changes only lateral components.
+    image keeps both: it changes only lateral components. ``rows``: only these target vertices count (the torso,
+    :func:`shape_core`, whose front faces forward whatever the limbs do).
     """
+    if rows is not None:
+        images, target_points, mass = images[rows], target_points[rows], mass[rows]
+        if image_normals is not None and target_normals is not None:
+            image_normals, target_normals = image_normals[rows], target_normals[rows]
     rho = weighted_correlation(target_points @ forward, images @ forward, mass)
     by_points = float(np.sign(rho)) if abs(rho) >= SHARED_FORWARD_CORRELATION else 0.0
     if image_normals is None or target_normals is None:
@@ -245,17 +268,19 @@ def forward_sign(images: np.ndarray, target_points: np.ndarray, mass: np.ndarray
 
 
 def shared_turn(images: np.ndarray, target_points: np.ndarray, mass: np.ndarray, frame: np.ndarray,
-                image_normals: np.ndarray | None = None, target_normals: np.ndarray | None = None) -> np.ndarray | None:
+                image_normals: np.ndarray | None = None, target_normals: np.ndarray | None = None,
+                forward_rows: np.ndarray | None = None) -> np.ndarray | None:
     """The signs ``(s_u s_f, s_u, s_f)`` of the proper turn that keeps the frame's axes (the identity or a half
     turn about one of them) and best matches the target's up and forward directions to its images': ``s_u`` the
     sign of the up coordinates' weighted correlation ρ_u (:func:`weighted_correlation`), ``s_f``
-    :func:`forward_sign` (from the vertex normals when given). The lateral coordinate, the one a mirror image
-    changes, takes no part in the choice. None when the placement does not agree:
-    ``|ρ_u| < SHARED_UP_CORRELATION`` or no forward sign (the target turned about another angle, or lying)."""
+    :func:`forward_sign` (from the vertex normals when given, over the target vertices ``forward_rows`` when
+    given). The lateral coordinate, the one a mirror image changes, takes no part in the choice. None when the
+    placement does not agree: ``|ρ_u| < SHARED_UP_CORRELATION`` or no forward sign (the target turned about
+    another angle, or lying)."""
     rho_up = weighted_correlation(target_points @ frame[1], images @ frame[1], mass)
     if abs(rho_up) < SHARED_UP_CORRELATION:
         return None
-    s_f = forward_sign(images, target_points, mass, frame[2], image_normals, target_normals)
+    s_f = forward_sign(images, target_points, mass, frame[2], image_normals, target_normals, forward_rows)
     if not s_f:
         return None
     s_u = float(np.sign(rho_up))
