@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from dataclasses import replace
 
 import numpy as np
@@ -43,9 +42,7 @@ def run_sweep(poses: list[str], sweep: dict = SWEEP) -> list[dict]:
             settings = replace(Settings(output_rule="ib"), **{parameter: value})  # the basis alone: the identity would copy
             accuracy, error, seconds = [], [], []
             for pose, target in targets.items():
-                start = time.perf_counter()
                 result = transfer_groups(source, target, groups, settings, map_mode="identity")
-                elapsed = time.perf_counter() - start
                 stages = result.report["seconds"]
                 accuracy.append(label_accuracy(result.weights, labels, target.input_mass))
                 error.append(float(np.mean(relative_error(indicator, result.weights, target.input_mass))))

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
 import trimesh
 
 from ib_addon import InputError, Shape, transfer_groups
