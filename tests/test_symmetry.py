@@ -243,9 +243,7 @@ def test_a_twisted_or_turned_core_still_shows_the_scenes_axes():
     with the legs out in front) all get their axes right: up from the core's extent, not the whole body's."""
     body = makehuman.load_body()
     for pose, angle in (("torso_twist", 15.0), ("torso_twist", 20.0), ("walking", -15.0)):
-        posed = makehuman.pose_body(body, makehuman.POSES[pose])
-        centre = posed.mean(axis=0)
-        turned = (posed - centre) @ makehuman.rotation_matrix((0.0, 1.0, 0.0), angle).T + centre
+        turned = random_poses.turned_about_up(makehuman.pose_body(body, makehuman.POSES[pose]), angle)
         assert np.array_equal(scene_axes.shape_core_frame(Shape(turned, body.faces)), np.eye(3)), (pose, angle)
     for seed in range(7000, 7030):
         shape = Shape(random_poses.random_body(seed, turn=0.0), body.faces)

@@ -143,11 +143,10 @@ class LateralFrame:
 
 def lateral_frame(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
                   target_mass: np.ndarray, p2p: np.ndarray, normals: tuple[np.ndarray, np.ndarray] | None = None,
-                  cores: Callable[[], tuple] | None = None,
-                  target_core: Callable[[], np.ndarray] | None = None) -> LateralFrame:
+                  cores: Callable[[], tuple] | None = None, target_core: np.ndarray | None = None) -> LateralFrame:
     """The :class:`LateralFrame` of a map: the shared coordinate axes (:func:`.scene_axes.shared_frame` with the
     two posed bodies' ``cores``, :func:`.scene_axes.shared_turn` with the (source, target) vertex ``normals``
-    when given, its forward sign over the target vertices ``target_core()`` gives) place the target; else the
+    when given, its forward sign over the target vertices ``target_core`` when given) place the target; else the
     best proper rotation R (:func:`proper_rotation`, the fallback) does, about the source's symmetry normal n
     (``a = Rᵀ n``)."""
     images = source_points[p2p]
@@ -155,7 +154,7 @@ def lateral_frame(source_points: np.ndarray, source_mass: np.ndarray, target_poi
     frame, normal = found if found is not None else (None, symmetry_normal(source_points, source_mass))
     image_normals, target_normals = (None, None) if normals is None else (normals[0][p2p], normals[1])
     signs = None if frame is None else shared_turn(images, target_points, target_mass, frame, image_normals,
-                                                   target_normals, None if target_core is None else target_core())
+                                                   target_normals, target_core)
     if signs is not None:  # the symmetry normal's sign is arbitrary: measure the target along it too
         axis = signs[0] * np.sign(normal @ frame[0]) * frame[0]
     else:
@@ -167,8 +166,7 @@ def lateral_frame(source_points: np.ndarray, source_mass: np.ndarray, target_poi
 def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
                 target_mass: np.ndarray, target_faces: np.ndarray, p2p: np.ndarray,
                 normals: tuple[np.ndarray, np.ndarray] | None = None, cores: Callable[[], tuple] | None = None,
-                roots: tuple[np.ndarray, np.ndarray] | None = None,
-                target_core: Callable[[], np.ndarray] | None = None) -> SideCheck:
+                roots: tuple[np.ndarray, np.ndarray] | None = None, target_core: np.ndarray | None = None) -> SideCheck:
     """The placement's verdict on the map ``p2p`` (target active vertex → source active vertex).
 
     A target vertex and its image both clearly off the source's plane of
@@ -184,7 +182,7 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     which join the core near the groin, keep their points'. With shared
     axes the target is placed by :func:`.scene_axes.shared_turn`
     (``normals``: the (source, target) outward vertex normals, which decide
-    its forward sign, over the target's torso when ``target_core`` gives
+    its forward sign, over the target's torso when ``target_core`` names
     its vertices: limbs raised or stretched forward turn their normals and
     points with them; ``cores``: gives the two posed bodies'
     :func:`.scene_axes.core_frame`, asked for only when neither mesh is
@@ -276,7 +274,7 @@ def shape_sides(source, target, p2p: np.ndarray) -> SideCheck:
     normals = (shape_vertex_normals(source), shape_vertex_normals(target))
     return check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass, target.mesh.faces, p2p,
                        normals, lambda: (shape_core_frame(source), shape_core_frame(target)),
-                       (shape_limb_roots(source), shape_limb_roots(target)), lambda: shape_core_rows(target))
+                       (shape_limb_roots(source), shape_limb_roots(target)), shape_core_rows(target))
 
 
 def estimate_check(source, target, estimate) -> SideCheck | None:
