@@ -154,6 +154,7 @@ def run_transfer(args) -> None:
 
     clock = StageSeconds(from_process_start=True)  # the interpreter's start and imports are the stage "start"
     with clock.stage("load"):
+        from .blas_threads import blas_threads_for
         from .shape import Shape
         from .transfer import check_k, pulls_back_through_known_map, transfer_groups
 
@@ -166,22 +167,23 @@ def run_transfer(args) -> None:
         surface_options_from(args)  # checked before any work
         intrinsic_options_from(args)
     progress = progress_callback(args)
-    if takes_surface_transfer(args, source, target):  # no spectra needed
-        with clock.stage("map"):
-            estimate = estimate_for(args, source, target, settings.k, settings.target_k)
-    else:
-        check_k(source, settings.k, "source")
-        check_k(target, settings.target_k, "target")
-        with clock.stage("spectrum"):
-            spectra = [(source, source_spectrum_size(args, source, target, settings.k))]
-            if not pulls_back_through_known_map(source, target, settings, args.map):
-                spectra.append((target, settings.target_k))
-            prepare_spectra(spectra, args, progress)
-        with clock.stage("map"):
-            estimate = estimate_for(args, source, target, settings.k, settings.target_k)
-    result = transfer_groups(
-        source, target, groups, settings, map_estimate=estimate, progress=later_stages(progress), skin=skin
-    )
+    with blas_threads_for(source.vertex_count, target.vertex_count):  # the CLI's stages outside transfer_groups
+        if takes_surface_transfer(args, source, target):  # no spectra needed
+            with clock.stage("map"):
+                estimate = estimate_for(args, source, target, settings.k, settings.target_k)
+        else:
+            check_k(source, settings.k, "source")
+            check_k(target, settings.target_k, "target")
+            with clock.stage("spectrum"):
+                spectra = [(source, source_spectrum_size(args, source, target, settings.k))]
+                if not pulls_back_through_known_map(source, target, settings, args.map):
+                    spectra.append((target, settings.target_k))
+                prepare_spectra(spectra, args, progress)
+            with clock.stage("map"):
+                estimate = estimate_for(args, source, target, settings.k, settings.target_k)
+        result = transfer_groups(
+            source, target, groups, settings, map_estimate=estimate, progress=later_stages(progress), skin=skin
+        )
     if result.report.get("choice", {}).get("by") == "auto":
         print(f"map: {result.report['choice']['mode']}: {result.report['choice']['reason']}", file=sys.stderr)
     result.report.update({"source": args.source, "target": args.target})

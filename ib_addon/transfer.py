@@ -11,6 +11,7 @@ from typing import Callable, Mapping
 import numpy as np
 import scipy.sparse as sp
 
+from .blas_threads import sized_blas_threads
 from .correspondence import (
     MapEstimate,
     MapOptions,
@@ -262,6 +263,7 @@ def needs_spectra(map_mode: str) -> bool:
     return map_mode not in ("surface", "auto")
 
 
+@sized_blas_threads
 def transfer_groups(
     source: Shape,
     target: Shape,

@@ -49,13 +49,13 @@ PAIRS = [(line, platform) for line in build_extension.PYTHON_LINES for platform 
 
 
 @pytest.mark.parametrize(("line", "platform"), PAIRS, ids=[f"python{line.python}-{platform}" for line, platform in PAIRS])
-def test_every_python_line_and_platform_gets_one_scipy_and_trimesh(line, platform):
+def test_every_python_line_and_platform_gets_one_wheel_of_each_dependency(line, platform):
     names = [w.rsplit("/", 1)[-1] for w in MANIFEST["wheels"]]
     chosen = [
         n for n in names
         if platform in build_extension.platforms_of_wheel(n, MANIFEST["platforms"]) and build_extension.wheel_serves_line(n, line)
     ]
-    assert sorted(n.split("-")[0] for n in chosen) == ["scipy", "trimesh"]
+    assert sorted(n.split("-")[0] for n in chosen) == ["scipy", "threadpoolctl", "trimesh"]
     scipy_wheel = next(n for n in chosen if n.startswith("scipy-"))
     assert f"-{line.wheel_tag}-{line.wheel_tag}-" in scipy_wheel
 
@@ -118,7 +118,8 @@ def test_zip_validates_and_holds_only_the_package(installed):
     for required in ("blender_manifest.toml", "__init__.py", "operators/transfer.py", "panels/sidebar.py", "ib_addon/transfer.py"):
         assert required in names
     wheels = [n for n in names if n.startswith("wheels/")]
-    assert len(wheels) == 2 and any("manylinux" in w for w in wheels) and any("trimesh" in w for w in wheels)
+    assert len(wheels) == 3 and any("manylinux" in w for w in wheels)
+    assert any("trimesh" in w for w in wheels) and any("threadpoolctl" in w for w in wheels)
     for prefix in ("tests/", "tools/", "docs/", "data/", "ib_addon/bench/", "dist/"):
         assert not any(n.startswith(prefix) for n in names), prefix
     for name in ("Makefile", "pyproject.toml"):
@@ -131,7 +132,7 @@ def test_zip_installs_and_enables_with_its_wheels(installed):
     assert install["result"] == ["FINISHED"]
     assert install["enabled"]
     assert all(install["operators"])
-    wheels = {f"{name}-{bundled_version(name)}.dist-info" for name in ("scipy", "trimesh")}
+    wheels = {f"{name}-{bundled_version(name)}.dist-info" for name in ("scipy", "threadpoolctl", "trimesh")}
     assert wheels <= set(install["site_packages"]), install["site_packages"]
     assert "__init__.py" in install["files"] and not any(f.startswith("tests/") for f in install["files"])
 

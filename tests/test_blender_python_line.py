@@ -48,7 +48,7 @@ def test_the_extension_runs_on_its_own_wheels_and_blenders_numpy(installed, envi
     assert environment["enabled"]
     site = environment["site_packages"]
     assert site and site.startswith(str(installed.resources.resolve()))
-    for distribution in ("scipy", "trimesh"):
+    for distribution in ("scipy", "trimesh", "threadpoolctl"):
         version, path = environment[distribution]
         assert version == bundled_version(distribution), distribution
         assert path.startswith(site), (distribution, path)

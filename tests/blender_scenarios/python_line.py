@@ -37,7 +37,7 @@ def module_origin(name: str) -> list[str]:
 
 
 def scenario_environment() -> dict:
-    """The Blender, Python and numpy running, and where the enabled extension's scipy and trimesh come from."""
+    """The Blender, Python and numpy running, and where the enabled extension's scipy, trimesh and threadpoolctl come from."""
     bpy.ops.preferences.addon_enable(module=MODULE)
     site = user_site_packages()
     return {
@@ -47,6 +47,7 @@ def scenario_environment() -> dict:
         "numpy": module_origin("numpy"),
         "scipy": module_origin("scipy"),
         "trimesh": module_origin("trimesh"),
+        "threadpoolctl": module_origin("threadpoolctl"),
         "site_packages": str(site.resolve()) if site.is_dir() else None,
         "installed_wheels": sorted(p.name for p in site.glob("*.dist-info")) if site.is_dir() else [],
     }
