@@ -388,3 +388,29 @@ def test_swapped_lower_legs_are_caught_though_their_roots_lie_near_the_plane(pos
         on_plane = symmetry.check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass,
                                         target.mesh.faces, p2p, roots=tuple(roots))
         assert len(on_plane.regions) == 2, pose
+
+
+def test_tips_paired_across_the_plane_are_paired_again_on_their_side(posed_pairs):
+    """A first map with both arms on their twins pairs each hand tip with the other hand's. Under the shared
+    axes the crossed pairs take a source tip on their own side (the truth is the identity); a right map's
+    pairs stay as they are."""
+    from ib_addon.correspondence.landmarks import automatic_landmarks
+
+    source, targets, mirror, arms = posed_pairs
+    rest = source.mesh.vertices
+    height = np.ptp(rest[:, 1])
+    for pose in ("walking", "arms_up"):
+        target = targets[pose]
+        identity = np.arange(target.vertex_count)
+        right = automatic_landmarks(source, target, identity)
+        assert np.array_equal(placed.tips_on_their_side(source, target, right, symmetry.shape_sides(source, target, identity)), right)
+        p2p = np.where(arms, mirror, identity)
+        pairs = automatic_landmarks(source, target, p2p)
+        check = symmetry.shape_sides(source, target, p2p)
+        crossed = placed.crossed_pairs(check, pairs)
+        assert crossed.sum() == 2 and arms[pairs[crossed, 1]].all(), pose  # the two hands
+        repaired = placed.tips_on_their_side(source, target, pairs, check)
+        assert len(repaired) == len(pairs), pose
+        gap = np.linalg.norm(rest[repaired[:, 0]] - rest[repaired[:, 1]], axis=1)
+        assert gap.max() < 0.05 * height, (pose, gap)
+        assert not placed.crossed_pairs(check, repaired).any(), pose

@@ -31,13 +31,14 @@ from .landmarks import MIN_AUTOMATIC_LANDMARKS, automatic_landmarks, local_landm
 from .options import SWITCH_CHOICES, IntrinsicOptions, switched_on
 from .other_pieces import map_other_pieces
 from .pinned_tips import pinned_tips_map
+from .placed_sides import tips_on_their_side
 from .polish import polish_point_map
 from .proxies import proxy_map, uses_proxy
 from .quality import map_quality
 from .recovery import recovered_map
 from .reflections import repair_reflections
 from .refinement import zoomed_point_map
-from .symmetry import forward_settled
+from .symmetry import forward_settled, shape_sides
 
 
 def finished_map(
@@ -93,7 +94,12 @@ def one_way_map(
     them (on ``bench bodies``' base → boy_teen arms up the draft paired
     none, the finished map four: 0.829 with a quarter of the sides
     swapped, 0.964 with them; on its noisy scan the unsettled draft paired
-    left tips with right ones: 0.645, mirrored, against 0.956). The first map is not taken to the full
+    left tips with right ones: 0.645, mirrored, against 0.956). Tips that
+    the finished map pairs across the plane are paired again on their own
+    side under the meshes' shared axes (:func:`.placed_sides.tips_on_their_side`:
+    on random:8208 → random:8209 it swapped both arms and paired each hand
+    with the other, 0.610, warned; 0.958 with the hands paired on their
+    side). The first map is not taken to the full
     size, nor given its rounds at that size: the second
     estimate starts over from a small size and replaces it
     (docs/measurements.md: on the 7K and 13K pairs of ``bench bodies``, with
@@ -126,10 +132,11 @@ def landmarked_map(
     if automatic.shape[0] < MIN_AUTOMATIC_LANDMARKS:
         # a draft not settled, or pairing too few tips: the finished first map pairs them, as before the draft
         p2p, quality = finished_map(source, target, size, landmarks, options, draft, first)
-        automatic = automatic_landmarks(source, target, p2p)
+        check = shape_sides(source, target, p2p)
+        automatic = tips_on_their_side(source, target, automatic_landmarks(source, target, p2p), check)
         if automatic.shape[0] < MIN_AUTOMATIC_LANDMARKS:
             return p2p, replace(quality, automatic_landmarks=0)
-        settled = forward_settled(source, target, p2p, quality)
+        settled = forward_settled(source, target, p2p, quality, check)
     second = None if progress is None else (lambda stage, f: progress(f"{stage} (landmarks)", 0.5 + 0.5 * f))
     if settled:  # a new start would land where the first map is
         p2p, quality = pinned_tips_map(source, target, size, automatic, p2p, quality, options, second)

@@ -19,6 +19,9 @@ Inside the estimate, a draft whose parts the shared axes doubt has them
 matched again on their own side of the plane (:func:`rematched_sides`, used
 by :func:`.drafts.side_mended_draft`): its functional map is right, and
 the side restricts the nearest-neighbour search, with no reflection needed.
+A first map whose parts they doubt has the automatic landmarks' tips paired
+again on their side (:func:`tips_on_their_side`) before the second estimate
+pins them: a map that swapped both arms pairs each hand with the other.
 
 A right map is never doubted under shared axes (``tests/test_symmetry.py``:
 walking, sitting, arms up, waving and arms folded across the chest, as
@@ -31,13 +34,16 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from scipy.optimize import linear_sum_assignment
+from scipy.sparse.csgraph import dijkstra
+
 from ..maps import functional_map_from_p2p, nearest_neighbours, surface_patches
 from ..shape import Shape
 from ..zoomout import refine_at_size
 from .estimate import MapEstimate
 from .known import input_p2p
 from .side_warnings import reflection_map
-from .symmetry import SideCheck, estimate_check, shape_sides, detached_regions
+from .symmetry import LATERAL_SHARE, SideCheck, estimate_check, shape_sides, detached_regions
 
 #: Most full-resolution rounds after the swap (:func:`~ib_addon.zoomout.refine_at_size`).
 SWAP_REFINE_ROUNDS = 4
@@ -103,6 +109,56 @@ def rematched_sides(p2p: np.ndarray, check: SideCheck, regions: list[np.ndarray]
         if queries.size and candidates.size:
             rematched[queries] = candidates[nearest_neighbours(source_rows[candidates], target_rows[queries])]
     return rematched
+
+
+def crossed_pairs(check: SideCheck, pairs: np.ndarray) -> np.ndarray:
+    """Which landmark pairs (source, target) join tips on opposite sides of the plane: both tips clear of it
+    (beyond ``LATERAL_SHARE`` of the largest side value of each mesh) in the check's lateral coordinates, which
+    are the limbs' roots' where a limb has one (a hand counts on its shoulder's side)."""
+    source_side, target_side = check.source_lateral[pairs[:, 0]], check.target_lateral[pairs[:, 1]]
+    source_clear = np.abs(source_side) > LATERAL_SHARE * np.abs(check.source_lateral).max()
+    target_clear = np.abs(target_side) > LATERAL_SHARE * np.abs(check.target_lateral).max()
+    return source_clear & target_clear & (np.sign(source_side) != np.sign(target_side))
+
+
+def tips_on_their_side(source: Shape, target: Shape, pairs: np.ndarray, check: SideCheck) -> np.ndarray:
+    """Automatic landmark pairs (source, target tips) with the crossed ones (:func:`crossed_pairs`) paired again
+    on their own side, under the meshes' shared axes.
+
+    The crossed pairs' source tips are handed out again among their target tips: each target tip t takes a
+    source tip s on its own side of the plane, the assignment minimising
+    ``Σ_t Σ_k |d_N(t, t_k) / √|N| − d_M(s, s_k) / √|M||`` over the pairs (s_k, t_k) that are not crossed
+    (the anchors; d the edge-graph distance, |·| the area): twins, such as the two hands, are alike in their
+    distances to the head and the feet, and the side tells them apart. Without anchors, two crossed pairs
+    exchange their source tips. Unchanged when a crossed tip finds no partner on its side (the tips are not
+    twins swapped: leaving one out sent random:8220 → random:8221 below ``MIN_AUTOMATIC_LANDMARKS``, onto a
+    map mirrored as a whole), without shared axes, for a whole mirror image (the swap of
+    :func:`swap_by_placement` is for that) or when nothing is crossed.
+    """
+    if not check.shared_axes or check.whole_mirrored or pairs.shape[0] == 0 or check.source_lateral is None:
+        return pairs
+    crossed = crossed_pairs(check, pairs)
+    if not crossed.any():
+        return pairs
+    anchors, moved = pairs[~crossed], pairs[crossed]
+    source_sides = np.sign(check.source_lateral[moved[:, 0]])
+    target_sides = np.sign(check.target_lateral[moved[:, 1]])
+    wrong_side = target_sides[:, None] != source_sides[None, :]
+    if anchors.shape[0]:
+        d_m = dijkstra(source.graph, directed=False, indices=moved[:, 0])[:, anchors[:, 0]] / np.sqrt(source.mass.sum())
+        d_n = dijkstra(target.graph, directed=False, indices=moved[:, 1])[:, anchors[:, 1]] / np.sqrt(target.mass.sum())
+        cost = np.abs(d_n[:, None, :] - d_m[None, :, :]).sum(axis=2)
+    elif moved.shape[0] == 2:
+        cost = np.zeros((2, 2))
+    else:
+        return pairs
+    finite = ~wrong_side & np.isfinite(cost)
+    rows, columns = linear_sum_assignment(np.where(finite, cost, 1e12))
+    if rows.size < moved.shape[0] or not finite[rows, columns].all():
+        return pairs
+    repaired = np.stack([moved[columns, 0], moved[rows, 1]], axis=1)
+    together = np.concatenate([anchors, repaired]).astype(np.int64)
+    return together[np.argsort(together[:, 1], kind="stable")]
 
 
 def swap_by_placement(source: Shape, target: Shape, estimate: MapEstimate, k_source: int, k_target: int) -> MapEstimate:
