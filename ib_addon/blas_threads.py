@@ -4,7 +4,7 @@ On meshes of a few thousand vertices most products are small (a block of
 eight vectors against a few hundred, a map of 100 × 200), and OpenBLAS's
 threads cost more than they save: ``python -m bench bodies --speed-only``
 takes 3.6 / 4.0 s on its two 7K pairs with the default threads of a 2-core
-machine and 3.3 / 3.3 s with one, 5.3 s against 4.9 s on the 13K pair. On
+machine and 3.4 / 3.3 s with one, 5.3 s against 4.9 s on the 13K pair. On
 the 53K pair the threads win (18.0 s against 19.6 s), so jobs whose largest
 mesh has at least :data:`SINGLE_THREAD_BELOW` vertices keep them
 (docs/performance.md). The limit holds for the job only and is lifted after

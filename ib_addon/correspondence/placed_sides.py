@@ -33,7 +33,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-
 from scipy.optimize import linear_sum_assignment
 from scipy.sparse.csgraph import dijkstra
 
