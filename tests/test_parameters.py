@@ -15,6 +15,7 @@ import scipy.linalg
 from sklearn.linear_model import orthogonal_mp_gram
 
 from ib_addon import IndicatorBasis, Settings, Shape, estimate_map, relative_error, transfer_groups
+from ib_addon.blas_threads import sized_blas_threads
 from ib_addon.coding import mass_gram
 from conftest import geodesic_balls
 from shapes import star
@@ -168,6 +169,7 @@ def star_pair():
     return source, target, groups, order, maps
 
 
+@sized_blas_threads  # as transfer_groups runs them: BLAS's threads change the last bits of the products
 def paper_transfer_by_hand(source, target, groups, settings, estimate):
     """Alg. 1, eq. 8/9, eq. 11–12 and eq. 13 called one by one with ``settings``."""
     basis = IndicatorBasis.build(
