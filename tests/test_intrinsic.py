@@ -272,3 +272,39 @@ def test_the_draft_on_proxies_pairs_every_arm_tip_as_the_draft_on_the_shapes_doe
         assert settled and draft.candidate == "preserving" and draft.figures.orientation > 0.9
         assert automatic.shape[0] == 6  # every arm tip, each with the same arm's tip (one connectivity)
         assert np.array_equal(arm[automatic[:, 0]], arm[automatic[:, 1]]) and set(arm[automatic[:, 0]]) == set(range(6))
+
+
+def test_a_new_start_replaces_a_pinned_map_that_keeps_the_hands_on_the_forearms():
+    """Two random bodies in random poses (random:8434 → random:8435, the target's vertices shuffled): the draft
+    is settled, and refined with its tips pinned it kept both hands on their forearms (0.716 of the target in
+    the right part). The whole second estimate from a new start covers more of the source, and is taken."""
+    from bench import makehuman
+    from bench.body_pairs import make_pair
+
+    pair = make_pair("random", ("random", "8434"), ("random", "8435"), None, seed=17)
+    source, target = Shape(pair.source_vertices, pair.source_faces), Shape(pair.target_vertices, pair.target_faces)
+    estimate = estimate_map(source, target, 100, 100, "intrinsic")
+    quality = estimate.quality
+    assert quality.automatic_landmarks >= 3 and quality.second_estimate.startswith("full: it covers more")
+    right = pair.source_labels[estimate.p2p] == pair.target_labels
+    names = makehuman.part_names()
+    hands = np.isin(pair.target_labels, [names.index("hand.L"), names.index("hand.R")])
+    assert np.mean(right[hands]) > 0.9 and np.mean(right) > 0.95
+
+
+def test_a_hand_mapped_onto_its_forearm_leaves_its_tip_uncovered():
+    from scipy.spatial import cKDTree
+
+    from bench import makehuman
+    from ib_addon.correspondence.intrinsic import SPARSE_TIP_COVERAGE, least_tip_coverage
+
+    body = makehuman.load_body()
+    names, labels, _ = makehuman.body_part_segments(body)
+    shape = Shape(body.vertices, body.faces)
+    identity = np.arange(shape.vertex_count)
+    assert least_tip_coverage(shape, identity) > 0.95
+    hand = labels == names.index("hand.L")
+    forearm = np.flatnonzero(labels == names.index("forearm.L"))
+    slid = identity.copy()
+    slid[hand] = forearm[cKDTree(body.vertices[forearm]).query(body.vertices[hand])[1]]
+    assert least_tip_coverage(shape, slid) < SPARSE_TIP_COVERAGE

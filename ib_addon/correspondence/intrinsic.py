@@ -18,6 +18,7 @@ from dataclasses import replace
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra
 
 from ..errors import InputError
 from ..maps import functional_map_from_p2p
@@ -27,7 +28,8 @@ from .directions import DirectionChoice, better_direction
 from .drafts import DraftMap, draft_active_map, landmark_draft
 from .extrinsic_refinement import extrinsic_refined_map, refinement_spectrum_size
 from .estimate import MapEstimate, MapQuality, ProgressCallback
-from .landmarks import MIN_AUTOMATIC_LANDMARKS, automatic_landmarks, local_landmarks, validate_landmarks
+from .landmarks import (MIN_AUTOMATIC_LANDMARKS, automatic_landmarks, local_landmarks, shape_extremities,
+                        validate_landmarks)
 from .options import SWITCH_CHOICES, IntrinsicOptions, switched_on
 from .other_pieces import map_other_pieces
 from .pinned_tips import pinned_tips_map
@@ -138,12 +140,65 @@ def landmarked_map(
             return p2p, replace(quality, automatic_landmarks=0)
         settled = forward_settled(source, target, p2p, quality, check)
     second = None if progress is None else (lambda stage, f: progress(f"{stage} (landmarks)", 0.5 + 0.5 * f))
-    if settled:  # a new start would land where the first map is
-        p2p, quality = pinned_tips_map(source, target, size, automatic, p2p, quality, options, second)
+    if settled:
+        p2p, quality = pinned_or_new_start(source, target, size, automatic, p2p, quality, options, second)
     else:
         p2p, quality = intrinsic_active_map(source, target, size, automatic, options, second)
         quality = replace(quality, second_estimate="full")
     return p2p, replace(quality, automatic_landmarks=int(automatic.shape[0]))
+
+
+#: A pinned tips' map is checked against a new start when the neighbourhood of one of the source's tips (within
+#: half the tips' radius along the edges) is reached at less than this share of the map's coverage overall
+#: (:func:`least_tip_coverage`). On the maps of 9 pairs: 0.13–0.30 where a hand was kept on its forearm, 0.33–0.39
+#: for the weakest right ones, 0.70 and more on the 7K speed pair of ``bench bodies`` (docs/measurements.md).
+SPARSE_TIP_COVERAGE = 0.4
+
+#: The whole second estimate replaces the pinned tips' map when its coverage is higher by more than this
+#: (:func:`pinned_or_new_start`). On 56 pairs of random and posed bodies, the three where the pinned map slid a
+#: hand onto its forearm had the whole estimate ahead by 0.013–0.029 (0.821 → 0.934, 0.829 → 0.962,
+#: 0.709 → 0.970), and a fourth ahead by 0.045 (0.894 → 0.968); a lead of 0.011 or less went either way by
+#: at most 0.006 (docs/measurements.md).
+NEW_START_COVERAGE_LEAD = 0.01
+
+
+def least_tip_coverage(source: Shape, p2p: np.ndarray) -> float:
+    """``min_s a(B_s ∩ π(N)) / a(B_s) / c``: the smallest share of a source tip's neighbourhood B_s (the vertices
+    within half the tips' radius of the tip s along the edges, :func:`.landmarks.shape_extremities`) that the point
+    map reaches, over its coverage c of the whole source (:func:`.quality.coverage`); a the lumped area. 1 without
+    tips."""
+    tips, radius = shape_extremities(source)
+    if tips.size == 0:
+        return 1.0
+    reached = np.zeros(source.vertex_count, dtype=bool)
+    reached[np.unique(p2p)] = True
+    overall = source.mass[reached].sum() / source.mass.sum()
+    within = np.isfinite(dijkstra(source.graph, directed=False, indices=tips, limit=0.5 * radius))
+    shares = (within * (source.mass * reached)).sum(axis=1) / (within * source.mass).sum(axis=1)
+    return float(shares.min() / overall) if overall > 0 else 0.0
+
+
+def pinned_or_new_start(
+    source: Shape, target: Shape, size: int, automatic: np.ndarray, first: np.ndarray, first_quality: MapQuality,
+    options: IntrinsicOptions, progress: ProgressCallback | None = None,
+) -> tuple[np.ndarray, MapQuality]:
+    """The second estimate of a settled first map: the first map refined with its tips pinned
+    (:func:`.pinned_tips.pinned_tips_map`), unless it reaches little of a source tip's neighbourhood
+    (:func:`least_tip_coverage` below ``SPARSE_TIP_COVERAGE``) and a whole estimate from a new start with the
+    same landmarks (:func:`intrinsic_active_map`) covers clearly more of the source (``coverage`` of
+    :func:`map_quality` ahead by more than ``NEW_START_COVERAGE_LEAD``).
+
+    The pinned map's searches start from the first map's matches, so a part the first map put in the wrong
+    place can stay there: a hand mapped onto its own forearm, its tip pinned right but the rest of it not.
+    Such a map leaves the source's hand uncovered, which the new start covers.
+    """
+    pinned, pinned_quality = pinned_tips_map(source, target, size, automatic, first, first_quality, options, progress)
+    if least_tip_coverage(source, pinned) >= SPARSE_TIP_COVERAGE:
+        return pinned, pinned_quality
+    fresh, fresh_quality = intrinsic_active_map(source, target, size, automatic, options, progress)
+    if fresh_quality.coverage > pinned_quality.coverage + NEW_START_COVERAGE_LEAD:
+        return fresh, replace(fresh_quality, second_estimate="full: it covers more than the pinned tips' map")
+    return pinned, pinned_quality
 
 
 def intrinsic_map(

@@ -16,6 +16,11 @@ map after ZoomOut is searched about its matches.
 Measured on the 7K pair of ``bench bodies`` (docs/bodies.md): without a
 second estimate 0.899 of the vertices in the right part, with the whole
 second estimate 0.922, with this one 0.920.
+
+Searched from the first map's matches, a part that the first map put in
+the wrong place can stay there (between two random bodies, a hand on its
+own forearm): :func:`.intrinsic.pinned_or_new_start` also makes the whole
+estimate and takes it when it covers clearly more of the source.
 """
 
 from __future__ import annotations
