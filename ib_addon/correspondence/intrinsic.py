@@ -155,10 +155,11 @@ def landmarked_map(
 SPARSE_TIP_COVERAGE = 0.4
 
 #: The whole second estimate replaces the pinned tips' map when its coverage is higher by more than this
-#: (:func:`pinned_or_new_start`). On 56 pairs of random and posed bodies, the three where the pinned map slid a
-#: hand onto its forearm had the whole estimate ahead by 0.013–0.029 (0.821 → 0.934, 0.829 → 0.962,
-#: 0.709 → 0.970), and a fourth ahead by 0.045 (0.894 → 0.968); a lead of 0.011 or less went either way by
-#: at most 0.006 (docs/measurements.md).
+#: (:func:`pinned_or_new_start`). Both made on the 41 settled maps of 40 pairs of random and posed bodies (the
+#: point maps' share of target vertices in the right part): the three where the pinned map slid a hand onto
+#: its forearm had the whole estimate ahead by 0.013–0.029 (0.821 → 0.934, 0.829 → 0.962, 0.709 → 0.970), and a
+#: fourth ahead by 0.045 (0.894 → 0.968); a lead of 0.011 or less went either way by at most 0.006
+#: (docs/measurements.md).
 NEW_START_COVERAGE_LEAD = 0.01
 
 
