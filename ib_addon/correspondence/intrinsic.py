@@ -36,7 +36,7 @@ from .pinned_tips import pinned_tips_map
 from .placed_sides import tips_on_their_side
 from .polish import polish_point_map
 from .proxies import proxy_map, uses_proxy
-from .quality import map_quality
+from .quality import coverage, map_quality
 from .recovery import recovered_map
 from .reflections import repair_reflections
 from .refinement import zoomed_point_map
@@ -172,8 +172,8 @@ def least_tip_coverage(source: Shape, p2p: np.ndarray) -> float:
     if tips.size == 0:
         return 1.0
     reached = np.zeros(source.vertex_count, dtype=bool)
-    reached[np.unique(p2p)] = True
-    overall = source.mass[reached].sum() / source.mass.sum()
+    reached[p2p] = True
+    overall = coverage(p2p, source.mass)
     within = np.isfinite(dijkstra(source.graph, directed=False, indices=tips, limit=0.5 * radius))
     shares = (within * (source.mass * reached)).sum(axis=1) / (within * source.mass).sum(axis=1)
     return float(shares.min() / overall) if overall > 0 else 0.0
