@@ -33,7 +33,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 from scipy.sparse.csgraph import dijkstra
 
 from ..maps import functional_map_from_p2p, nearest_neighbours, surface_patches
@@ -151,6 +150,8 @@ def tips_on_their_side(source: Shape, target: Shape, pairs: np.ndarray, check: S
         cost = np.zeros((2, 2))
     else:
         return pairs
+    from scipy.optimize import linear_sum_assignment  # here: importing scipy.optimize is a tenth of the command line's start
+
     finite = ~wrong_side & np.isfinite(cost)
     rows, columns = linear_sum_assignment(np.where(finite, cost, 1e12))
     if rows.size < moved.shape[0] or not finite[rows, columns].all():
