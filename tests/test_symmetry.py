@@ -414,3 +414,24 @@ def test_tips_paired_across_the_plane_are_paired_again_on_their_side(posed_pairs
         gap = np.linalg.norm(rest[repaired[:, 0]] - rest[repaired[:, 1]], axis=1)
         assert gap.max() < 0.05 * height, (pose, gap)
         assert not placed.crossed_pairs(check, repaired).any(), pose
+
+
+def test_a_torso_tells_a_right_map_of_posed_bodies_from_its_mirror_image():
+    """Random bodies in other poses, the target turned a quarter about up (no shared axes): the whole bodies'
+    handedness of the true map is negative on both pairs (−0.036 and −0.008), the torsos' clearly positive, and
+    no part of the right map is doubted; the mirror image is caught as a whole."""
+    from bench.body_pairs import RANDOM_TURN
+
+    body = makehuman.load_body()
+    mirror = cKDTree(body.vertices).query(body.vertices * [-1.0, 1.0, 1.0])[1]
+    turn = makehuman.rotation_matrix((0, 1, 0), 90.0)
+    for seed in (8428, 8432):
+        source = Shape(random_poses.random_body(seed, RANDOM_TURN), body.faces)
+        target = Shape(random_poses.random_body(seed + 1, RANDOM_TURN) @ turn.T, body.faces)
+        identity = np.arange(target.vertex_count)
+        assert symmetry.handedness(source.mesh.vertices, target.mesh.vertices, target.mass) < 0, seed
+        right = symmetry.shape_sides(source, target, identity)
+        assert not right.shared_axes and right.decided and right.handedness > 0.03, seed
+        assert not right.suspect, seed
+        mirrored = symmetry.shape_sides(source, target, mirror)
+        assert mirrored.whole_mirrored and mirrored.handedness < -0.03, seed

@@ -15,11 +15,14 @@ the handedness of the placement, and a mirrored one reverses it.
   mirror image ``det M < 0``. The margin is the smallest singular value
   over their sum, ``h = sign(det M) σ₃ / (σ₁ + σ₂ + σ₃)``: the Kabsch fits
   with and without a reflection differ by ``2 σ₃``, so |h| says how much
-  the better of the two wins by.
+  the better of the two wins by. It is read over the target's torso
+  (:func:`.scene_axes.shape_core`) and its images: limbs in other poses
+  fit neither a proper motion nor a reflection, the torso keeps its shape.
 - **Parts** (:func:`check_sides`): the target placed in the source's frame,
   by the scene's shared axes when the meshes agree on them
   (:mod:`.scene_axes`: read from whichever mesh is symmetric, else from
-  two posed bodies' cores), else by the best proper rotation (Kabsch); each
+  two posed bodies' cores), else by the best proper rotation (Kabsch) of
+  the torsos, about the source torso's plane of symmetry; each
   vertex's side against its image's, a vertex counting by its limb's root
   on the body's core (:func:`limb_roots`: a hand folded across the chest
   keeps its shoulder's side); connected target regions where both are
@@ -67,10 +70,11 @@ DETACHED_GAP = 0.1
 class SideCheck:
     """What the placement says of a map's sides.
 
-    ``handedness``: h of :func:`handedness`; ``decided``: the axes are shared or |h| ≥ ``PLACEMENT_MARGIN``;
+    ``handedness``: h of :func:`handedness` (over the target's torso and its images when it is known,
+    :func:`check_sides`); ``decided``: the axes are shared or |h| ≥ ``PLACEMENT_MARGIN``;
     ``shared_axes``: the meshes as placed share their coordinate axes (:func:`.scene_axes.shared_turn`);
-    ``whole_mirrored``: decided and h < 0; ``regions``: target (active) vertex sets whose side
-    disagrees with their images'; ``mirrored_share``: their share of the target's area;
+    ``whole_mirrored``: most of the off-plane area disagrees, or, without shared axes, decided and h < 0;
+    ``regions``: target (active) vertex sets whose side disagrees with their images'; ``mirrored_share``: their share of the target's area;
     ``source_lateral`` and ``target_lateral``: every source and target vertex's lateral coordinate in the
     source's frame (:class:`LateralFrame`; of its root with roots, :func:`check_sides`), whose sign is the
     side of the plane it counts on; ``half_width``: the source's largest lateral coordinate.
@@ -143,22 +147,32 @@ class LateralFrame:
 
 def lateral_frame(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
                   target_mass: np.ndarray, p2p: np.ndarray, normals: tuple[np.ndarray, np.ndarray] | None = None,
-                  cores: Callable[[], tuple] | None = None, target_core: np.ndarray | None = None) -> LateralFrame:
+                  cores: Callable[[], tuple] | None = None, target_core: np.ndarray | None = None,
+                  source_core: np.ndarray | None = None) -> LateralFrame:
     """The :class:`LateralFrame` of a map: the shared coordinate axes (:func:`.scene_axes.shared_frame` with the
     two posed bodies' ``cores``, :func:`.scene_axes.shared_turn` with the (source, target) vertex ``normals``
     when given, its forward sign over the target vertices ``target_core`` when given) place the target; else the
     best proper rotation R (:func:`proper_rotation`, the fallback) does, about the source's symmetry normal n
-    (``a = Rᵀ n``)."""
+    (``a = Rᵀ n``). The fallback reads both off the torsos when ``target_core`` and ``source_core`` (vertex
+    indices, :func:`.scene_axes.shape_core_rows`) are given: R fitted on the target's torso and its images, n the
+    normal of the source torso's plane of symmetry. A body in another pose fits no rotation as a whole, and a
+    posed body's plane of symmetry as a whole can be any of its principal planes (on random:8432 → random:8433,
+    whose poses differ, the whole source's normal lay 89° from its torso's)."""
     images = source_points[p2p]
     found = shared_frame(source_points, source_mass, target_points, target_mass, cores)
-    frame, normal = found if found is not None else (None, symmetry_normal(source_points, source_mass))
+    if found is not None:
+        frame, normal = found
+    else:
+        rows = slice(None) if source_core is None or len(source_core) < 4 else source_core
+        frame, normal = None, symmetry_normal(source_points[rows], source_mass[rows])
     image_normals, target_normals = (None, None) if normals is None else (normals[0][p2p], normals[1])
     signs = None if frame is None else shared_turn(images, target_points, target_mass, frame, image_normals,
                                                    target_normals, target_core)
     if signs is not None:  # the symmetry normal's sign is arbitrary: measure the target along it too
         axis = signs[0] * np.sign(normal @ frame[0]) * frame[0]
     else:
-        axis = proper_rotation(images, target_points, target_mass).T @ normal
+        rows = slice(None) if target_core is None or len(target_core) < 4 else target_core
+        axis = proper_rotation(images[rows], target_points[rows], target_mass[rows]).T @ normal
     return LateralFrame(weighted_centre(source_points, source_mass), normal,
                         weighted_centre(target_points, target_mass), axis, signs is not None)
 
@@ -166,7 +180,8 @@ def lateral_frame(source_points: np.ndarray, source_mass: np.ndarray, target_poi
 def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
                 target_mass: np.ndarray, target_faces: np.ndarray, p2p: np.ndarray,
                 normals: tuple[np.ndarray, np.ndarray] | None = None, cores: Callable[[], tuple] | None = None,
-                roots: tuple[np.ndarray, np.ndarray] | None = None, target_core: np.ndarray | None = None) -> SideCheck:
+                roots: tuple[np.ndarray, np.ndarray] | None = None, target_core: np.ndarray | None = None,
+                source_core: np.ndarray | None = None) -> SideCheck:
     """The placement's verdict on the map ``p2p`` (target active vertex → source active vertex).
 
     A target vertex and its image both clearly off the source's plane of
@@ -187,11 +202,24 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     points with them; ``cores``: gives the two posed bodies'
     :func:`.scene_axes.core_frame`, asked for only when neither mesh is
     symmetric); without, by the best proper rotation, under which a whole
-    mirror image looks turned half a revolution: then a clearly negative
-    :func:`handedness` says it.
+    mirror image looks turned half a revolution: then the handedness says
+    it. With ``target_core`` the handedness is the torso's (its vertices
+    and their images), and says it whatever the regions: limbs in other
+    poses blur a whole body's, the torso keeps its shape. Over the true
+    maps of 90 pairs of bodies in other poses (``python -m bench
+    side_check``: 50 of random bodies and poses, 40 of subjects and poses
+    drawn at random), the whole bodies' h was below ``PLACEMENT_MARGIN``
+    for 8 right maps and above zero for 14 mirror images; the torsos' was
+    at least +0.065 for every right map and at most −0.061 for every
+    mirror image. ``source_core``: the source's torso (vertex
+    indices), on which the fallback reads the source's plane of symmetry
+    (:func:`lateral_frame`).
     """
-    h = handedness(source_points[p2p], target_points, target_mass)
-    frame = lateral_frame(source_points, source_mass, target_points, target_mass, p2p, normals, cores, target_core)
+    torso = None if target_core is None or len(target_core) < 4 else target_core
+    rows = slice(None) if torso is None else torso
+    h = handedness(source_points[p2p[rows]], target_points[rows], target_mass[rows])
+    frame = lateral_frame(source_points, source_mass, target_points, target_mass, p2p, normals, cores, target_core,
+                          source_core)
     source_lateral, target_lateral = frame.source(source_points), frame.target(target_points)
     half_width = float(np.abs(source_lateral).max())
     source_side, target_side = source_lateral, target_lateral
@@ -212,7 +240,10 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     disagreeing = target_mass[flags].sum() / off_area if off_area > 0 else 0.0
     shared = frame.shared
     decided = shared or abs(h) >= PLACEMENT_MARGIN
-    whole = disagreeing > 0.5 or (not regions and not shared and abs(h) >= PLACEMENT_MARGIN and h < 0)
+    if torso is None:
+        whole = disagreeing > 0.5 or (not regions and not shared and decided and h < 0)
+    else:  # the torso's handedness tells a whole mirror image, which the rotation's frame cannot
+        whole = disagreeing > 0.5 or (not shared and decided and h < 0)
     share = 1.0 if whole else float(sum(target_mass[r].sum() for r in regions) / target_mass.sum())
     return SideCheck(h, decided, bool(whole), [] if whole else regions, share, shared, source_side, target_side,
                      half_width)
@@ -269,12 +300,13 @@ def detached_regions(check: SideCheck, p2p: np.ndarray, source_points: np.ndarra
 
 def shape_sides(source, target, p2p: np.ndarray) -> SideCheck:
     """:func:`check_sides` of a point map over two shapes' active vertices, with their outward vertex normals,
-    their :func:`.scene_axes.shape_core_frame`, their limbs' roots (:func:`shape_limb_roots`) and the target's
-    core (:func:`.scene_axes.shape_core`)."""
+    their :func:`.scene_axes.shape_core_frame`, their limbs' roots (:func:`shape_limb_roots`) and their cores
+    (:func:`.scene_axes.shape_core`)."""
     normals = (shape_vertex_normals(source), shape_vertex_normals(target))
     return check_sides(source.mesh.vertices, source.mass, target.mesh.vertices, target.mass, target.mesh.faces, p2p,
                        normals, lambda: (shape_core_frame(source), shape_core_frame(target)),
-                       (shape_limb_roots(source), shape_limb_roots(target)), shape_core_rows(target))
+                       (shape_limb_roots(source), shape_limb_roots(target)), shape_core_rows(target),
+                       shape_core_rows(source))
 
 
 def estimate_check(source, target, estimate) -> SideCheck | None:
