@@ -74,7 +74,8 @@ class SideCheck:
     :func:`check_sides`); ``decided``: the axes are shared or |h| ≥ ``PLACEMENT_MARGIN``;
     ``shared_axes``: the meshes as placed share their coordinate axes (:func:`.scene_axes.shared_turn`);
     ``whole_mirrored``: most of the off-plane area disagrees, or, without shared axes, decided and h < 0;
-    ``regions``: target (active) vertex sets whose side disagrees with their images'; ``mirrored_share``: their share of the target's area;
+    ``regions``: target (active) vertex sets whose side disagrees with their images'; ``mirrored_share``: their
+    share of the target's area;
     ``source_lateral`` and ``target_lateral``: every source and target vertex's lateral coordinate in the
     source's frame (:class:`LateralFrame`; of its root with roots, :func:`check_sides`), whose sign is the
     side of the plane it counts on; ``half_width``: the source's largest lateral coordinate.
@@ -145,6 +146,12 @@ class LateralFrame:
         return (points - self.target_centre) @ self.target_axis
 
 
+def torso_rows(core: np.ndarray | None):
+    """The rows a torso's figures are read on: the core's vertex indices, or every row without a core (or one of
+    fewer than four vertices)."""
+    return slice(None) if core is None or len(core) < 4 else core
+
+
 def lateral_frame(source_points: np.ndarray, source_mass: np.ndarray, target_points: np.ndarray,
                   target_mass: np.ndarray, p2p: np.ndarray, normals: tuple[np.ndarray, np.ndarray] | None = None,
                   cores: Callable[[], tuple] | None = None, target_core: np.ndarray | None = None,
@@ -163,7 +170,7 @@ def lateral_frame(source_points: np.ndarray, source_mass: np.ndarray, target_poi
     if found is not None:
         frame, normal = found
     else:
-        rows = slice(None) if source_core is None or len(source_core) < 4 else source_core
+        rows = torso_rows(source_core)
         frame, normal = None, symmetry_normal(source_points[rows], source_mass[rows])
     image_normals, target_normals = (None, None) if normals is None else (normals[0][p2p], normals[1])
     signs = None if frame is None else shared_turn(images, target_points, target_mass, frame, image_normals,
@@ -171,7 +178,7 @@ def lateral_frame(source_points: np.ndarray, source_mass: np.ndarray, target_poi
     if signs is not None:  # the symmetry normal's sign is arbitrary: measure the target along it too
         axis = signs[0] * np.sign(normal @ frame[0]) * frame[0]
     else:
-        rows = slice(None) if target_core is None or len(target_core) < 4 else target_core
+        rows = torso_rows(target_core)
         axis = proper_rotation(images[rows], target_points[rows], target_mass[rows]).T @ normal
     return LateralFrame(weighted_centre(source_points, source_mass), normal,
                         weighted_centre(target_points, target_mass), axis, signs is not None)
@@ -215,8 +222,7 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     indices), on which the fallback reads the source's plane of symmetry
     (:func:`lateral_frame`).
     """
-    torso = None if target_core is None or len(target_core) < 4 else target_core
-    rows = slice(None) if torso is None else torso
+    rows = torso_rows(target_core)
     h = handedness(source_points[p2p[rows]], target_points[rows], target_mass[rows])
     frame = lateral_frame(source_points, source_mass, target_points, target_mass, p2p, normals, cores, target_core,
                           source_core)
@@ -240,10 +246,11 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     disagreeing = target_mass[flags].sum() / off_area if off_area > 0 else 0.0
     shared = frame.shared
     decided = shared or abs(h) >= PLACEMENT_MARGIN
-    if torso is None:
-        whole = disagreeing > 0.5 or (not regions and not shared and decided and h < 0)
-    else:  # the torso's handedness tells a whole mirror image, which the rotation's frame cannot
+    with_torso = not isinstance(rows, slice)
+    if with_torso:  # the torso's handedness tells a whole mirror image, which the rotation's frame cannot
         whole = disagreeing > 0.5 or (not shared and decided and h < 0)
+    else:  # the whole bodies' h is weaker: regions found take precedence
+        whole = disagreeing > 0.5 or (not regions and not shared and decided and h < 0)
     share = 1.0 if whole else float(sum(target_mass[r].sum() for r in regions) / target_mass.sum())
     return SideCheck(h, decided, bool(whole), [] if whole else regions, share, shared, source_side, target_side,
                      half_width)
