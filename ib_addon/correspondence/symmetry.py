@@ -146,7 +146,7 @@ class LateralFrame:
         return (points - self.target_centre) @ self.target_axis
 
 
-def torso_rows(core: np.ndarray | None):
+def torso_rows(core: np.ndarray | None) -> slice | np.ndarray:
     """The rows a torso's figures are read on: the core's vertex indices, or every row without a core (or one of
     fewer than four vertices)."""
     return slice(None) if core is None or len(core) < 4 else core
