@@ -416,14 +416,14 @@ def test_tips_paired_across_the_plane_are_paired_again_on_their_side(posed_pairs
         assert not placed.crossed_pairs(check, repaired).any(), pose
 
 
-def test_a_torso_tells_a_right_map_of_posed_bodies_from_its_mirror_image():
+def test_a_torso_tells_a_right_map_of_posed_bodies_from_its_mirror_image(posed_pairs):
     """Random bodies in other poses, the target turned a quarter about up (no shared axes): the whole bodies'
     handedness of the true map is negative on both pairs (−0.036 and −0.008), the torsos' clearly positive, and
     no part of the right map is doubted; the mirror image is caught as a whole."""
     from bench.body_pairs import RANDOM_TURN
 
+    _, _, mirror, _ = posed_pairs  # each vertex's twin, the same in every body of this connectivity
     body = makehuman.load_body()
-    mirror = cKDTree(body.vertices).query(body.vertices * [-1.0, 1.0, 1.0])[1]
     turn = makehuman.rotation_matrix((0, 1, 0), 90.0)
     for seed in (8428, 8432):
         source = Shape(random_poses.random_body(seed, RANDOM_TURN), body.faces)
