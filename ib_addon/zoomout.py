@@ -104,12 +104,17 @@ def zoomout(
     if descending:
         candidates = np.arange(source_eigenvectors.shape[0])
     p2p = None if not descending else np.asarray(start)
+    # the rows each step reads, gathered once (all source rows when descending: a view)
+    source_basis = source_eigenvectors[:, :final_size] if descending else source_eigenvectors[candidates, :final_size]
+    target_basis = target_eigenvectors[rows, :final_size]
+    if features is not None:
+        source_features, target_features = features[0][candidates], features[1][rows]
     for number, size in enumerate(sizes(k, final_size, step)[1:] + [None]):
-        points = source_eigenvectors[candidates, :k] @ current.T
-        queries = target_eigenvectors[rows, :k]
+        points = source_basis[:, :k] @ current.T
+        queries = target_basis[:, :k]
         if features is not None:
-            points = np.hstack([points, features[0][candidates]])
-            queries = np.hstack([queries, features[1][rows]])
+            points = np.hstack([points, source_features])
+            queries = np.hstack([queries, target_features])
         if descending:
             p2p = patches.descend(points, queries, p2p, jumps=number == 0)
         else:
@@ -118,7 +123,7 @@ def zoomout(
             p2p[fixed[0]] = fixed[1]
         if size is None:
             break
-        current = fit_map(target_eigenvectors[rows, :size], weights, source_eigenvectors[p2p, :size])
+        current = fit_map(target_basis[:, :size], weights, source_eigenvectors[p2p, :size])
         k = size
     return current, p2p
 
