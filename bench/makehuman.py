@@ -92,12 +92,12 @@ class Body:
         return self.bone_names.index(name)
 
 
-def _read_json(name: str) -> dict:
+def read_json(name: str) -> dict:
     with open(DATA_DIR / name, encoding="utf-8") as handle:
         return json.load(handle)
 
 
-def _joint_position(spec: dict, vertices: np.ndarray, groups: dict) -> np.ndarray:
+def joint_position(spec: dict, vertices: np.ndarray, groups: dict) -> np.ndarray:
     """Position of a bone end given by its ``rig.default.json`` strategy."""
     strategy = spec["strategy"]
     if strategy == "CUBE":
@@ -131,15 +131,15 @@ def load_body() -> Body:
     """Load the body, its skin weights and rig from ``data/makehuman`` (cached)."""
     all_vertices, triangles = read_obj(DATA_DIR / "base.obj")
     faces = triangles[(triangles < N_BODY_VERTICES).all(axis=1)]
-    groups = _read_json("basemesh_vertex_groups.json")
-    rig = _read_json("rig.default.json")
+    groups = read_json("basemesh_vertex_groups.json")
+    rig = read_json("rig.default.json")
     bone_names = tuple(rig)
     parents = np.array(
         [bone_names.index(rig[b]["parent"]) if rig[b]["parent"] else -1 for b in bone_names]
     )
-    heads = np.array([_joint_position(rig[b]["head"], all_vertices, groups) for b in bone_names])
-    tails = np.array([_joint_position(rig[b]["tail"], all_vertices, groups) for b in bone_names])
-    weights = _weight_matrix(_read_json("weights.default.json")["weights"], bone_names)
+    heads = np.array([joint_position(rig[b]["head"], all_vertices, groups) for b in bone_names])
+    tails = np.array([joint_position(rig[b]["tail"], all_vertices, groups) for b in bone_names])
+    weights = _weight_matrix(read_json("weights.default.json")["weights"], bone_names)
     return Body(
         vertices=_read_only(all_vertices[:N_BODY_VERTICES] * DECIMETRE),
         faces=_read_only(faces),
@@ -224,14 +224,14 @@ def pose_body(body: Body, rotations: dict) -> np.ndarray:
 # Pose library
 # --------------------------------------------------------------------------
 
-_X, _Y, _Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
+AXIS_X, AXIS_Y, AXIS_Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
 # Left elbow hinge: normal of the plane of the rest upper arm and forearm
 # (the rest elbow is already bent 47 degrees); positive angles bend further.
-_ELBOW_L = (-0.761, -0.632, 0.149)
+ELBOW_HINGE_L = (-0.761, -0.632, 0.149)
 _MIRROR_X = np.diag([-1.0, 1.0, 1.0])
 
 
-def _turns(*pairs: tuple[tuple[float, float, float], float]) -> np.ndarray:
+def turns(*pairs: tuple[tuple[float, float, float], float]) -> np.ndarray:
     """Rotation matrix applying ``(axis, angle_deg)`` pairs in the given order."""
     matrix = np.eye(3)
     for axis, angle_deg in pairs:
@@ -239,7 +239,7 @@ def _turns(*pairs: tuple[tuple[float, float, float], float]) -> np.ndarray:
     return matrix
 
 
-def _mirrored(rotations: dict) -> dict:
+def mirrored(rotations: dict) -> dict:
     """The same rotations applied to the other side (mirror in the X = 0 plane)."""
     swap = {".L": ".R", ".R": ".L"}
     return {
@@ -250,88 +250,88 @@ def _mirrored(rotations: dict) -> dict:
 
 def _symmetric(left: dict) -> dict:
     """Left-side rotations plus their mirror image on the right side."""
-    return {**left, **_mirrored(left)}
+    return {**left, **mirrored(left)}
 
 
-def _spread(bones: tuple[str, ...], axis, total_deg: float) -> dict:
+def spread(bones: tuple[str, ...], axis, total_deg: float) -> dict:
     """Rotate a chain of bones about one axis, sharing ``total_deg`` evenly."""
-    return {name: _turns((axis, total_deg / len(bones))) for name in bones}
+    return {name: turns((axis, total_deg / len(bones))) for name in bones}
 
 
-_SPINE = ("spine05", "spine04", "spine03", "spine02", "spine01")
-_NECK = ("neck01", "neck02", "neck03", "head")
-_ARM_DOWN_L = (_Z, -35.0)
+SPINE_BONES = ("spine05", "spine04", "spine03", "spine02", "spine01")
+NECK_BONES = ("neck01", "neck02", "neck03", "head")
+_ARM_DOWN_L = (AXIS_Z, -35.0)
 
 POSES: dict[str, dict[str, np.ndarray]] = {
-    "arms_down": _symmetric({"upperarm01.L": _turns(_ARM_DOWN_L)}),
+    "arms_down": _symmetric({"upperarm01.L": turns(_ARM_DOWN_L)}),
     "t_pose": _symmetric(
         {
-            "upperarm01.L": _turns((_Z, 50.0)),
-            "lowerarm01.L": _turns((_ELBOW_L, -40.0)),
+            "upperarm01.L": turns((AXIS_Z, 50.0)),
+            "lowerarm01.L": turns((ELBOW_HINGE_L, -40.0)),
         }
     ),
     "arms_up": _symmetric(
         {
-            "clavicle.L": _turns((_Z, 20.0)),
-            "upperarm01.L": _turns((_Z, 95.0)),
-            "lowerarm01.L": _turns((_ELBOW_L, -35.0)),
+            "clavicle.L": turns((AXIS_Z, 20.0)),
+            "upperarm01.L": turns((AXIS_Z, 95.0)),
+            "lowerarm01.L": turns((ELBOW_HINGE_L, -35.0)),
         }
     ),
     "arms_forward": _symmetric(
         {
-            "upperarm01.L": _turns(_ARM_DOWN_L, (_X, -80.0)),
-            "lowerarm01.L": _turns((_ELBOW_L, -40.0)),
+            "upperarm01.L": turns(_ARM_DOWN_L, (AXIS_X, -80.0)),
+            "lowerarm01.L": turns((ELBOW_HINGE_L, -40.0)),
         }
     ),
     "left_leg_raised": {
-        "upperleg01.L": _turns((_X, -70.0)),
-        "lowerleg01.L": _turns((_X, 60.0)),
-        **_symmetric({"upperarm01.L": _turns(_ARM_DOWN_L)}),
+        "upperleg01.L": turns((AXIS_X, -70.0)),
+        "lowerleg01.L": turns((AXIS_X, 60.0)),
+        **_symmetric({"upperarm01.L": turns(_ARM_DOWN_L)}),
     },
     "right_knee_bent": {
-        "upperleg01.R": _turns((_X, 15.0)),
-        "lowerleg01.R": _turns((_X, 95.0)),
-        **_symmetric({"upperarm01.L": _turns((_Z, -20.0))}),
+        "upperleg01.R": turns((AXIS_X, 15.0)),
+        "lowerleg01.R": turns((AXIS_X, 95.0)),
+        **_symmetric({"upperarm01.L": turns((AXIS_Z, -20.0))}),
     },
     "torso_twist": {
-        **_spread(_SPINE, _Y, 50.0),
-        **_symmetric({"upperarm01.L": _turns((_Z, -20.0))}),
+        **spread(SPINE_BONES, AXIS_Y, 50.0),
+        **_symmetric({"upperarm01.L": turns((AXIS_Z, -20.0))}),
     },
     "head_turned": {
-        **_spread(_NECK, (0.2, 1.0, 0.0), 70.0),
-        **_symmetric({"upperarm01.L": _turns(_ARM_DOWN_L)}),
+        **spread(NECK_BONES, (0.2, 1.0, 0.0), 70.0),
+        **_symmetric({"upperarm01.L": turns(_ARM_DOWN_L)}),
     },
     "walking": {
-        "upperleg01.L": _turns((_X, -25.0)),
-        "lowerleg01.L": _turns((_X, 5.0)),
-        "upperleg01.R": _turns((_X, 15.0)),
-        "lowerleg01.R": _turns((_X, 30.0)),
-        "upperarm01.L": _turns(_ARM_DOWN_L, (_X, 25.0)),
-        **_mirrored({"upperarm01.L": _turns(_ARM_DOWN_L, (_X, -30.0))}),
-        **_spread(_SPINE, _Y, -10.0),
+        "upperleg01.L": turns((AXIS_X, -25.0)),
+        "lowerleg01.L": turns((AXIS_X, 5.0)),
+        "upperleg01.R": turns((AXIS_X, 15.0)),
+        "lowerleg01.R": turns((AXIS_X, 30.0)),
+        "upperarm01.L": turns(_ARM_DOWN_L, (AXIS_X, 25.0)),
+        **mirrored({"upperarm01.L": turns(_ARM_DOWN_L, (AXIS_X, -30.0))}),
+        **spread(SPINE_BONES, AXIS_Y, -10.0),
     },
     "sitting": _symmetric(
         {
-            "upperleg01.L": _turns((_X, -80.0)),
-            "lowerleg01.L": _turns((_X, 85.0)),
-            "upperarm01.L": _turns(_ARM_DOWN_L, (_X, -20.0)),
-            "lowerarm01.L": _turns((_ELBOW_L, 10.0)),
+            "upperleg01.L": turns((AXIS_X, -80.0)),
+            "lowerleg01.L": turns((AXIS_X, 85.0)),
+            "upperarm01.L": turns(_ARM_DOWN_L, (AXIS_X, -20.0)),
+            "lowerarm01.L": turns((ELBOW_HINGE_L, 10.0)),
         }
     ),
     "bend_forward": {
-        **_spread(_SPINE, _X, 60.0),
-        **_symmetric({"upperarm01.L": _turns(_ARM_DOWN_L, (_X, -40.0))}),
+        **spread(SPINE_BONES, AXIS_X, 60.0),
+        **_symmetric({"upperarm01.L": turns(_ARM_DOWN_L, (AXIS_X, -40.0))}),
     },
     "waving": {
-        **_mirrored(
+        **mirrored(
             {
-                "clavicle.L": _turns((_Z, 15.0)),
-                "upperarm01.L": _turns((_Z, 95.0)),
-                "lowerarm01.L": _turns((_ELBOW_L, 50.0)),
+                "clavicle.L": turns((AXIS_Z, 15.0)),
+                "upperarm01.L": turns((AXIS_Z, 95.0)),
+                "lowerarm01.L": turns((ELBOW_HINGE_L, 50.0)),
             }
         ),
-        "upperarm01.L": _turns(_ARM_DOWN_L),
-        **_spread(_NECK, _Y, -20.0),
+        "upperarm01.L": turns(_ARM_DOWN_L),
+        **spread(NECK_BONES, AXIS_Y, -20.0),
     },
 }
 
@@ -339,8 +339,8 @@ POSES: dict[str, dict[str, np.ndarray]] = {
 #: hands pass through each other): limbs that cross the plane. Not in :data:`POSES` (the paper's poses).
 ARMS_FOLDED: dict[str, np.ndarray] = _symmetric(
     {
-        "upperarm01.L": _turns(_ARM_DOWN_L, (_X, -70.0), (_Y, -45.0)),
-        "lowerarm01.L": _turns((_ELBOW_L, -80.0)),
+        "upperarm01.L": turns(_ARM_DOWN_L, (AXIS_X, -70.0), (AXIS_Y, -45.0)),
+        "lowerarm01.L": turns((ELBOW_HINGE_L, -80.0)),
     }
 )
 #: Poses of the benchmarks beyond :data:`POSES`.

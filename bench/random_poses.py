@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import makehuman, subjects
-from .makehuman import _ELBOW_L, _NECK, _SPINE, _X, _Y, _Z, _mirrored, _spread, _turns
+from .makehuman import AXIS_X, AXIS_Y, AXIS_Z, ELBOW_HINGE_L, NECK_BONES, SPINE_BONES, mirrored, spread, turns
 
 
 def random_subject(rng: np.random.Generator, name: str = "random") -> subjects.Subject:
@@ -31,19 +31,19 @@ def random_subject(rng: np.random.Generator, name: str = "random") -> subjects.S
 
 def random_pose(rng: np.random.Generator) -> dict[str, np.ndarray]:
     """Bone rotations of a random pose (module docstring), for :func:`bench.makehuman.pose_body`."""
-    twist = _spread(_SPINE, _Y, rng.uniform(-40, 40))
-    bend = _spread(_SPINE, _X, rng.uniform(-10, 45))
-    lean = _spread(_SPINE, _Z, rng.uniform(-15, 15))
-    rotations = {bone: bend[bone] @ lean[bone] @ twist[bone] for bone in _SPINE}
-    rotations.update(_spread(_NECK, _Y, rng.uniform(-45, 45)))
+    twist = spread(SPINE_BONES, AXIS_Y, rng.uniform(-40, 40))
+    bend = spread(SPINE_BONES, AXIS_X, rng.uniform(-10, 45))
+    lean = spread(SPINE_BONES, AXIS_Z, rng.uniform(-15, 15))
+    rotations = {bone: bend[bone] @ lean[bone] @ twist[bone] for bone in SPINE_BONES}
+    rotations.update(spread(NECK_BONES, AXIS_Y, rng.uniform(-45, 45)))
     for side in ("L", "R"):
         limbs = {
-            "upperarm01.L": _turns((_Z, rng.uniform(-35, 95)), (_X, rng.uniform(-70, 50))),
-            "lowerarm01.L": _turns((_ELBOW_L, rng.uniform(-40, 80))),
-            "upperleg01.L": _turns((_X, rng.uniform(-80, 25)), (_Z, rng.uniform(-3, 20))),
-            "lowerleg01.L": _turns((_X, rng.uniform(0, 100))),
+            "upperarm01.L": turns((AXIS_Z, rng.uniform(-35, 95)), (AXIS_X, rng.uniform(-70, 50))),
+            "lowerarm01.L": turns((ELBOW_HINGE_L, rng.uniform(-40, 80))),
+            "upperleg01.L": turns((AXIS_X, rng.uniform(-80, 25)), (AXIS_Z, rng.uniform(-3, 20))),
+            "lowerleg01.L": turns((AXIS_X, rng.uniform(0, 100))),
         }
-        rotations.update(limbs if side == "L" else _mirrored(limbs))
+        rotations.update(limbs if side == "L" else mirrored(limbs))
     return rotations
 
 

@@ -138,10 +138,10 @@ def subject_body(subject: Subject) -> makehuman.Body:
     """
     body = makehuman.load_body()
     moved = _base_mesh() + subject_offsets(subject)
-    groups = makehuman._read_json("basemesh_vertex_groups.json")
-    rig = makehuman._read_json("rig.default.json")
-    heads = np.array([makehuman._joint_position(rig[b]["head"], moved, groups) for b in body.bone_names])
-    tails = np.array([makehuman._joint_position(rig[b]["tail"], moved, groups) for b in body.bone_names])
+    groups = makehuman.read_json("basemesh_vertex_groups.json")
+    rig = makehuman.read_json("rig.default.json")
+    heads = np.array([makehuman.joint_position(rig[b]["head"], moved, groups) for b in body.bone_names])
+    tails = np.array([makehuman.joint_position(rig[b]["tail"], moved, groups) for b in body.bone_names])
     return replace(
         body,
         vertices=moved[: makehuman.N_BODY_VERTICES] * makehuman.DECIMETRE,

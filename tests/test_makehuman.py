@@ -135,8 +135,8 @@ def test_children_follow_parents(body):
     """Bending the elbow, then rotating the shoulder, moves the forearm rigidly."""
     shoulder = body.bone_heads[body.bone_index("upperarm01.L")]
     turn = mh.rotation_matrix((0, 0, 1), -35.0)
-    bent = mh.pose_body(body, {"lowerarm01.L": (mh._ELBOW_L, 40.0)})
-    both = mh.pose_body(body, {"lowerarm01.L": (mh._ELBOW_L, 40.0), "upperarm01.L": turn})
+    bent = mh.pose_body(body, {"lowerarm01.L": (mh.ELBOW_HINGE_L, 40.0)})
+    both = mh.pose_body(body, {"lowerarm01.L": (mh.ELBOW_HINGE_L, 40.0), "upperarm01.L": turn})
     forearm = body.bone_weights[:, subtree(body, "lowerarm01.L")].sum(axis=1) > 1 - 1e-9
     assert forearm.sum() > 1000
     assert np.abs(bent[forearm] - body.vertices[forearm]).max() > 0.05
