@@ -61,6 +61,7 @@ FIRST_GAP_SAMPLES = 1000
 def gap_figures(
     source_points, source_faces, source_mass, target_points, target_faces, target_mass, size: float,
     max_gap_limit: float | None = None, source_index: SurfaceIndex | None = None,
+    target_index: SurfaceIndex | None = None,
 ) -> dict:
     """Mean and largest gap between two surfaces, both ways, relative to ``size``.
 
@@ -75,14 +76,16 @@ def gap_figures(
     so does that of all the samples, and these figures are returned, with
     ``rows_measured`` (surfaces far apart: the closest points of distant
     vertices are the slow ones to find); otherwise the other samples are
-    measured and joined to them. ``source_index``: the source surface's
-    :class:`~ib_addon.alignment.SurfaceIndex`, when the caller has built it.
+    measured and joined to them. ``source_index``, ``target_index``: the surfaces'
+    :class:`~ib_addon.alignment.SurfaceIndex`, when the caller has built them.
     """
     if source_index is None:
         source_index = SurfaceIndex(source_points, source_faces)
+    if target_index is None:
+        target_index = SurfaceIndex(target_points, target_faces)
     sides = [
         (target_points, target_mass, source_index, sampled_rows(target_points.shape[0])),
-        (source_points, source_mass, SurfaceIndex(target_points, target_faces), sampled_rows(source_points.shape[0])),
+        (source_points, source_mass, target_index, sampled_rows(source_points.shape[0])),
     ]
 
     def distances(subsets) -> list[np.ndarray]:

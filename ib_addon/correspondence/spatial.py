@@ -17,6 +17,7 @@ from ..alignment import Alignment, SurfaceIndex, icp_align
 from ..errors import InputError
 from ..maps import barycentric_matrix, functional_map_from_matrix, functional_map_from_p2p, surface_patches
 from ..shape import Shape
+from ..surface_transfer import source_index as surface_index
 from ..zoomout import refine_at_size
 from .estimate import AlignmentFigures, GapFigures, MapEstimate, MapQuality
 from .options import ALIGNMENTS
@@ -64,8 +65,11 @@ def surfaces_overlap(source: Shape, target: Shape) -> tuple[bool, GapFigures]:
         source_points, source_faces, source_mass = largest_surface(source, input_coordinates(source))
         target_points, target_faces, target_mass = largest_surface(target, input_coordinates(target))
         size = np.sqrt(max(source_mass.sum() * source.mesh.total_area, target_mass.sum() * target.mesh.total_area))
+        # a connected shape's surface is its largest piece: its index, kept with the shape, serves the later tests too
+        source_index, target_index = (surface_index(shape) if shape.pieces.count == 1 else None for shape in (source, target))
         figures = gap_figures(
-            source_points, source_faces, source_mass, target_points, target_faces, target_mass, size, AUTO_SPATIAL_MAX_GAP
+            source_points, source_faces, source_mass, target_points, target_faces, target_mass, size, AUTO_SPATIAL_MAX_GAP,
+            source_index, target_index,
         )
         kept[source] = (overlapping(figures), figures)
     return kept[source]
