@@ -186,7 +186,7 @@ def check_real_modal_runs(check: Checks, target) -> None:
         assert cancelled["result"] == ["CANCELLED"] and cancelled["last_report"] == "CANCELLED"
         assert cancelled["reports"][0][0] == "WARNING", cancelled["reports"]
         assert "cancelled; nothing was changed" in cancelled["reports"][0][1], cancelled["reports"]
-        assert cancelled["worker_stopped"] and cancelled["worker_error"] == "JobCancelled"  # the worker stopped itself
+        assert cancelled["worker_stopped"] and cancelled["worker_error"] == "JobCancelled", cancelled  # the worker stopped itself
         assert cancelled["compute_on_worker"] and not cancelled["apply_on_main"] and cancelled["unchanged"]
         assert cancelled["calls"][-2:] == ["timer_remove", "progress_end"] and not cancelled["busy_after"]
 
@@ -211,14 +211,24 @@ def real_modal_runs() -> dict:
     main_thread = threading.get_ident()
 
     class Watched(jobs.Plan):
-        """The operator's real plan, noting which thread computes and which applies."""
+        """The operator's real plan, noting which thread computes and which applies.
 
-        def __init__(self, plan):
-            self.plan, self.compute_thread, self.apply_thread = plan, None, None
+        With ``hold`` (an event), each of the worker's progress reports first waits for it: the driver sets it
+        once it has sent Esc, so the worker is still at work when Esc comes, however fast the machine."""
+
+        def __init__(self, plan, hold=None):
+            self.plan, self.compute_thread, self.apply_thread, self.hold = plan, None, None, hold
 
         def compute(self, progress):
             self.compute_thread = threading.get_ident()
-            return self.plan.compute(progress)
+            if self.hold is None:
+                return self.plan.compute(progress)
+
+            def held(stage, fraction):
+                self.hold.wait(120)
+                progress(stage, fraction)
+
+            return self.plan.compute(held)
 
         def apply(self, context, outcome):
             self.apply_thread = threading.get_ident()
@@ -232,9 +242,10 @@ def real_modal_runs() -> dict:
         source = collection = ""
         target_input = transfer.OBJECT_OT_ib_transfer_groups.target_input
 
-        def __init__(self):
+        def __init__(self, hold=None):
             self.reports = []
             self.watched = None
+            self.hold = hold
 
         def __getattr__(self, name):
             # the real operator's properties mirror the scene's settings: a call given none takes the scene's
@@ -244,7 +255,7 @@ def real_modal_runs() -> dict:
             self.reports.append((sorted(level)[0], message))
 
         def prepare(self, context):
-            self.watched = Watched(transfer.OBJECT_OT_ib_transfer_groups.prepare(self, context))
+            self.watched = Watched(transfer.OBJECT_OT_ib_transfer_groups.prepare(self, context), self.hold)
             return self.watched
 
     def drive(cancel_after: int | None):
@@ -256,7 +267,8 @@ def real_modal_runs() -> dict:
             evaluated_depsgraph_get=real.evaluated_depsgraph_get, screen=getattr(real, "screen", None),
         )
         before = scenes.snapshot()
-        runner = Runner()
+        hold = threading.Event() if cancel_after is not None else None  # the worker waits for Esc at its reports
+        runner = Runner(hold)
         first = runner.invoke(context, SimpleNamespace(type="NONE", value="NOTHING"))
         busy_while_running = jobs.busy()
         result, ticks = (None if first == {'RUNNING_MODAL'} else first), 0
@@ -265,8 +277,12 @@ def real_modal_runs() -> dict:
             time.sleep(0.05)
             event = "ESC" if cancel_after is not None and ticks > cancel_after else "TIMER"
             result = runner.modal(context, SimpleNamespace(type=event, value="PRESS"))
+            if event == "ESC":
+                hold.set()
             if ticks > 2400:
                 break
+        if hold is not None:
+            hold.set()
         job = runner._job
         if job is not None:
             job.thread.join(120)  # a cancelled worker stops at its next progress report
