@@ -64,7 +64,7 @@ def handedness_figures(source: np.ndarray, target: Shape, mirror: np.ndarray) ->
         "whole_right": symmetry.handedness(source, points, mass),
         "whole_mirror": symmetry.handedness(source[mirror], points, mass),
         "torso_right": symmetry.handedness(source[torso], points[torso], mass[torso]),
-        "torso_mirror": symmetry.handedness(source[mirror][torso], points[torso], mass[torso]),
+        "torso_mirror": symmetry.handedness(source[mirror[torso]], points[torso], mass[torso]),
     }
 
 

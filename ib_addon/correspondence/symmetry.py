@@ -246,11 +246,10 @@ def check_sides(source_points: np.ndarray, source_mass: np.ndarray, target_point
     disagreeing = target_mass[flags].sum() / off_area if off_area > 0 else 0.0
     shared = frame.shared
     decided = shared or abs(h) >= PLACEMENT_MARGIN
+    # without shared axes a clearly negative h tells a whole mirror image, which the rotation's frame cannot;
+    # the whole bodies' h (no torso) is weaker, so there regions found take precedence
     with_torso = not isinstance(rows, slice)
-    if with_torso:  # the torso's handedness tells a whole mirror image, which the rotation's frame cannot
-        whole = disagreeing > 0.5 or (not shared and decided and h < 0)
-    else:  # the whole bodies' h is weaker: regions found take precedence
-        whole = disagreeing > 0.5 or (not regions and not shared and decided and h < 0)
+    whole = disagreeing > 0.5 or (not shared and decided and h < 0 and (with_torso or not regions))
     share = 1.0 if whole else float(sum(target_mass[r].sum() for r in regions) / target_mass.sum())
     return SideCheck(h, decided, bool(whole), [] if whole else regions, share, shared, source_side, target_side,
                      half_width)
